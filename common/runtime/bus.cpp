@@ -1,0 +1,36 @@
+#include "common/runtime/bus.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <thread>
+
+namespace tp {
+
+std::string DefaultLcmUrl() {
+  const char* env = std::getenv("TP_LCM_URL");
+  if (env != nullptr && env[0] != '\0') return env;
+  return "udpm://239.255.76.67:7667?ttl=0";
+}
+
+struct BusThread::Impl {
+  Bus& bus;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  explicit Impl(Bus& b) : bus(b) {
+    thread = std::thread([this] {
+      while (!stop.load()) {
+        if (bus.Handle(50) < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    });
+  }
+};
+
+BusThread::BusThread(Bus& bus) : impl_(std::make_unique<Impl>(bus)) {}
+BusThread::~BusThread() { Stop(); }
+void BusThread::Stop() {
+  if (!impl_) return;
+  impl_->stop.store(true);
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+}  // namespace tp

@@ -1,0 +1,77 @@
+#pragma once
+// The message bus: a small interface over LCM with a real (udpm) and an in-memory implementation.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace tp {
+
+// Raw message handler: channel, encoded bytes, receive time (monotonic seconds, see MonotonicSeconds()).
+using RawHandler = std::function<void(const std::string& channel, const void* data, int size,
+                                      double receive_time_s)>;
+
+class Bus {
+ public:
+  virtual ~Bus() = default;
+  // Publishes encoded bytes on a channel. Returns false when the transport refused the message.
+  virtual bool Publish(const std::string& channel, const void* data, int size) = 0;
+  // Subscribes to channels matching a POSIX extended regex (LCM semantics: whole-name match).
+  // Returns an id for Unsubscribe. Handlers run on the thread that calls Handle().
+  virtual int Subscribe(const std::string& channel_regex, RawHandler handler) = 0;
+  virtual void Unsubscribe(int id) = 0;
+  // Dispatches pending messages, waiting at most timeout_ms for the first one.
+  // Returns the number of messages dispatched (0 on timeout), -1 on a transport error.
+  virtual int Handle(int timeout_ms) = 0;
+  // The URL this bus talks on ("memory://" for the in-memory bus).
+  virtual std::string url() const = 0;
+};
+
+// The default LCM URL: $TP_LCM_URL if set, else udpm://239.255.76.67:7667?ttl=0.
+std::string DefaultLcmUrl();
+
+// Opens a real LCM bus on `url`. When self_test is true, checks that a message published on the
+// bus comes back (multicast loopback works) and throws std::runtime_error with one line that names
+// the URL and the commands that fix it when it does not.
+std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test = true);
+
+// In-memory bus for tests: Publish() queues, Handle() delivers queued messages in order to every
+// matching subscriber. Thread-safe. Several MemoryBus handles may share one Medium to emulate
+// several processes on one network.
+class MemoryBus final : public Bus {
+ public:
+  struct Medium;
+  MemoryBus();
+  explicit MemoryBus(std::shared_ptr<Medium> medium);
+  ~MemoryBus() override;
+  bool Publish(const std::string& channel, const void* data, int size) override;
+  int Subscribe(const std::string& channel_regex, RawHandler handler) override;
+  void Unsubscribe(int id) override;
+  int Handle(int timeout_ms) override;
+  std::string url() const override { return "memory://"; }
+  std::shared_ptr<Medium> medium() const { return medium_; }
+  // Delivers everything queued (repeatedly, until the queue is empty). Returns messages delivered.
+  int HandleAll();
+
+ private:
+  std::shared_ptr<Medium> medium_;
+  int endpoint_;
+};
+
+// Runs bus.Handle() on its own thread until destroyed or Stop() is called.
+class BusThread {
+ public:
+  explicit BusThread(Bus& bus);
+  ~BusThread();
+  BusThread(const BusThread&) = delete;
+  BusThread& operator=(const BusThread&) = delete;
+  void Stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tp

@@ -1,0 +1,45 @@
+#include "common/runtime/cli.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <exception>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/config.hpp"
+#include "common/runtime/loop.hpp"
+
+namespace tp {
+
+const char* Version() { return TP_VERSION; }
+
+void AddCommonOptions(CLI::App& app, CommonOptions* o) {
+  o->lcm_url = DefaultLcmUrl();
+  app.set_version_flag("--version", std::string(app.get_name()) + " " + Version());
+  app.add_option("--lcm-url", o->lcm_url, "LCM URL (default: $TP_LCM_URL or udpm://239.255.76.67:7667?ttl=0)");
+  app.add_option("--log-level", o->log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
+}
+
+int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* o,
+            const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_level(spdlog::level::from_str(o->log_level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+  InstallStopSignalHandlers();
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    spdlog::error("config error: {}", e.what());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+  }
+  return 1;
+}
+
+}  // namespace tp

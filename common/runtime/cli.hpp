@@ -1,0 +1,28 @@
+#pragma once
+// Command line and main() conventions shared by every process.
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace tp {
+
+// Common flags every process has.
+struct CommonOptions {
+  std::string lcm_url;        // --lcm-url, default DefaultLcmUrl()
+  std::string log_level = "info";  // --log-level trace|debug|info|warn|error
+  int rt_priority = 0;        // --rt-priority (0: no SCHED_FIFO)
+};
+
+// Adds --version, --lcm-url, --log-level, --rt-priority to `app`.
+void AddCommonOptions(CLI::App& app, CommonOptions* options);
+
+// Runs a process main: parses the command line with CLI11, sets up logging, calls `body`.
+// Set-up exceptions (ConfigError, std::runtime_error) are printed as one line and give exit code 1.
+int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* options,
+            const std::function<int()>& body);
+
+// Project version string.
+const char* Version();
+
+}  // namespace tp

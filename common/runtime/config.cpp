@@ -1,0 +1,144 @@
+#include "common/runtime/config.hpp"
+
+#include <fstream>
+#include <sstream>
+
+namespace tp {
+
+ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open config file (check the path)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return LoadString(ss.str(), path);
+}
+
+ConfigNode ConfigNode::LoadString(const std::string& text, const std::string& origin) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) +
+                      ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
+  if (!node.IsMap()) throw ConfigError(origin + ": top level must be a map of keys to values");
+  auto state = std::make_shared<State>();
+  state->file = origin;
+  return ConfigNode(node, state, "");
+}
+
+ConfigNode ConfigNode::Empty(const std::string& origin) { return LoadString("{}", origin); }
+
+std::string ConfigNode::path(const std::string& key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
+
+void ConfigNode::Fail(const std::string& key, const std::string& what) const {
+  throw ConfigError(state_->file + ": key '" + path(key) + "': " + what);
+}
+
+YAML::Node ConfigNode::Find(const std::string& key) const {
+  YAML::Node cur;
+  cur.reset(node_);
+  std::string walked = prefix_;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (!cur.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& const_cur = cur;  // const operator[] does not insert missing keys
+    YAML::Node next = const_cur[part];
+    walked = walked.empty() ? part : walked + "." + part;
+    if (!next.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+    state_->used.insert(walked);
+    if (dot == std::string::npos) return next;
+    cur.reset(next);
+    start = dot + 1;
+  }
+}
+
+bool ConfigNode::Has(const std::string& key) const {
+  YAML::Node n = Find(key);
+  return n.IsDefined() && !n.IsNull();
+}
+
+std::vector<double> ConfigNode::GetList(const std::string& key,
+                                        const std::vector<double>& fallback, int expected_size,
+                                        Range range) const {
+  YAML::Node n = Find(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  if (!n.IsSequence()) Fail(key, "expected a list of numbers like [1.0, 2.0]");
+  if (expected_size >= 0 && static_cast<int>(n.size()) != expected_size) {
+    Fail(key, "expected " + std::to_string(expected_size) + " numbers, got " +
+                  std::to_string(n.size()));
+  }
+  std::vector<double> out;
+  for (size_t i = 0; i < n.size(); ++i) {
+    out.push_back(Convert<double>(key + "[" + std::to_string(i) + "]", n[i], range));
+  }
+  return out;
+}
+
+std::string ConfigNode::GetChoice(const std::string& key, const std::string& fallback,
+                                  const std::vector<std::string>& allowed) const {
+  const std::string v = Get<std::string>(key, fallback);
+  for (const auto& a : allowed)
+    if (a == v) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  Fail(key, "value '" + v + "' is not one of: " + list);
+}
+
+ConfigNode ConfigNode::Child(const std::string& key) const {
+  YAML::Node n = Find(key);
+  if (!n.IsDefined() || n.IsNull()) return ConfigNode(YAML::Node(YAML::NodeType::Map), state_, path(key));
+  if (!n.IsMap()) Fail(key, "expected a section (map of keys to values)");
+  return ConfigNode(n, state_, path(key));
+}
+
+std::vector<ConfigNode> ConfigNode::Children(const std::string& key) const {
+  YAML::Node n = Find(key);
+  std::vector<ConfigNode> out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  if (!n.IsSequence()) Fail(key, "expected a list of sections");
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string p = path(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) throw ConfigError(state_->file + ": key '" + p + "': expected a section");
+    state_->used.insert(p);
+    out.push_back(ConfigNode(n[i], state_, p));
+  }
+  return out;
+}
+
+void ConfigNode::CollectUnused(const YAML::Node& node, const std::string& prefix,
+                               std::vector<std::string>* out) const {
+  if (!node.IsMap()) return;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string k = it->first.as<std::string>();
+    const std::string p = prefix.empty() ? k : prefix + "." + k;
+    if (!state_->used.count(p)) {
+      out->push_back(p);
+      continue;
+    }
+    if (it->second.IsMap()) CollectUnused(it->second, p, out);
+    if (it->second.IsSequence()) {
+      for (size_t i = 0; i < it->second.size(); ++i) {
+        const std::string pi = p + "[" + std::to_string(i) + "]";
+        if (state_->used.count(pi)) CollectUnused(it->second[i], pi, out);
+      }
+    }
+  }
+}
+
+void ConfigNode::CheckAllKeysUsed() const {
+  std::vector<std::string> unused;
+  CollectUnused(node_, prefix_, &unused);
+  if (unused.empty()) return;
+  std::string list;
+  for (const auto& u : unused) list += (list.empty() ? "'" : ", '") + u + "'";
+  throw ConfigError(state_->file + ": unknown key(s) " + list +
+                    " (misspelt? see the documented keys in the default config)");
+}
+
+}  // namespace tp

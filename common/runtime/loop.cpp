@@ -1,0 +1,159 @@
+#include "common/runtime/loop.hpp"
+
+#include <errno.h>
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <spdlog/spdlog.h>
+
+#include "common/runtime/clock.hpp"
+
+namespace tp {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+
+timespec ToTimespec(double t) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(std::floor(t));
+  ts.tv_nsec = static_cast<long>((t - std::floor(t)) * 1e9);
+  if (ts.tv_nsec >= 1000000000L) {
+    ts.tv_sec += 1;
+    ts.tv_nsec -= 1000000000L;
+  }
+  return ts;
+}
+
+}  // namespace
+
+void InstallStopSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+bool StopRequested() { return g_stop.load(); }
+void RequestStop() { g_stop.store(true); }
+
+bool TryEnableRealtime(int priority, bool lock_memory) {
+  bool ok = true;
+  if (priority > 0) {
+    sched_param param{};
+    param.sched_priority = priority;
+    const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    if (err != 0) {
+      spdlog::warn("SCHED_FIFO priority {} not permitted ({}); running with normal scheduling. "
+                   "Grant it with `ulimit -r 99` or CAP_SYS_NICE.",
+                   priority, strerror(err));
+      ok = false;
+    }
+  }
+  if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    spdlog::warn("mlockall not permitted ({}); memory may page. Raise `ulimit -l`.",
+                 strerror(errno));
+    ok = false;
+  }
+  return ok && priority > 0;
+}
+
+double Percentile(const double* values, size_t n, double p, double* scratch) {
+  if (n == 0) return 0.0;
+  std::copy(values, values + n, scratch);
+  const size_t k = std::min(n - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(n))) -
+                                       (p > 0 ? 1 : 0));
+  std::nth_element(scratch, scratch + k, scratch + n);
+  return scratch[k];
+}
+
+PeriodicLoop::PeriodicLoop(LoopConfig config) : config_(config) {
+  if (!(config_.period_s > 0)) config_.period_s = 0.001;
+  const size_t w = static_cast<size_t>(std::max(10, config_.stats_window));
+  periods_.assign(w, 0.0);
+  computes_.assign(w, 0.0);
+  scratch_.assign(w, 0.0);
+  stats_.period_target_s = config_.period_s;
+}
+
+void PeriodicLoop::Record(double period, double compute, bool overrun) {
+  periods_[next_] = period;
+  computes_[next_] = compute;
+  next_ = (next_ + 1) % periods_.size();
+  filled_ = std::min(filled_ + 1, periods_.size());
+  ++stats_.cycles;
+  if (overrun) {
+    ++stats_.overruns;
+    ++stats_.consecutive_overruns;
+    if (stats_.consecutive_overruns > config_.max_consecutive_overruns) stats_.overrun_fault = true;
+  } else {
+    stats_.consecutive_overruns = 0;
+  }
+}
+
+LoopStats PeriodicLoop::Stats() const {
+  LoopStats s = stats_;
+  const size_t n = filled_;
+  if (n == 0) return s;
+  double* scratch = scratch_.data();
+  s.period_p50_s = Percentile(periods_.data(), n, 0.50, scratch);
+  s.period_p99_s = Percentile(periods_.data(), n, 0.99, scratch);
+  s.period_p999_s = Percentile(periods_.data(), n, 0.999, scratch);
+  s.period_max_s = *std::max_element(periods_.begin(), periods_.begin() + n);
+  // jitter = |period - target|
+  for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(periods_[i] - config_.period_s);
+  {
+    double tmp_max = 0;
+    for (size_t i = 0; i < n; ++i) tmp_max = std::max(tmp_max, scratch[i]);
+    s.jitter_max_s = tmp_max;
+    std::nth_element(scratch, scratch + n / 2, scratch + n);
+    s.jitter_p50_s = scratch[n / 2];
+    const size_t k99 = std::min(n - 1, static_cast<size_t>(0.99 * n));
+    std::nth_element(scratch, scratch + k99, scratch + n);
+    s.jitter_p99_s = scratch[k99];
+    const size_t k999 = std::min(n - 1, static_cast<size_t>(0.999 * n));
+    std::nth_element(scratch, scratch + k999, scratch + n);
+    s.jitter_p999_s = scratch[k999];
+  }
+  s.compute_p50_s = Percentile(computes_.data(), n, 0.50, scratch);
+  s.compute_max_s = *std::max_element(computes_.begin(), computes_.begin() + n);
+  return s;
+}
+
+void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
+  stats_.realtime = TryEnableRealtime(config_.rt_priority, config_.lock_memory);
+  const double period = config_.period_s;
+  double deadline = MonotonicSeconds();
+  double last_wake = deadline - period;
+  LoopTick tick;
+  while (!stop_.load() && !StopRequested()) {
+    const double wake = MonotonicSeconds();
+    tick.now_s = wake;
+    tick.dt_s = wake - last_wake;
+    last_wake = wake;
+    if (!body(tick)) break;
+    const double done = MonotonicSeconds();
+    deadline += period;
+    const bool overrun = done > deadline;
+    Record(tick.dt_s, done - wake, overrun);
+    if (overrun) {
+      // Skip the missed slots instead of bursting to catch up.
+      const double behind = done - deadline;
+      deadline += std::ceil(behind / period) * period;
+    }
+    ++tick.cycle;
+    const timespec ts = ToTimespec(deadline);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      if (StopRequested()) break;
+    }
+  }
+}
+
+}  // namespace tp

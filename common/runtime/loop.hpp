@@ -1,0 +1,73 @@
+#pragma once
+// Periodic real-time loop: absolute deadlines on CLOCK_MONOTONIC, optional SCHED_FIFO + mlockall,
+// statistics of period, jitter, compute time and overruns.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace tp {
+
+struct LoopConfig {
+  double period_s = 0.001;        // > 0
+  int rt_priority = 0;            // 0: normal scheduling; 1..99: ask for SCHED_FIFO at this priority
+  bool lock_memory = false;       // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int max_consecutive_overruns = 10;  // more than this many missed deadlines in a row is a fault
+  int stats_window = 2000;        // cycles kept for percentiles
+};
+
+struct LoopStats {
+  double period_target_s = 0;
+  double period_p50_s = 0, period_p99_s = 0, period_p999_s = 0, period_max_s = 0;
+  double jitter_p50_s = 0, jitter_p99_s = 0, jitter_p999_s = 0, jitter_max_s = 0;
+  double compute_p50_s = 0, compute_max_s = 0;
+  int64_t cycles = 0;
+  int64_t overruns = 0;
+  int consecutive_overruns = 0;
+  bool overrun_fault = false;     // consecutive_overruns exceeded the configured maximum (latched)
+  bool realtime = false;          // SCHED_FIFO granted
+};
+
+// What the body sees each cycle.
+struct LoopTick {
+  int64_t cycle = 0;
+  double now_s = 0;       // monotonic time at wake-up
+  double dt_s = 0;        // time since the previous wake-up (period_s on the first cycle)
+};
+
+class PeriodicLoop {
+ public:
+  explicit PeriodicLoop(LoopConfig config);
+  // Runs body once per period until body returns false, Stop() is called, or a stop signal
+  // (SIGINT/SIGTERM, see InstallStopSignalHandlers) arrives. Never throws from the loop itself.
+  void Run(const std::function<bool(const LoopTick&)>& body);
+  void Stop() { stop_.store(true); }
+  // Statistics over the last window; safe to call from the loop body (no allocation).
+  LoopStats Stats() const;
+  const LoopConfig& config() const { return config_; }
+
+ private:
+  void Record(double period, double compute, bool overrun);
+  LoopConfig config_;
+  std::atomic<bool> stop_{false};
+  std::vector<double> periods_, computes_;
+  mutable std::vector<double> scratch_;
+  size_t next_ = 0, filled_ = 0;
+  LoopStats stats_;
+};
+
+// Installs SIGINT/SIGTERM handlers that set the process-wide stop flag.
+void InstallStopSignalHandlers();
+// True once SIGINT or SIGTERM arrived (or RequestStop() was called).
+bool StopRequested();
+void RequestStop();
+
+// Asks for SCHED_FIFO at `priority` and locks memory; logs one warning and returns false if not
+// permitted.
+bool TryEnableRealtime(int priority, bool lock_memory);
+
+// Percentile p in [0,1] of values (copied into scratch, which must have values.size() capacity).
+double Percentile(const double* values, size_t n, double p, double* scratch);
+
+}  // namespace tp

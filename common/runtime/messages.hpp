@@ -1,0 +1,252 @@
+#pragma once
+// Typed publish/subscribe over a Bus, with seq stamping, latest-value semantics, validation and
+// counting of accepted, rejected and lost (seq gap) messages.
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/clock.hpp"
+
+namespace tp {
+
+// Counters every subscriber keeps; summed into the heartbeat.
+struct RxCounters {
+  int64_t accepted = 0;    // decoded, validated, stored
+  int64_t rejected = 0;    // failed to decode or failed validation
+  int64_t lost = 0;        // messages missing according to seq gaps
+  int64_t reordered = 0;   // seq went backwards (publisher restart or reordering), counted, accepted
+};
+
+// Publishes messages of type Msg on one channel; stamps `utime` (now) and `seq` (+1 per message).
+template <class Msg>
+class Publisher {
+ public:
+  Publisher(Bus& bus, std::string channel) : bus_(&bus), channel_(std::move(channel)) {
+    buffer_.reserve(1024);
+  }
+  // Stamps msg.utime and msg.seq and publishes it. Returns false if encoding or sending failed.
+  bool Publish(Msg& msg) {
+    msg.utime = NowUtime();
+    msg.seq = next_seq_++;
+    return PublishAsIs(msg);
+  }
+  // Publishes without touching utime/seq (replay, bridges, hostile-input tests).
+  bool PublishAsIs(const Msg& msg) {
+    const int n = msg.getEncodedSize();
+    if (n < 0) return false;
+    if (static_cast<int>(buffer_.size()) < n) buffer_.resize(n);
+    if (msg.encode(buffer_.data(), 0, n) != n) return false;
+    return bus_->Publish(channel_, buffer_.data(), n);
+  }
+  const std::string& channel() const { return channel_; }
+  int64_t next_seq() const { return next_seq_; }
+
+ private:
+  Bus* bus_;
+  std::string channel_;
+  std::vector<uint8_t> buffer_;
+  int64_t next_seq_ = 0;
+};
+
+// A received message with its receive time.
+template <class Msg>
+struct Sample {
+  Msg msg;
+  double receive_time_s = 0;  // MonotonicSeconds() at receipt
+  double Age(double now_s) const { return now_s - receive_time_s; }
+};
+
+// Validation hook: return an empty string to accept, or a reason to reject.
+template <class Msg>
+using Validator = std::function<std::string(const Msg&)>;
+
+// Keeps the latest valid message of one channel. Thread-safe: the bus thread writes, the control
+// loop reads. Seq gaps are counted as lost messages; a seq that goes backwards is treated as a
+// publisher restart (counted, accepted).
+template <class Msg>
+class Subscriber {
+ public:
+  Subscriber(Bus& bus, std::string channel, Validator<Msg> validator = {})
+      : bus_(&bus), channel_(std::move(channel)), validator_(std::move(validator)) {
+    id_ = bus_->Subscribe(channel_, [this](const std::string&, const void* data, int size,
+                                           double t) { OnRaw(data, size, t); });
+  }
+  ~Subscriber() { bus_->Unsubscribe(id_); }
+  Subscriber(const Subscriber&) = delete;
+  Subscriber& operator=(const Subscriber&) = delete;
+
+  // The latest accepted message, if any arrived.
+  std::optional<Sample<Msg>> Latest() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!has_) return std::nullopt;
+    return latest_;
+  }
+  // Copies the latest message into `out` without allocation for fixed-size types. Returns false
+  // if none has arrived.
+  bool Get(Sample<Msg>* out) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!has_) return false;
+    *out = latest_;
+    return true;
+  }
+  // Age of the latest message at monotonic time now_s; +infinity when none arrived.
+  double Age(double now_s) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return has_ ? now_s - latest_.receive_time_s : INFINITY;
+  }
+  // True if a message arrived within max_age_s of now_s.
+  bool Fresh(double now_s, double max_age_s) const { return Age(now_s) <= max_age_s; }
+  RxCounters counters() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counters_;
+  }
+  const std::string& last_reject_reason() const { return last_reject_; }
+  const std::string& channel() const { return channel_; }
+  // Optional callback run on the bus thread for every accepted message (after it is stored).
+  void OnMessage(std::function<void(const Sample<Msg>&)> cb) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback_ = std::move(cb);
+  }
+
+ private:
+  void OnRaw(const void* data, int size, double t) {
+    Msg msg;
+    std::string reason;
+    if (msg.decode(data, 0, size) != size) {
+      reason = "decode failed (wrong type or truncated)";
+    } else if (validator_) {
+      reason = validator_(msg);
+    }
+    std::function<void(const Sample<Msg>&)> cb;
+    Sample<Msg> copy;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!reason.empty()) {
+        ++counters_.rejected;
+        last_reject_ = reason;
+        return;
+      }
+      if (has_seq_) {
+        if (msg.seq > last_seq_ + 1) counters_.lost += msg.seq - last_seq_ - 1;
+        if (msg.seq <= last_seq_) ++counters_.reordered;
+      }
+      has_seq_ = true;
+      last_seq_ = msg.seq;
+      ++counters_.accepted;
+      latest_.msg = std::move(msg);
+      latest_.receive_time_s = t;
+      has_ = true;
+      if (callback_) {
+        cb = callback_;
+        copy = latest_;
+      }
+    }
+    if (cb) cb(copy);
+  }
+
+  Bus* bus_;
+  std::string channel_;
+  Validator<Msg> validator_;
+  int id_ = -1;
+  mutable std::mutex mutex_;
+  Sample<Msg> latest_{};
+  bool has_ = false;
+  bool has_seq_ = false;
+  int64_t last_seq_ = 0;
+  RxCounters counters_;
+  std::string last_reject_;
+  std::function<void(const Sample<Msg>&)> callback_;
+};
+
+// Keeps every valid message of one channel in a bounded FIFO (for streams where each message
+// matters, like CAN frames). When full, the oldest message is dropped and counted as lost.
+template <class Msg>
+class QueueSubscriber {
+ public:
+  QueueSubscriber(Bus& bus, std::string channel, size_t capacity, Validator<Msg> validator = {})
+      : bus_(&bus), channel_(std::move(channel)), capacity_(capacity),
+        validator_(std::move(validator)) {
+    id_ = bus_->Subscribe(channel_, [this](const std::string&, const void* data, int size,
+                                           double t) { OnRaw(data, size, t); });
+  }
+  ~QueueSubscriber() { bus_->Unsubscribe(id_); }
+  QueueSubscriber(const QueueSubscriber&) = delete;
+  QueueSubscriber& operator=(const QueueSubscriber&) = delete;
+
+  // Moves all queued samples into *out (appending). Returns how many.
+  size_t Drain(std::vector<Sample<Msg>>* out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const size_t n = queue_.size();
+    for (auto& s : queue_) out->push_back(std::move(s));
+    queue_.clear();
+    return n;
+  }
+  RxCounters counters() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counters_;
+  }
+  double last_receive_time_s() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_t_;
+  }
+
+ private:
+  void OnRaw(const void* data, int size, double t) {
+    Msg msg;
+    std::string reason;
+    if (msg.decode(data, 0, size) != size) {
+      reason = "decode failed";
+    } else if (validator_) {
+      reason = validator_(msg);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!reason.empty()) {
+      ++counters_.rejected;
+      return;
+    }
+    if (has_seq_ && msg.seq > last_seq_ + 1) counters_.lost += msg.seq - last_seq_ - 1;
+    if (has_seq_ && msg.seq <= last_seq_) ++counters_.reordered;
+    has_seq_ = true;
+    last_seq_ = msg.seq;
+    ++counters_.accepted;
+    last_t_ = t;
+    if (queue_.size() >= capacity_) {
+      queue_.pop_front();
+      ++counters_.lost;
+    }
+    queue_.push_back(Sample<Msg>{std::move(msg), t});
+  }
+
+  Bus* bus_;
+  std::string channel_;
+  size_t capacity_;
+  Validator<Msg> validator_;
+  int id_ = -1;
+  mutable std::mutex mutex_;
+  std::deque<Sample<Msg>> queue_;
+  bool has_seq_ = false;
+  int64_t last_seq_ = 0;
+  double last_t_ = -INFINITY;
+  RxCounters counters_;
+};
+
+// Validation helpers.
+template <class T, size_t N>
+bool AllFinite(const T (&a)[N]) {
+  for (size_t i = 0; i < N; ++i)
+    if (!std::isfinite(a[i])) return false;
+  return true;
+}
+inline bool AllFinite(std::initializer_list<double> values) {
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+}  // namespace tp

@@ -1,0 +1,103 @@
+#pragma once
+// What every process shares: heartbeat publishing, the latched e-stop, and stream staleness.
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/loop.hpp"
+#include "common/runtime/messages.hpp"
+#include "tp/estop_t.hpp"
+#include "tp/heartbeat_t.hpp"
+
+namespace tp {
+
+// Channel names (the contract, see ARCHITECTURE.md).
+namespace channels {
+inline constexpr const char* kHeartbeat = "TP_HEARTBEAT";
+inline constexpr const char* kEstop = "TP_ESTOP";
+inline constexpr const char* kPlatformState = "PLATFORM_STATE";
+inline constexpr const char* kPlatformTarget = "PLATFORM_TARGET";
+inline constexpr const char* kTrackingOperator = "TRACKING_OPERATOR";
+inline constexpr const char* kTrackingPlatform = "TRACKING_PLATFORM";
+inline constexpr const char* kTrackingBodies = "TRACKING_BODIES";
+inline constexpr const char* kCanTx = "CAN_PLATFORM_TX";
+inline constexpr const char* kCanRx = "CAN_PLATFORM_RX";
+inline constexpr const char* kRemoteState = "REMOTE_STATE";
+inline constexpr const char* kRemoteBaseCommand = "REMOTE_BASE_COMMAND";
+// side: "LEFT" or "RIGHT"
+inline std::string HapticSensor(const std::string& side) { return "HAPTIC_" + side + "_SENSOR"; }
+inline std::string HapticCommand(const std::string& side) { return "HAPTIC_" + side + "_COMMAND"; }
+inline std::string HapticState(const std::string& side) { return "HAPTIC_" + side + "_STATE"; }
+inline std::string RemoteWrench(const std::string& side) { return "REMOTE_" + side + "_WRENCH"; }
+inline std::string RemoteArmCommand(const std::string& side) {
+  return "REMOTE_" + side + "_ARM_COMMAND";
+}
+}  // namespace channels
+
+// Latched emergency stop. Listens on TP_ESTOP; engage latches; a reset request clears the latch
+// only when `fault_active` (if given) returns false.
+class EstopLatch {
+ public:
+  EstopLatch(Bus& bus, std::string process, std::function<bool()> fault_active = {});
+  bool engaged() const { return engaged_.load(); }
+  // Engages locally and tells everyone (publishes engage=true).
+  void Trigger(const std::string& reason);
+  const std::string& reason() const { return reason_; }
+  int64_t refused_resets() const { return refused_resets_.load(); }
+
+ private:
+  Subscriber<estop_t> sub_;
+  Publisher<estop_t> pub_;
+  std::string process_;
+  std::function<bool()> fault_active_;
+  std::atomic<bool> engaged_{false};
+  std::atomic<int64_t> refused_resets_{0};
+  std::string reason_;
+};
+
+// Publishes TP_HEARTBEAT at a fixed rate from inside the loop.
+class HeartbeatPublisher {
+ public:
+  HeartbeatPublisher(Bus& bus, std::string process, double rate_hz = 10.0);
+  // Call every cycle; publishes when due. `rx` is the sum of the process' input counters.
+  void Update(double now_s, int8_t state, const std::string& status, const LoopStats& stats,
+              const RxCounters& rx, int64_t stale_events, int32_t flags);
+
+ private:
+  Publisher<heartbeat_t> pub_;
+  heartbeat_t msg_;
+  double period_s_;
+  double next_s_ = 0;
+};
+
+// Tracks whether an input stream is fresh and counts transitions into staleness.
+class StaleWatch {
+ public:
+  explicit StaleWatch(double max_age_s) : max_age_s_(max_age_s) {}
+  // Returns true if fresh (age <= max_age). Counts fresh->stale transitions.
+  bool Update(double age_s) {
+    const bool fresh = age_s <= max_age_s_;
+    if (was_fresh_ && !fresh) ++stale_events_;
+    was_fresh_ = fresh;
+    return fresh;
+  }
+  bool fresh() const { return was_fresh_; }
+  int64_t stale_events() const { return stale_events_; }
+  double max_age_s() const { return max_age_s_; }
+
+ private:
+  double max_age_s_;
+  bool was_fresh_ = false;
+  int64_t stale_events_ = 0;
+};
+
+inline RxCounters operator+(RxCounters a, const RxCounters& b) {
+  a.accepted += b.accepted;
+  a.rejected += b.rejected;
+  a.lost += b.lost;
+  a.reordered += b.reordered;
+  return a;
+}
+
+}  // namespace tp

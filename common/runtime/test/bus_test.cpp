@@ -1,0 +1,156 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/messages.hpp"
+#include "tp/estop_t.hpp"
+#include "tp/wrench_t.hpp"
+
+namespace tp {
+namespace {
+
+wrench_t MakeWrench(double fx) {
+  wrench_t w{};
+  w.force[0] = fx;
+  w.valid = true;
+  return w;
+}
+
+TEST(MemoryBus, RoundTripsTypedMessages) {
+  MemoryBus bus;
+  Publisher<wrench_t> pub(bus, "W");
+  Subscriber<wrench_t> sub(bus, "W");
+  auto w = MakeWrench(12.5);
+  ASSERT_TRUE(pub.Publish(w));
+  EXPECT_EQ(bus.HandleAll(), 1);
+  auto s = sub.Latest();
+  ASSERT_TRUE(s.has_value());
+  EXPECT_DOUBLE_EQ(s->msg.force[0], 12.5);
+  EXPECT_EQ(s->msg.seq, 0);
+  EXPECT_GT(s->msg.utime, 0);
+}
+
+TEST(MemoryBus, SubscriberKeepsOnlyTheLatestValue) {
+  MemoryBus bus;
+  Publisher<wrench_t> pub(bus, "W");
+  Subscriber<wrench_t> sub(bus, "W");
+  for (int i = 0; i < 5; ++i) {
+    auto w = MakeWrench(i);
+    pub.Publish(w);
+  }
+  bus.HandleAll();
+  EXPECT_DOUBLE_EQ(sub.Latest()->msg.force[0], 4.0);
+  EXPECT_EQ(sub.Latest()->msg.seq, 4);
+  EXPECT_EQ(sub.counters().accepted, 5);
+  EXPECT_EQ(sub.counters().lost, 0);
+}
+
+TEST(MemoryBus, AgeGrowsAndIsInfiniteBeforeTheFirstMessage) {
+  MemoryBus bus;
+  Subscriber<wrench_t> sub(bus, "W");
+  EXPECT_TRUE(std::isinf(sub.Age(MonotonicSeconds())));
+  Publisher<wrench_t> pub(bus, "W");
+  auto w = MakeWrench(1);
+  pub.Publish(w);
+  bus.HandleAll();
+  const double t0 = sub.Latest()->receive_time_s;
+  EXPECT_NEAR(sub.Age(t0 + 0.25), 0.25, 1e-12);
+  EXPECT_TRUE(sub.Fresh(t0 + 0.01, 0.02));
+  EXPECT_FALSE(sub.Fresh(t0 + 0.03, 0.02));
+}
+
+TEST(MemoryBus, CountsSeqGapsAsLostMessages) {
+  MemoryBus bus;
+  Publisher<wrench_t> pub(bus, "W");
+  Subscriber<wrench_t> sub(bus, "W");
+  for (int64_t seq : {0, 1, 2, 5, 6, 10}) {
+    auto w = MakeWrench(1);
+    w.seq = seq;
+    w.utime = 1;
+    pub.PublishAsIs(w);
+  }
+  bus.HandleAll();
+  EXPECT_EQ(sub.counters().lost, 2 + 3);
+  EXPECT_EQ(sub.counters().accepted, 6);
+}
+
+TEST(MemoryBus, RejectsUndecodableAndInvalidMessages) {
+  MemoryBus bus;
+  Subscriber<wrench_t> sub(bus, "W", [](const wrench_t& w) -> std::string {
+    return AllFinite(w.force) ? "" : "non-finite force";
+  });
+  const uint8_t junk[5] = {1, 2, 3, 4, 5};
+  bus.Publish("W", junk, sizeof(junk));
+  Publisher<wrench_t> pub(bus, "W");
+  auto bad = MakeWrench(NAN);
+  pub.Publish(bad);
+  // A message of a different type on the channel fails the fingerprint check.
+  Publisher<estop_t> other(bus, "W");
+  estop_t e{};
+  other.Publish(e);
+  bus.HandleAll();
+  EXPECT_FALSE(sub.Latest().has_value());
+  EXPECT_EQ(sub.counters().rejected, 3);
+  EXPECT_EQ(sub.last_reject_reason(), "decode failed (wrong type or truncated)");
+}
+
+TEST(MemoryBus, SharedMediumConnectsSeveralEndpoints) {
+  auto a = std::make_unique<MemoryBus>();
+  MemoryBus b(a->medium());
+  Publisher<wrench_t> pub(*a, "W");
+  Subscriber<wrench_t> sub(b, "W.*");
+  auto w = MakeWrench(3);
+  pub.Publish(w);
+  b.HandleAll();
+  ASSERT_TRUE(sub.Latest());
+  EXPECT_DOUBLE_EQ(sub.Latest()->msg.force[0], 3);
+}
+
+TEST(MemoryBus, QueueSubscriberKeepsEveryMessageAndBoundsTheQueue) {
+  MemoryBus bus;
+  Publisher<wrench_t> pub(bus, "W");
+  QueueSubscriber<wrench_t> q(bus, "W", 3);
+  for (int i = 0; i < 5; ++i) {
+    auto w = MakeWrench(i);
+    pub.Publish(w);
+  }
+  bus.HandleAll();
+  std::vector<Sample<wrench_t>> out;
+  EXPECT_EQ(q.Drain(&out), 3u);
+  EXPECT_DOUBLE_EQ(out.front().msg.force[0], 2);
+  EXPECT_EQ(q.counters().lost, 2);
+}
+
+// Real LCM over udpm with ttl=0 on a port of this test's own.
+TEST(LcmBus, RoundTripsOverUdpmOnItsOwnThread) {
+  auto bus = MakeLcmBus("udpm://239.255.76.67:7711?ttl=0");
+  Subscriber<wrench_t> sub(*bus, "TP_TEST_WRENCH");
+  BusThread thread(*bus);
+  Publisher<wrench_t> pub(*bus, "TP_TEST_WRENCH");
+  const double deadline = MonotonicSeconds() + 5.0;
+  int sent = 0;
+  while (sub.counters().accepted < 20 && MonotonicSeconds() < deadline) {
+    auto w = MakeWrench(sent++);
+    pub.Publish(w);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_GE(sub.counters().accepted, 20);
+  EXPECT_EQ(sub.counters().rejected, 0);
+  EXPECT_EQ(sub.counters().lost, 0);
+  EXPECT_LE(sub.Latest()->msg.force[0], sent - 1);
+}
+
+TEST(LcmBus, FailsWithAClearMessageOnAnUnusableUrl) {
+  try {
+    MakeLcmBus("udpm://256.1.1.1:7667?ttl=0");
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("udpm://256.1.1.1:7667"), std::string::npos) << what;
+    EXPECT_NE(what.find("ip route add"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace tp
