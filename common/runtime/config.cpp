@@ -111,6 +111,13 @@ std::vector<ConfigNode> ConfigNode::Children(const std::string& key) const {
   return out;
 }
 
+std::vector<std::string> ConfigNode::Keys() const {
+  std::vector<std::string> keys;
+  if (!node_.IsMap()) return keys;
+  for (auto it = node_.begin(); it != node_.end(); ++it) keys.push_back(it->first.as<std::string>());
+  return keys;
+}
+
 void ConfigNode::CollectUnused(const YAML::Node& node, const std::string& prefix,
                                std::vector<std::string>* out) const {
   if (!node.IsMap()) return;

@@ -54,6 +54,8 @@ class ConfigNode {
   ConfigNode Child(const std::string& key) const;
   // A sequence of sections.
   std::vector<ConfigNode> Children(const std::string& key) const;
+  // Keys of this section, in file order (for free-form maps like environment variables).
+  std::vector<std::string> Keys() const;
   // Throws ConfigError naming every key in this section and its children that nothing read.
   void CheckAllKeysUsed() const;
 
