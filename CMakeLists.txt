@@ -49,25 +49,18 @@ set(CMAKE_INSTALL_RPATH "${TP_LCM_LIBDIR}")
 enable_testing()
 include(GoogleTest)
 
-# Every test program gets the environment a user's shell gets from `tools/tp`.
-set(TP_TEST_ENV
-  "PATH=${CMAKE_BINARY_DIR}/bin:${TP_VENV}/bin:$ENV{PATH}"
-  "PYTHONPATH=${CMAKE_BINARY_DIR}/lcmtypes/python"
-  "CLASSPATH=${CMAKE_BINARY_DIR}/lcmtypes/tp_lcmtypes.jar"
-  "TP_ROOT=${CMAKE_SOURCE_DIR}"
-  "TP_BUILD=${CMAKE_BINARY_DIR}")
-
 # tp_add_gtest(NAME SOURCES... LIBS ...): one gtest executable, tests discovered into ctest.
 function(tp_add_gtest name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  # tp_test_main sets PATH (build/bin, .venv/bin), PYTHONPATH, CLASSPATH, TP_ROOT, TP_BUILD.
+  target_link_libraries(${name} PRIVATE ${T_LIBS} tp_test_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-    PROPERTIES ENVIRONMENT "${TP_TEST_ENV}" TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
 endfunction()
 
 add_subdirectory(lcmtypes)

@@ -58,9 +58,33 @@ StackSpec LoadStack(const std::string& path, const std::map<std::string, std::st
     const char* r = std::getenv("TP_ROOT");
     vars["TP_ROOT"] = r ? r : ".";
   }
+  const std::string base = root.Get<std::string>("extends", "");
+  if (!base.empty()) {
+    const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/'));
+    const std::string base_path = base[0] == '/' ? base : dir + "/" + base;
+    // The extending file's vars win over the base's defaults.
+    std::map<std::string, std::string> merged = vars;
+    const ConfigNode own_vars = root.Child("vars");
+    for (const auto& key : own_vars.Keys()) {
+      if (!merged.count(key)) merged[key] = ExpandVars(own_vars.Get<std::string>(key, ""), merged, path + ": vars." + key);
+    }
+    StackSpec s = LoadStack(base_path, merged);
+    s.file = path;
+    s.name = root.Get<std::string>("name", s.name);
+    if (root.Has("lcm_url")) s.lcm_url = ExpandVars(root.Get<std::string>("lcm_url", ""), merged, path + ": lcm_url");
+    s.default_group = root.Get<std::string>("group", s.default_group);
+    const ConfigNode env_section = root.Child("env");
+    for (const auto& key : env_section.Keys()) {
+      s.env[key] = ExpandVars(env_section.Get<std::string>(key, ""), merged, path + ": env." + key);
+    }
+    if (root.Has("processes")) root.Fail("processes", "a stack that extends another cannot add processes");
+    root.CheckAllKeysUsed();
+    return s;
+  }
   StackSpec s;
   s.file = path;
   s.name = root.Get<std::string>("name", path);
+  s.default_group = root.Get<std::string>("group", "");
   const ConfigNode var_section = root.Child("vars");
   for (const auto& key : var_section.Keys()) {
     const std::string value = var_section.Get<std::string>(key, "");
@@ -118,6 +142,7 @@ struct Launcher::Child {
 
 Launcher::Launcher(StackSpec stack, LaunchOptions options)
     : stack_(std::move(stack)), options_(std::move(options)) {
+  if (options_.group.empty()) options_.group = stack_.default_group;
   for (const auto& p : stack_.processes) {
     if (!options_.group.empty() && !p.group.empty() && p.group != options_.group) continue;
     auto* c = new Child;

@@ -30,11 +30,14 @@ struct StackSpec {
   std::string name;
   std::string file;
   std::string lcm_url;                // exported to children as TP_LCM_URL
+  std::string default_group;          // group started when --group is not given ("" = all)
   std::map<std::string, std::string> env;
   std::vector<ProcessSpec> processes;
 };
 
-// Loads a stack file. `vars` extend the environment for ${VAR} expansion in commands (TP_ROOT is
+// Loads a stack file. A stack may `extends: OTHER.yaml` (relative to its own folder): it takes the
+// other stack's processes and overrides name, lcm_url, vars, env and `group` (the default group).
+// `vars` extend the environment for ${VAR} expansion in commands (TP_ROOT is
 // always defined). Throws ConfigError naming the file and key.
 StackSpec LoadStack(const std::string& path, const std::map<std::string, std::string>& vars);
 

@@ -246,3 +246,46 @@ TEST(ExpandVars, UsesVarsThenEnvironmentThenDefaults) {
 
 }  // namespace
 }  // namespace tp
+
+namespace tp {
+namespace {
+
+TEST(LoadStack, ExtendsAnotherStackWithItsOwnGroupUrlAndVars) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tp_extends_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "base.yaml") << R"(
+name: base
+lcm_url: "udpm://239.255.76.67:7667?ttl=0"
+vars: {WHO: base}
+processes:
+  - {name: a, group: master, command: [echo, "${WHO}"]}
+  - {name: b, group: teleoperator, command: [echo, b]}
+)";
+  std::ofstream(dir / "site.yaml") << R"(
+name: site
+extends: base.yaml
+group: master
+lcm_url: "udpm://239.255.76.67:7667?ttl=1"
+vars: {WHO: site}
+)";
+  const StackSpec s = LoadStack((dir / "site.yaml").string(), {});
+  EXPECT_EQ(s.name, "site");
+  EXPECT_EQ(s.default_group, "master");
+  EXPECT_EQ(s.lcm_url, "udpm://239.255.76.67:7667?ttl=1");
+  ASSERT_EQ(s.processes.size(), 2u);
+  EXPECT_EQ(s.processes[0].command[1], "site");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadStack, TheShippedStacksLoad) {
+  const std::string root = std::getenv("TP_ROOT") ? std::getenv("TP_ROOT") : ".";
+  for (const char* name : {"loopback", "master", "teleoperator"}) {
+    const StackSpec s = LoadStack(root + "/config/stacks/" + name + ".yaml", {{"TP_ROOT", root}});
+    EXPECT_GE(s.processes.size(), 9u) << name;
+  }
+  EXPECT_EQ(LoadStack(root + "/config/stacks/master.yaml", {}).default_group, "master");
+  EXPECT_EQ(LoadStack(root + "/config/stacks/teleoperator.yaml", {}).default_group, "teleoperator");
+}
+
+}  // namespace
+}  // namespace tp
