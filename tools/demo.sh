@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# The loopback demo (run through `tools/tp demo`, which builds first and sets PATH):
+# both sites and both simulations on this machine, the simulated operator walking a scenario while
+# carrying the box through the remote robot; every run logged, then evaluated by tp-report.
+set -euo pipefail
+
+ROOT="${TP_ROOT:?run through tools/tp demo}"
+SCENARIO="paper_path"
+STRATEGY="manipulability"
+OUT=""
+VIEW=0
+usage() {
+  cat <<USAGE
+usage: tools/tp demo [--scenario NAME|FILE] [--strategy manipulability|arm_workspace|both] [--out DIR] [--view]
+  --scenario   a scenario in config/scenarios/ (default paper_path) or a file
+  --strategy   platform position strategy; 'both' runs the scenario once with each and compares them
+  --out        output folder (default out/demo-<date>-<time>)
+  --view       open a live top-down window of the room (needs a display)
+USAGE
+}
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) SCENARIO="$2"; shift 2 ;;
+    --strategy) STRATEGY="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    --view) VIEW=1; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) usage; echo "tp demo: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+case "$STRATEGY" in
+  manipulability|arm_workspace) STRATEGIES=("$STRATEGY") ;;
+  both) STRATEGIES=(manipulability arm_workspace) ;;
+  *) echo "tp demo: --strategy must be manipulability, arm_workspace or both (got '$STRATEGY')" >&2; exit 2 ;;
+esac
+SCENARIO_FILE="$SCENARIO"
+[ -f "$SCENARIO_FILE" ] || SCENARIO_FILE="$ROOT/config/scenarios/$SCENARIO.yaml"
+[ -f "$SCENARIO_FILE" ] || { echo "tp demo: no scenario '$SCENARIO' (see config/scenarios/)" >&2; exit 2; }
+OUT="${OUT:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
+mkdir -p "$OUT"
+export TP_LCM_URL="${TP_LCM_URL:-udpm://239.255.76.67:7667?ttl=0}"
+
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  pids=()
+}
+trap 'cleanup; echo; echo "tp demo: interrupted" >&2; exit 130' INT TERM
+
+reports=()
+for strategy in "${STRATEGIES[@]}"; do
+  session="$OUT/$strategy"
+  echo "tp demo: scenario $(basename "$SCENARIO_FILE" .yaml), strategy $strategy -> $session"
+  tp-log record --dir "$OUT" --name "$strategy" --stack "$ROOT/config/stacks/loopback.yaml" \
+    --config "$SCENARIO_FILE" >"$OUT/$strategy-record.log" 2>&1 &
+  pids+=($!)
+  tp-progress 2>/dev/null &
+  pids+=($!)
+  if [ "$VIEW" = 1 ]; then tp-report --live --scenario "$SCENARIO_FILE" >"$OUT/view.log" 2>&1 & pids+=($!); fi
+  sleep 0.5
+  set +e
+  tp-launch "$ROOT/config/stacks/loopback.yaml" --var SCENARIO="$SCENARIO_FILE" \
+    --var STRATEGY="$strategy" >"$OUT/$strategy-stack.log" 2>&1
+  rc=$?
+  set -e
+  sleep 0.3
+  cleanup
+  echo
+  if [ $rc -ne 0 ]; then
+    echo "tp demo: the stack failed (exit $rc); its output is in $OUT/$strategy-stack.log:" >&2
+    tail -n 20 "$OUT/$strategy-stack.log" >&2
+    exit 1
+  fi
+  tp-report "$session" --out "$session" --scenario "$SCENARIO_FILE" --strategy "$strategy" >/dev/null
+  reports+=("$session/report.json")
+done
+tp-report --merge "${reports[@]}" --out "$OUT"
+echo "tp demo: report in $OUT/report.json, pictures in ${reports[0]%/report.json}/*.png"
