@@ -1,0 +1,83 @@
+#pragma once
+// CanBus: send and receive classic CAN frames, with two implementations: SocketCAN (raw socket on
+// a named Linux interface such as can0 or vcan0) and frames carried over LCM (tp::can_frame_t) for
+// simulation and tests. Both are non-blocking and never allocate in Send/Receive.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/can/can_frame.hpp"
+#include "common/runtime/bus.hpp"
+#include "common/runtime/messages.hpp"
+
+namespace tp {
+
+struct CanBusCounters {
+  int64_t sent = 0;
+  int64_t send_failed = 0;    // transport refused the frame (buffer full, interface down, ...)
+  int64_t received = 0;
+  int64_t rx_rejected = 0;    // malformed frames dropped by the transport layer
+  int64_t rx_lost = 0;        // frames lost (queue overflow, LCM seq gaps)
+};
+
+class CanBus {
+ public:
+  virtual ~CanBus() = default;
+  // Queues one frame for transmission; false (and counted) when the transport refused it.
+  virtual bool Send(const CanFrame& f) = 0;
+  // Moves up to `max` received frames into out[0..n) without blocking; returns n.
+  virtual int Receive(CanFrame* out, int max) = 0;
+  virtual CanBusCounters counters() const = 0;
+  // "socketcan:can0", "lcm:CAN_PLATFORM_TX>CAN_PLATFORM_RX", ...
+  virtual std::string name() const = 0;
+};
+
+// Frames over LCM: Send publishes on `tx_channel`, Receive drains `rx_channel`. The controller
+// uses (CAN_PLATFORM_TX, CAN_PLATFORM_RX), the simulated wheel modules the reverse.
+class LcmCanBus final : public CanBus {
+ public:
+  // queue_capacity bounds the frames kept between two Receive calls (oldest dropped, counted).
+  LcmCanBus(Bus& bus, const std::string& tx_channel, const std::string& rx_channel,
+            int queue_capacity = 256);
+  bool Send(const CanFrame& f) override;
+  int Receive(CanFrame* out, int max) override;
+  CanBusCounters counters() const override;
+  std::string name() const override { return name_; }
+
+ private:
+  Publisher<can_frame_t> pub_;
+  QueueSubscriber<can_frame_t> sub_;
+  std::vector<Sample<can_frame_t>> scratch_;  // reserved to queue_capacity: Drain never reallocates
+  size_t next_ = 0;                           // next unread entry of scratch_
+  can_frame_t msg_{};
+  std::string name_;
+  int64_t sent_ = 0, send_failed_ = 0, received_ = 0;
+};
+
+// Raw SocketCAN on `interface`. Throws std::runtime_error at construction with one line naming
+// the interface and the fix when the kernel has no CAN support or the interface does not exist
+// or is down.
+class SocketCanBus final : public CanBus {
+ public:
+  explicit SocketCanBus(const std::string& interface);
+  ~SocketCanBus() override;
+  SocketCanBus(const SocketCanBus&) = delete;
+  SocketCanBus& operator=(const SocketCanBus&) = delete;
+  bool Send(const CanFrame& f) override;
+  int Receive(CanFrame* out, int max) override;
+  CanBusCounters counters() const override { return counters_; }
+  std::string name() const override { return "socketcan:" + interface_; }
+
+ private:
+  std::string interface_;
+  int fd_ = -1;
+  CanBusCounters counters_;
+};
+
+// Opens the configured backend: "lcm" (on `bus`, controller-side channels) or "socketcan"
+// (on `interface`). Throws like the constructors above.
+std::unique_ptr<CanBus> MakeControllerCanBus(const std::string& backend,
+                                             const std::string& interface, Bus& bus);
+
+}  // namespace tp

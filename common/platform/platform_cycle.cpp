@@ -1,0 +1,53 @@
+#include "common/platform/platform_cycle.hpp"
+
+#include "tp/platform_target_t.hpp"
+
+namespace tp {
+
+PlatformCycle::PlatformCycle(const WheelGeometry& geometry, const PlatformCycleConfig& config)
+    : c_(config),
+      kappa_(config.kappa > 0 ? config.kappa : DefaultKappa(geometry)),
+      steering_(geometry, kappa_, config.steering) {}
+
+void PlatformCycle::Reset(const WheelArray& measured_angle) {
+  steering_.Reset(measured_angle);
+  v_prev_.setZero();
+}
+
+CycleOutput PlatformCycle::Update(const CycleInput& in) {
+  CycleOutput out;
+  out.strategy_used = c_.strategy;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  if (in.handles_valid) {
+    out.p_PL_eff = in.p_PL;
+    out.p_PR_eff = in.p_PR;
+    if (c_.strategy == Strategy::kArmWorkspace) {
+      if (in.operator_valid) {  // Fig. 10b
+        out.p_PL_eff = EffectiveHandle(in.p_PL, in.p_PSl, in.forward, c_.arm_workspace, nullptr);
+        out.p_PR_eff = EffectiveHandle(in.p_PR, in.p_PSr, in.forward, c_.arm_workspace, nullptr);
+      } else {
+        out.target_flags |= platform_target_t::FLAG_NO_OPERATOR;
+        out.strategy_used = Strategy::kManipulability;
+      }
+    }
+    out.target = OptimalRelativePose(out.p_PL_eff, out.p_PR_eff, in.mounting, in.r_opt,
+                                     c_.optimisation);
+    out.target_valid = true;
+    out.target_flags |= out.target.flags;
+    bool deadband = false;
+    v = PoseToVelocity(Eigen::Vector3d(out.target.x, out.target.y, out.target.psi), c_.controller,
+                       &deadband);
+    if (deadband) out.target_flags |= platform_target_t::FLAG_DEADBAND;
+  }
+  if (in.stop) v.setZero();
+  const ControllerConfig& k = c_.controller;
+  v = LimitVelocity(v, k.speed_max, k.yaw_rate_max, &out.velocity_limited);
+  v = LimitAcceleration(v, v_prev_, in.dt, in.stop ? k.stop_decel : k.accel_max,
+                        in.stop ? k.stop_yaw_decel : k.yaw_accel_max, &out.acceleration_limited);
+  out.v_des = v;
+  out.wheels = steering_.Update(v, in.measured_angle, in.dt);
+  v_prev_ = out.wheels.v_cmd;
+  return out;
+}
+
+}  // namespace tp

@@ -1,0 +1,254 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/geometry/geometry.hpp"
+#include "common/platform/wheel_kinematics.hpp"
+
+namespace tp {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+WheelGeometry Geometry() { return WheelGeometry{}; }
+
+// Runs the coordinator with ideal wheels (measured = commanded) until the command settles.
+WheelCommand Settle(SteeringCoordinator* sc, const Vector3d& v, int cycles = 2000) {
+  WheelArray measured{};
+  WheelCommand cmd;
+  for (int k = 0; k < cycles; ++k) {
+    cmd = sc->Update(v, measured, 0.004);
+    measured = cmd.angle;
+  }
+  return cmd;
+}
+
+TEST(Sphere, RoundTripsAndMatchesTheRigidBodyWheelVelocities) {
+  const WheelGeometry g = Geometry();
+  const double kappa = DefaultKappa(g);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int k = 0; k < 5000; ++k) {
+    const Vector3d v(u(rng), u(rng), u(rng));
+    const SphereVelocity s = ToSphere(v, kappa);
+    EXPECT_GE(s.omega, 0);
+    EXPECT_LE(std::abs(s.zeta), M_PI / 2 + 1e-15);
+    EXPECT_LT((FromSphere(s, kappa) - v).norm(), 1e-12);
+    for (const Vector2d& p : g.p_PW) {
+      // eq. (11) against v_P + psidot x p.
+      EXPECT_LT((WheelVelocity(s, p, kappa) - Vector2d(v.x() - v.z() * p.y(), v.y() + v.z() * p.x()))
+                    .norm(),
+                1e-12);
+    }
+  }
+  // Pure translation: on the equator with omega = |v|; pure rotation: at a pole, |kappa omega| = |psidot|.
+  SphereVelocity t = ToSphere(Vector3d(0.3, -0.4, 0), kappa);
+  EXPECT_NEAR(t.zeta, 0, 1e-15);
+  EXPECT_NEAR(t.omega, 0.5, 1e-15);
+  SphereVelocity r = ToSphere(Vector3d(0, 0, -0.7), kappa);
+  EXPECT_NEAR(r.zeta, -M_PI / 2, 1e-15);
+  EXPECT_NEAR(kappa * r.omega, 0.7, 1e-15);
+}
+
+TEST(SteeringCoordinator, EveryWheelNormalMeetsTheInstantaneousCentreOfRotation) {
+  const WheelGeometry g = Geometry();
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  for (int k = 0; k < 200; ++k) {
+    SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+    const Vector3d v(u(rng), u(rng), u(rng) + (k % 2 ? 0.05 : -0.05));
+    const WheelCommand cmd = Settle(&sc, v);
+    ASSERT_LT((cmd.v_cmd - v).norm(), 1e-9);
+    Vector2d icr;
+    ASSERT_TRUE(InstantaneousCentre(cmd.v_cmd, &icr));
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      const Vector2d heading(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
+      EXPECT_NEAR((icr - g.p_PW[i]).dot(heading), 0.0, 1e-9) << "wheel " << i;
+      EXPECT_LE(std::abs(cmd.angle[i]), g.steer_angle_max);
+    }
+  }
+}
+
+TEST(SteeringCoordinator, PureTranslationGivesEqualSteeringAngles) {
+  const WheelGeometry g = Geometry();
+  for (double dir : {-2.5, -1.0, 0.0, 0.7, 1.57, 3.0}) {
+    SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+    const WheelCommand cmd = Settle(&sc, Vector3d(0.4 * std::cos(dir), 0.4 * std::sin(dir), 0));
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      EXPECT_NEAR(cmd.angle[i], cmd.angle[0], 1e-9);
+      EXPECT_NEAR(cmd.speed[i], cmd.speed[0], 1e-9);
+      EXPECT_NEAR(std::abs(cmd.speed[i]), 0.4, 1e-9);
+      // The wheel's velocity vector is the commanded one (forward or driven backwards).
+      EXPECT_NEAR(cmd.speed[i] * std::cos(cmd.angle[i]), 0.4 * std::cos(dir), 1e-9);
+      EXPECT_NEAR(cmd.speed[i] * std::sin(cmd.angle[i]), 0.4 * std::sin(dir), 1e-9);
+    }
+  }
+}
+
+TEST(SteeringCoordinator, PureRotationGivesTangentialSteeringAngles) {
+  const WheelGeometry g = Geometry();
+  SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+  const double w = 0.8;
+  const WheelCommand cmd = Settle(&sc, Vector3d(0, 0, w));
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    const Vector2d heading(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
+    EXPECT_NEAR(heading.dot(g.p_PW[i].normalized()), 0.0, 1e-9);  // perpendicular to the radius
+    // Speed = psidot |p_i|, in the sense of the rotation.
+    const Vector2d vel = cmd.speed[i] * heading;
+    EXPECT_NEAR((vel - w * Vector2d(-g.p_PW[i].y(), g.p_PW[i].x())).norm(), 0.0, 1e-9);
+  }
+}
+
+TEST(SteeringCoordinator, WheelSetpointsMapBackToTheCommandedVelocity) {
+  const WheelGeometry g = Geometry();
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  const WheelArray ones{1, 1, 1, 1};
+  for (int k = 0; k < 100; ++k) {
+    SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+    const Vector3d v(u(rng), u(rng), u(rng));
+    const WheelCommand cmd = Settle(&sc, v);
+    Vector3d back;
+    double residual = 1;
+    ASSERT_TRUE(PlatformVelocityFromWheels(g, cmd.angle, cmd.speed, ones, &back, &residual));
+    EXPECT_LT((back - v).norm(), 1e-9);
+    EXPECT_LT(residual, 1e-9);
+    // Still exact with one module missing.
+    ASSERT_TRUE(PlatformVelocityFromWheels(g, cmd.angle, cmd.speed, {1, 0, 1, 1}, &back));
+    EXPECT_LT((back - v).norm(), 1e-9);
+  }
+}
+
+TEST(WheelAngleAndSpeed, DrivesBackwardsRatherThanTurningHalfRound) {
+  double phi = 0, speed = 0;
+  ASSERT_TRUE(WheelAngleAndSpeed(Vector2d(-0.5, 0), 0.0, 2.9, 1e-3, &phi, &speed));
+  EXPECT_NEAR(phi, 0.0, 1e-15);
+  EXPECT_NEAR(speed, -0.5, 1e-15);
+  // 100 deg away: turn 80 deg the other way and reverse.
+  const double a = 100 * M_PI / 180;
+  ASSERT_TRUE(WheelAngleAndSpeed(Vector2d(std::cos(a), std::sin(a)), 0.0, 2.9, 1e-3, &phi, &speed));
+  EXPECT_NEAR(phi, a - M_PI, 1e-12);
+  EXPECT_NEAR(speed, -1.0, 1e-12);
+  // Near the end of the range the candidate beyond it is not taken.
+  ASSERT_TRUE(WheelAngleAndSpeed(Vector2d(std::cos(-3.0), std::sin(-3.0)), 2.8, 2.9, 1e-3, &phi, &speed));
+  EXPECT_NEAR(phi, -3.0 + M_PI, 1e-12);
+  EXPECT_LT(speed, 0);
+  // Undefined direction: keep the angle, no speed.
+  EXPECT_FALSE(WheelAngleAndSpeed(Vector2d(1e-5, 0), 0.3, 2.9, 1e-3, &phi, &speed));
+  EXPECT_EQ(phi, 0.3);
+  EXPECT_EQ(speed, 0);
+}
+
+TEST(SteeringCoordinator, ReversingDrivesBackwardsWithoutSteering) {
+  const WheelGeometry g = Geometry();
+  SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+  WheelCommand cmd = Settle(&sc, Vector3d(0.3, 0.1, 0.0));
+  const WheelArray before = cmd.angle;
+  WheelArray measured = cmd.angle;
+  for (int k = 0; k < 500; ++k) {
+    cmd = sc.Update(Vector3d(-0.3, -0.1, 0.0), measured, 0.004);
+    measured = cmd.angle;
+    for (int i = 0; i < kPlatformWheels; ++i) EXPECT_NEAR(cmd.angle[i], before[i], 1e-9);
+  }
+  EXPECT_LT((cmd.v_cmd - Vector3d(-0.3, -0.1, 0)).norm(), 1e-9);
+}
+
+// While the platform moves, every commanded configuration is admissible (all wheel normals meet
+// in one point, or are parallel) and no commanded angle changes faster than the rate limit.
+TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileSteering) {
+  const WheelGeometry g = Geometry();
+  SteeringConfig c;
+  const double dt = 0.004;
+  SteeringCoordinator sc(g, DefaultKappa(g), c);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-0.7, 0.7);
+  WheelArray measured{};
+  WheelArray prev{};
+  Vector3d v(0.3, 0, 0);
+  int moving_cycles = 0;
+  for (int k = 0; k < 20000; ++k) {
+    if (k % 150 == 0) v = Vector3d(u(rng), u(rng), u(rng));  // a new demand every 0.6 s
+    const bool was_moving = std::abs(sc.omega()) >= c.rest_speed;
+    const WheelCommand cmd = sc.Update(v, measured, dt);
+    if (was_moving && k > 0) {
+      ++moving_cycles;
+      for (int i = 0; i < kPlatformWheels; ++i) {
+        EXPECT_LE(std::abs(cmd.angle[i] - prev[i]), c.rate_limit * dt + 1e-12) << "cycle " << k;
+      }
+    }
+    // Admissible: the normals of wheels 1..3 pass through the point where 0's and 1's meet.
+    const Vector3d u3 = sc.configuration();
+    if (std::abs(u3.z()) > 1e-9) {
+      const double kappa = DefaultKappa(g);
+      const Vector2d icr(-u3.y() / (kappa * u3.z()), u3.x() / (kappa * u3.z()));
+      for (int i = 0; i < kPlatformWheels; ++i) {
+        const Vector2d h(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
+        EXPECT_NEAR((icr - g.p_PW[i]).dot(h) / std::max(1.0, (icr - g.p_PW[i]).norm()), 0.0, 1e-9);
+      }
+    } else {
+      for (int i = 1; i < kPlatformWheels; ++i) EXPECT_NEAR(std::sin(cmd.angle[i] - cmd.angle[0]), 0, 1e-9);
+    }
+    // The wheel velocities are those of one rigid-body motion: v_cmd.
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      const Vector2d w = cmd.speed[i] * Vector2d(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
+      EXPECT_LT((w - WheelVelocity(cmd.v_cmd, g.p_PW[i])).norm(), 1e-9);
+      EXPECT_LE(std::abs(cmd.speed[i]), g.speed_max + 1e-12);
+    }
+    prev = cmd.angle;
+    measured = cmd.angle;
+  }
+  EXPECT_GT(moving_cycles, 15000);
+}
+
+TEST(SteeringCoordinator, HoldsTheWheelsUntilTheyHaveTurned) {
+  const WheelGeometry g = Geometry();
+  SteeringConfig c;
+  SteeringCoordinator sc(g, DefaultKappa(g), c);
+  sc.Reset({0, 0, 0, 0});
+  // Sideways demand from straight wheels: the wheels must turn 90 deg first.
+  WheelCommand cmd = sc.Update(Vector3d(0, 0.5, 0), {0, 0, 0, 0}, 0.004);
+  EXPECT_TRUE(cmd.steering_wait);
+  for (double s : cmd.speed) EXPECT_EQ(s, 0.0);
+  // Half-way between the stop and full-speed errors: half speed.
+  WheelArray measured{};
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    measured[i] = cmd.angle[i] - std::copysign(0.5 * (c.align_full_error + c.align_stop_error), cmd.angle[i]);
+  }
+  cmd = sc.Update(Vector3d(0, 0.5, 0), measured, 0.004);
+  EXPECT_TRUE(cmd.steering_wait);
+  EXPECT_NEAR(cmd.v_cmd.norm(), 0.25, 1e-9);
+  cmd = sc.Update(Vector3d(0, 0.5, 0), cmd.angle, 0.004);
+  EXPECT_FALSE(cmd.steering_wait);
+  EXPECT_NEAR(cmd.v_cmd.y(), 0.5, 1e-9);
+}
+
+TEST(SteeringCoordinator, ScalesDownSoNoWheelExceedsItsSpeedLimit) {
+  WheelGeometry g = Geometry();
+  g.speed_max = 0.5;
+  SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+  const Vector3d v(0.4, 0.0, 1.5);
+  const WheelCommand cmd = Settle(&sc, v);
+  EXPECT_TRUE(cmd.speed_limited);
+  double fastest = 0;
+  for (double s : cmd.speed) fastest = std::max(fastest, std::abs(s));
+  EXPECT_NEAR(fastest, 0.5, 1e-9);
+  // Same direction on the sphere: the motion is scaled, not bent.
+  EXPECT_NEAR(cmd.v_cmd.normalized().dot(v.normalized()), 1.0, 1e-9);
+}
+
+TEST(PlatformVelocityFromWheels, ReportsTheMisfitOfANonAdmissibleConfiguration) {
+  const WheelGeometry g = Geometry();
+  Vector3d v;
+  double residual = 0;
+  // Three wheels straight ahead, one sideways: no rigid motion fits.
+  ASSERT_TRUE(PlatformVelocityFromWheels(g, {0, 0, 0, M_PI / 2}, {0.5, 0.5, 0.5, 0.5},
+                                         {1, 1, 1, 1}, &v, &residual));
+  EXPECT_GT(residual, 0.1);
+  EXPECT_FALSE(PlatformVelocityFromWheels(g, {0, 0, 0, 0}, {1, 1, 1, 1}, {0, 0, 1, 0}, &v));
+  EXPECT_EQ(v, Vector3d::Zero());
+}
+
+}  // namespace
+}  // namespace tp

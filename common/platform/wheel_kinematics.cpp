@@ -1,0 +1,217 @@
+#include "common/platform/wheel_kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+namespace tp {
+namespace {
+
+constexpr double kMinWheelFactor = 1e-3;  // |w_i| of a unit configuration below which phi_i is undefined
+
+// Wheel velocity of the unit configuration u (omega = 1), eq. (11).
+Eigen::Vector2d UnitWheelVelocity(const Eigen::Vector3d& u, const Eigen::Vector2d& p, double kappa) {
+  return {u.x() - kappa * p.y() * u.z(), u.y() + kappa * p.x() * u.z()};
+}
+
+}  // namespace
+
+SphereVelocity ToSphere(const Eigen::Vector3d& v, double kappa) {
+  SphereVelocity s;
+  const double trans = std::hypot(v.x(), v.y());
+  const double rot = v.z() / kappa;
+  s.omega = std::hypot(trans, rot);
+  s.eta = trans > 0 ? std::atan2(v.y(), v.x()) : 0.0;
+  s.zeta = s.omega > 0 ? std::atan2(rot, trans) : 0.0;
+  return s;
+}
+
+Eigen::Vector3d FromSphere(const SphereVelocity& s, double kappa) {
+  return {s.omega * std::cos(s.zeta) * std::cos(s.eta), s.omega * std::cos(s.zeta) * std::sin(s.eta),
+          kappa * s.omega * std::sin(s.zeta)};
+}
+
+Eigen::Vector2d WheelVelocity(const SphereVelocity& s, const Eigen::Vector2d& p, double kappa) {
+  const double cz = std::cos(s.zeta), sz = std::sin(s.zeta);
+  return s.omega * Eigen::Vector2d(cz * std::cos(s.eta) - kappa * p.y() * sz,
+                                   cz * std::sin(s.eta) + kappa * p.x() * sz);  // eq. (11)
+}
+
+Eigen::Vector2d WheelVelocity(const Eigen::Vector3d& v, const Eigen::Vector2d& p) {
+  return {v.x() - v.z() * p.y(), v.y() + v.z() * p.x()};
+}
+
+bool WheelAngleAndSpeed(const Eigen::Vector2d& w, double phi_prev, double phi_max,
+                        double min_speed, double* phi, double* speed) {
+  const double mag = w.norm();
+  if (!(mag >= min_speed) || mag == 0) {
+    *phi = phi_prev;
+    *speed = 0;
+    return false;
+  }
+  const double raw = std::atan2(w.y(), w.x());
+  double best = std::clamp(raw, -phi_max, phi_max);
+  double best_sign = 1;
+  double best_dist = INFINITY;
+  for (int k = -2; k <= 2; ++k) {
+    const double cand = raw + k * M_PI;
+    if (std::abs(cand) > phi_max) continue;
+    const double dist = std::abs(cand - phi_prev);
+    if (dist < best_dist) {
+      best_dist = dist;
+      best = cand;
+      best_sign = (k % 2 == 0) ? 1.0 : -1.0;
+    }
+  }
+  *phi = best;
+  *speed = best_sign * mag;
+  return true;
+}
+
+bool PlatformVelocityFromWheels(const WheelGeometry& g, const WheelArray& angle,
+                                const WheelArray& speed, const WheelArray& weight,
+                                Eigen::Vector3d* v, double* residual_rms) {
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  int used = 0;
+  double wsum = 0;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    if (!(weight[i] > 0)) continue;
+    Eigen::Matrix<double, 2, 3> A;
+    A << 1, 0, -g.p_PW[i].y(), 0, 1, g.p_PW[i].x();
+    const Eigen::Vector2d b = speed[i] * Eigen::Vector2d(std::cos(angle[i]), std::sin(angle[i]));
+    N.noalias() += weight[i] * A.transpose() * A;
+    r.noalias() += weight[i] * A.transpose() * b;
+    wsum += weight[i];
+    ++used;
+  }
+  if (used < 2) {
+    v->setZero();
+    if (residual_rms) *residual_rms = 0;
+    return false;
+  }
+  *v = N.ldlt().solve(r);
+  if (residual_rms) {
+    double sq = 0;
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      if (!(weight[i] > 0)) continue;
+      const Eigen::Vector2d b = speed[i] * Eigen::Vector2d(std::cos(angle[i]), std::sin(angle[i]));
+      sq += weight[i] * (WheelVelocity(*v, g.p_PW[i]) - b).squaredNorm();
+    }
+    *residual_rms = std::sqrt(sq / wsum);
+  }
+  return true;
+}
+
+bool InstantaneousCentre(const Eigen::Vector3d& v, Eigen::Vector2d* c) {
+  if (std::abs(v.z()) < 1e-12) return false;
+  *c = Eigen::Vector2d(-v.y() / v.z(), v.x() / v.z());
+  return true;
+}
+
+double DefaultKappa(const WheelGeometry& g) {
+  double r = 0;
+  for (const auto& p : g.p_PW) r = std::max(r, p.norm());
+  return 1.0 / r;
+}
+
+SteeringCoordinator::SteeringCoordinator(const WheelGeometry& geometry, double kappa,
+                                         const SteeringConfig& config)
+    : g_(geometry), kappa_(kappa), c_(config) {}
+
+void SteeringCoordinator::Reset(const WheelArray& measured_angle) {
+  angle_ = measured_angle;
+  omega_ = 0;
+}
+
+double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
+                                   std::array<bool, kPlatformWheels>* valid) const {
+  double max_change = 0;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
+    double speed = 0;
+    (*valid)[i] = WheelAngleAndSpeed(w, angle_[i], g_.steer_angle_max, kMinWheelFactor,
+                                     &(*angle)[i], &speed);
+    (*sign)[i] = speed < 0 ? -1.0 : 1.0;
+    if ((*valid)[i]) max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
+  }
+  return max_change;
+}
+
+WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
+                                         const WheelArray& measured_angle, double dt) {
+  WheelCommand out;
+  const Eigen::Vector3d s(v_des.x(), v_des.y(), v_des.z() / kappa_);
+  const double mag = s.norm();
+  Eigen::Vector3d ud = u_;
+  double omega_target = 0;
+  if (mag > 1e-9) {
+    ud = s / mag;
+    omega_target = mag;
+    if (ud.dot(u_) < 0) {  // drive the current configuration backwards instead of steering round
+      ud = -ud;
+      omega_target = -mag;
+    }
+  }
+
+  WheelArray angle{}, sign{};
+  std::array<bool, kPlatformWheels> valid{};
+  if (std::abs(omega_) < c_.rest_speed) {
+    u_ = ud;  // at rest: turn the wheels on the spot (the alignment gate below holds the speed)
+  } else {
+    const double cos_a = std::clamp(u_.dot(ud), -1.0, 1.0);
+    const double a = std::atan2(u_.cross(ud).norm(), cos_a);  // well conditioned near 0
+    if (a < 1e-9) {
+      u_ = ud;
+    } else {
+      const Eigen::Vector3d t = (ud - cos_a * u_).normalized();
+      double step = std::min(a, c_.sphere_rate_max * dt);
+      const double limit = c_.rate_limit * dt;
+      for (int k = 0; k < 12; ++k, step *= 0.5) {
+        const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * t;
+        if (Angles(cand, &angle, &sign, &valid) <= limit) {
+          u_ = cand.normalized();
+          break;
+        }
+      }
+    }
+  }
+  Angles(u_, &angle, &sign, &valid);
+
+  double omega = omega_target * std::max(0.0, u_.dot(ud));
+  double err = 0;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    if (valid[i]) err = std::max(err, std::abs(measured_angle[i] - angle[i]));
+  }
+  double scale = 1;
+  if (err >= c_.align_stop_error) {
+    scale = 0;
+  } else if (err > c_.align_full_error) {
+    scale = (c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error);
+  }
+  out.steering_wait = scale < 1 && omega != 0;
+  omega *= scale;
+
+  double factor_max = 0;
+  WheelArray factor{};
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    factor[i] = valid[i] ? UnitWheelVelocity(u_, g_.p_PW[i], kappa_).norm() : 0.0;
+    factor_max = std::max(factor_max, factor[i]);
+  }
+  if (std::abs(omega) * factor_max > g_.speed_max) {
+    omega = std::copysign(g_.speed_max / factor_max, omega);
+    out.speed_limited = true;
+  }
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    out.angle[i] = angle[i];
+    out.speed[i] = omega * sign[i] * factor[i];
+  }
+  out.v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
+  angle_ = angle;
+  omega_ = omega;
+  return out;
+}
+
+}  // namespace tp

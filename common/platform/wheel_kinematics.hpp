@@ -1,0 +1,107 @@
+#pragma once
+// Wheel kinematics of the omnidirectional platform with four steered and driven wheels
+// (section 4.2, eq. 11): a platform velocity (xdot, ydot, psidot) in P is written as an admissible
+// wheel configuration (eta, zeta, omega) on the unit sphere, from which each wheel's steering angle
+// phi_i and speed v_i follow. The inverse (least squares from the wheel velocity vectors) is the
+// odometry. SteeringCoordinator keeps the commanded configuration admissible while the wheels
+// turn.
+#include <array>
+
+#include <Eigen/Core>
+
+#include "common/platform/platform_geometry.hpp"
+
+namespace tp {
+
+using WheelArray = std::array<double, kPlatformWheels>;
+
+// Admissible wheel configuration: azimuth eta (direction of translation) [rad], altitude zeta
+// (share of rotation, +-pi/2 = pure rotation) [rad], generalised velocity omega >= 0 [m/s].
+struct SphereVelocity {
+  double eta = 0, zeta = 0, omega = 0;
+};
+
+// (xdot, ydot, psidot) -> (eta, zeta, omega) with omega = |(xdot, ydot, psidot / kappa)|, so
+// |omega| = |v| for translations and |kappa omega| = |psidot| for rotations. kappa > 0 [1/m].
+SphereVelocity ToSphere(const Eigen::Vector3d& v, double kappa);
+Eigen::Vector3d FromSphere(const SphereVelocity& s, double kappa);
+
+// eq. (11): velocity vector v_i (cos phi_i, sin phi_i) of the wheel at p_PW (in P).
+Eigen::Vector2d WheelVelocity(const SphereVelocity& s, const Eigen::Vector2d& p_PW, double kappa);
+
+// The same from (xdot, ydot, psidot) directly: (xdot - psidot y, ydot + psidot x).
+Eigen::Vector2d WheelVelocity(const Eigen::Vector3d& v, const Eigen::Vector2d& p_PW);
+
+// Steering angle and speed that realise wheel velocity w, choosing among phi + k pi (k = -2..2)
+// the angle nearest `phi_prev` within [-phi_max, phi_max] (a wheel drives backwards rather than
+// turn by 180 deg); returns false and keeps phi_prev (speed 0) when |w| < min_speed.
+bool WheelAngleAndSpeed(const Eigen::Vector2d& w, double phi_prev, double phi_max,
+                        double min_speed, double* phi, double* speed);
+
+// Least-squares platform velocity (xdot, ydot, psidot) in P from the wheels' measured angles and
+// speeds (weight 0 drops a wheel; at least two wheels with weight > 0 are needed, else zero and
+// false). *residual_rms [m/s]: RMS misfit of the wheel velocity vectors (slip, non-admissible
+// configuration), if given.
+bool PlatformVelocityFromWheels(const WheelGeometry& g, const WheelArray& angle,
+                                const WheelArray& speed, const WheelArray& weight,
+                                Eigen::Vector3d* v, double* residual_rms = nullptr);
+
+// Instantaneous centre of rotation in P of a motion with psidot != 0; false for translations.
+bool InstantaneousCentre(const Eigen::Vector3d& v, Eigen::Vector2d* c);
+
+// kappa_G default: 1 / (largest wheel distance from the centre), so the fastest wheel runs at
+// |omega| in pure rotation as in pure translation.
+double DefaultKappa(const WheelGeometry& g);
+
+struct SteeringConfig {
+  double rate_limit = 1.5;         // commanded steering rate of any wheel while moving [rad/s]
+  double sphere_rate_max = 4.0;    // bound on the configuration's motion on the sphere [rad/s]
+  double align_full_error = 0.05;  // measured-vs-commanded steering error for full speed [rad]
+  double align_stop_error = 0.25;  // error at which the wheels stop driving [rad]
+  double rest_speed = 0.01;        // |omega| below which the platform counts as resting [m/s]
+};
+
+struct WheelCommand {
+  WheelArray angle{};   // steering angles phi_i [rad]
+  WheelArray speed{};   // wheel ground speeds v_i [m/s]
+  Eigen::Vector3d v_cmd = Eigen::Vector3d::Zero();  // platform velocity these realise, in P
+  bool steering_wait = false;  // slowed or held because the wheels have not turned yet
+  bool speed_limited = false;  // scaled down so no wheel exceeds its speed limit
+};
+
+// Turns desired platform velocities into wheel setpoints that stay an admissible configuration
+// (all wheel normals through one point) at every cycle:
+//  - the commanded configuration u (unit vector (cos zeta cos eta, cos zeta sin eta, sin zeta))
+//    moves towards the desired one along a great circle, by at most sphere_rate_max dt and so
+//    that no wheel's steering angle changes faster than rate_limit; when the desired direction
+//    is more than 90 deg away the platform drives it backwards (omega < 0) instead of steering;
+//  - at rest the configuration jumps to the desired one and the wheels turn on the spot;
+//  - the speed is the desired speed projected on u, scaled down while any wheel's measured angle
+//    lags its command (full speed below align_full_error, zero above align_stop_error), and so
+//    that no wheel exceeds geometry.speed_max.
+// Never allocates or throws.
+class SteeringCoordinator {
+ public:
+  SteeringCoordinator(const WheelGeometry& geometry, double kappa, const SteeringConfig& config);
+  // Initialises the commanded angles from measured ones (the first command turns from there).
+  void Reset(const WheelArray& measured_angle);
+  // v_des: desired (xdot, ydot, psidot) in P; measured steering angles; dt > 0 [s].
+  WheelCommand Update(const Eigen::Vector3d& v_des, const WheelArray& measured_angle, double dt);
+  const Eigen::Vector3d& configuration() const { return u_; }  // the unit vector u
+  double omega() const { return omega_; }
+
+ private:
+  // Wheel angles of configuration u relative to the previous commanded angles; returns the
+  // largest angle change [rad]. signs_: +1 forward, -1 backward per wheel, valid_: |w_i| > 0.
+  double Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
+                std::array<bool, kPlatformWheels>* valid) const;
+
+  WheelGeometry g_;
+  double kappa_;
+  SteeringConfig c_;
+  Eigen::Vector3d u_{1, 0, 0};
+  double omega_ = 0;
+  WheelArray angle_{};  // previous commanded angles
+};
+
+}  // namespace tp

@@ -1,0 +1,69 @@
+# tp-platform: position optimisation, platform controller, wheel kinematics and the CAN wheel
+# modules (master/platform/README.md). The `wheels` section describes the hardware and is also
+# read by the simulated wheel modules in tp-master-sim. Every key is optional (defaults shown).
+
+rate_hz: 250                 # control and CAN cycle [Hz], 250..500; bus load must stay < 60 %
+
+wheels:                      # four steer-and-drive modules, order FL, FR, RL, RR (front = +x_P)
+  positions:                 # steering axis positions in P [m]
+    fl: [0.35, 0.30]
+    fr: [0.35, -0.30]
+    rl: [-0.35, 0.30]
+    rr: [-0.35, -0.30]
+  steer_angle_max: 2.9       # mechanical steering range |phi| [rad]
+  steer_rate_max: 3.0        # [rad/s]
+  steer_accel_max: 30.0      # [rad/s^2]
+  speed_max: 1.8             # wheel ground speed [m/s]
+  accel_max: 3.0             # wheel ground acceleration [m/s^2]
+  encoder_counts_per_m: 20000
+
+can:
+  backend: lcm               # lcm (CAN_PLATFORM_TX/RX, simulation) | socketcan
+  interface: can0            # SocketCAN interface (backend socketcan)
+  bitrate: 1000000           # [bit/s], for the bus-load check
+  status_timeout_s: 0.04     # a module whose STATUS is older than this is stale: the platform stops
+
+strategy: manipulability     # manipulability (eq. 17-22) | arm_workspace (Fig. 10)
+
+optimisation:
+  d_P: 0.4                   # arm base spacing [m], used until both arms report p_PN_P
+  n_P: 0.2                   # arm base offset along x_P [m], likewise
+  coincident_distance: 0.02  # handles closer than this: keep the heading [m]
+  reach_radius: 0.68         # horizontal reach of an arm from its base [m]
+
+arm_workspace:               # semicircle around each shoulder, in front of the torso
+  radius: 0.65               # human arm workspace radius [m]
+  inner_radius_min: 0.25     # inner region: handles nearer the shoulder are pushed out to here [m]
+  inner_radius_max: 0.50     # handles farther out are pulled in to here [m]
+  inner_half_angle_deg: 80   # inner region: +-this much from the forward direction
+
+controller:
+  gain_translation: 1.5      # [1/s]
+  gain_rotation: 1.5         # [1/s]
+  deadband_translation: 0.01 # [m]
+  deadband_rotation_deg: 1.0
+  speed_max: 0.8             # translational speed bound [m/s] (platform top speed 1.5 m/s)
+  yaw_rate_max: 1.0          # [rad/s]
+  accel_max: 1.0             # [m/s^2]
+  yaw_accel_max: 2.0         # [rad/s^2]
+  stop_decel: 1.5            # controlled stop (e-stop, stale inputs, wheel fault) [m/s^2]
+  stop_yaw_decel: 3.0        # [rad/s^2]
+
+kinematics:
+  kappa: 0                   # kappa_G of eq. (11) [1/m]; 0: 1 / largest wheel radius
+
+steering:
+  rate_limit: 1.5            # commanded steering rate while moving [rad/s] (<= wheels.steer_rate_max)
+  sphere_rate_max: 4.0       # motion of the wheel configuration on the unit sphere [rad/s]
+  align_full_error: 0.05     # steering error below which the wheels drive at full speed [rad]
+  align_stop_error: 0.25     # steering error at which they stop and wait [rad]
+
+odometry:
+  tracking_time_constant_s: 0.3  # complementary filter towards TRACKING_PLATFORM [s]
+  tracking_max_age_s: 0.1        # older tracked poses are not fused [s]
+  reset_distance: 0.5            # a tracked pose this far off resets the estimate [m]
+  reset_angle_deg: 30
+
+inputs:
+  handle_timeout_s: 0.05     # HAPTIC_<S>_STATE older than this: stop
+  operator_timeout_s: 0.2    # TRACKING_OPERATOR older than this: manipulability strategy
