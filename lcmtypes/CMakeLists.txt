@@ -2,9 +2,20 @@
 file(GLOB TP_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
 
 lcm_wrap_types(
-  CPP_HEADERS tp_cpp_headers
-  DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp
+  CPP_HEADERS tp_cpp_raw_headers
+  DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp-raw
   ${TP_LCM_FILES})
+# The build uses hardened copies of the generated decoders (see harden_cpp.py: hostile string
+# lengths and array counts are rejected instead of throwing or allocating gigabytes).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(tp_cpp_headers "")
+foreach(_raw ${tp_cpp_raw_headers})
+  string(REPLACE "/cpp-raw/" "/cpp/" _hardened "${_raw}")
+  add_custom_command(OUTPUT ${_hardened}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/harden_cpp.py ${_raw} ${_hardened}
+    DEPENDS ${_raw} ${CMAKE_CURRENT_SOURCE_DIR}/harden_cpp.py)
+  list(APPEND tp_cpp_headers ${_hardened})
+endforeach()
 lcm_add_library(tp_lcmtypes CPP ${tp_cpp_headers})
 target_include_directories(tp_lcmtypes INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/cpp>)
 target_link_libraries(tp_lcmtypes INTERFACE lcm)

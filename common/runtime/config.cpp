@@ -111,10 +111,20 @@ std::vector<ConfigNode> ConfigNode::Children(const std::string& key) const {
   return out;
 }
 
+namespace {
+// Map keys must be plain scalars; YAML also allows lists and maps as keys, which no config uses.
+std::string KeyText(const YAML::Node& key, const std::string& file) {
+  if (!key.IsScalar()) {
+    throw ConfigError(file + ": a map key is not a plain name (complex YAML keys are not supported)");
+  }
+  return key.Scalar();
+}
+}  // namespace
+
 std::vector<std::string> ConfigNode::Keys() const {
   std::vector<std::string> keys;
   if (!node_.IsMap()) return keys;
-  for (auto it = node_.begin(); it != node_.end(); ++it) keys.push_back(it->first.as<std::string>());
+  for (auto it = node_.begin(); it != node_.end(); ++it) keys.push_back(KeyText(it->first, state_->file));
   return keys;
 }
 
@@ -122,7 +132,7 @@ void ConfigNode::CollectUnused(const YAML::Node& node, const std::string& prefix
                                std::vector<std::string>* out) const {
   if (!node.IsMap()) return;
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string k = it->first.as<std::string>();
+    const std::string k = KeyText(it->first, state_->file);
     const std::string p = prefix.empty() ? k : prefix + "." + k;
     if (!state_->used.count(p)) {
       out->push_back(p);

@@ -75,8 +75,12 @@ int MemoryBus::Handle(int timeout_ms) {
   {
     std::unique_lock<std::mutex> lock(medium_->mutex);
     auto& queue = medium_->queues[endpoint_];
-    medium_->cv.wait_for(lock, std::chrono::milliseconds(timeout_ms),
-                         [&] { return !queue.empty(); });
+    // No wait at all for timeout 0: a zero-timeout condition wait still sleeps in the kernel
+    // (timer slack, ~50-150 us), which made every HandleAll() that slow.
+    if (timeout_ms > 0) {
+      medium_->cv.wait_for(lock, std::chrono::milliseconds(timeout_ms),
+                           [&] { return !queue.empty(); });
+    }
     batch.swap(queue);
   }
   int n = 0;

@@ -66,6 +66,18 @@ struct Sample {
 template <class Msg>
 using Validator = std::function<std::string(const Msg&)>;
 
+// Decodes and validates one message; returns "" when accepted, else the reason. Never throws:
+// a decoder exception (hostile input) is a rejection like any other.
+template <class Msg>
+std::string DecodeAndValidate(const void* data, int size, const Validator<Msg>& validator, Msg* msg) {
+  try {
+    if (msg->decode(data, 0, size) != size) return "decode failed (wrong type or truncated)";
+    return validator ? validator(*msg) : std::string();
+  } catch (const std::exception& e) {
+    return std::string("decode failed: ") + e.what();
+  }
+}
+
 // Keeps the latest valid message of one channel. Thread-safe: the bus thread writes, the control
 // loop reads. Seq gaps are counted as lost messages; a seq that goes backwards is treated as a
 // publisher restart (counted, accepted).
@@ -117,12 +129,7 @@ class Subscriber {
  private:
   void OnRaw(const void* data, int size, double t) {
     Msg msg;
-    std::string reason;
-    if (msg.decode(data, 0, size) != size) {
-      reason = "decode failed (wrong type or truncated)";
-    } else if (validator_) {
-      reason = validator_(msg);
-    }
+    std::string reason = DecodeAndValidate(data, size, validator_, &msg);
     std::function<void(const Sample<Msg>&)> cb;
     Sample<Msg> copy;
     {
@@ -199,12 +206,7 @@ class QueueSubscriber {
  private:
   void OnRaw(const void* data, int size, double t) {
     Msg msg;
-    std::string reason;
-    if (msg.decode(data, 0, size) != size) {
-      reason = "decode failed";
-    } else if (validator_) {
-      reason = validator_(msg);
-    }
+    const std::string reason = DecodeAndValidate(data, size, validator_, &msg);
     std::lock_guard<std::mutex> lock(mutex_);
     if (!reason.empty()) {
       ++counters_.rejected;

@@ -95,6 +95,28 @@ TEST(MemoryBus, RejectsUndecodableAndInvalidMessages) {
   EXPECT_EQ(sub.last_reject_reason(), "decode failed (wrong type or truncated)");
 }
 
+// Regression (found by fuzz_lcm_decode): lcm-gen's decoder threw std::length_error on a string
+// length <= 0, which would have crashed the subscribing process; now a counted rejection.
+TEST(MemoryBus, HostileStringLengthsAndArrayCountsAreRejectedNotFatal) {
+  MemoryBus bus;
+  Subscriber<estop_t> sub(bus, "E");
+  estop_t e{};
+  e.source = "x";
+  std::vector<uint8_t> bytes(e.getEncodedSize());
+  e.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  // hash (8) + utime (8) + seq (8), then the big-endian int32 length of `source`.
+  for (int32_t len : {0, -1, -2147483647 - 1}) {
+    bytes[24] = static_cast<uint8_t>(len >> 24);
+    bytes[25] = static_cast<uint8_t>(len >> 16);
+    bytes[26] = static_cast<uint8_t>(len >> 8);
+    bytes[27] = static_cast<uint8_t>(len);
+    bus.Publish("E", bytes.data(), static_cast<int>(bytes.size()));
+  }
+  bus.HandleAll();
+  EXPECT_EQ(sub.counters().rejected, 3);
+  EXPECT_FALSE(sub.Latest().has_value());
+}
+
 TEST(MemoryBus, SharedMediumConnectsSeveralEndpoints) {
   auto a = std::make_unique<MemoryBus>();
   MemoryBus b(a->medium());
