@@ -1,0 +1,134 @@
+#pragma once
+// One ViSHaRD7 arm's admittance controller (Fig. 6): sensor wrench -> admittance (reference pose in
+// the room W) -> platform pose -> reference in the arm base N -> inverse function -> joint position
+// references. Bus-free and allocation-free: tp-haptic-arm (node.hpp) feeds it the latest messages,
+// tests feed it directly.
+//
+// Sign conventions:
+//  - f_operator: the wrench the operator's hand exerts on the handle (from the F/T sensor, offset
+//    and handle gravity removed, dead band applied).
+//  - REMOTE_<S>_WRENCH carries f_H, the wrench the remote hand exerts on the environment. The
+//    environment pushes back with -f_H; that is what the handle renders: f_environment = -f_H.
+//    Pushing into a remote wall with F gives f_H = F, f_environment = -F, net force 0: the
+//    handle stops and the operator feels F.
+//  - The admittance is driven by f_operator + f_environment + wall forces.
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "common/kinematics/vishard7.hpp"
+#include "master/haptic_arm/admittance.hpp"
+#include "master/haptic_arm/haptic_arm_config.hpp"
+#include "master/haptic_arm/walls.hpp"
+#include "common/runtime/node.hpp"
+#include "tp/haptic_command_t.hpp"
+#include "tp/haptic_sensor_t.hpp"
+#include "tp/haptic_state_t.hpp"
+#include "tp/platform_state_t.hpp"
+#include "tp/wrench_t.hpp"
+
+namespace tp {
+
+// The latest inputs of one cycle; a null pointer means "never received". Ages in seconds.
+struct ControllerInput {
+  double dt_s = 0.001;                       // time since the previous cycle
+  const haptic_sensor_t* sensor = nullptr;   // validated by the device
+  double sensor_age_s = INFINITY;
+  const platform_state_t* platform = nullptr;
+  double platform_age_s = INFINITY;
+  const wrench_t* feedback = nullptr;        // REMOTE_<S>_WRENCH
+  double feedback_age_s = INFINITY;
+  bool estop = false;                        // TP_ESTOP latched
+  bool loop_fault = false;                   // the control loop missed too many deadlines
+};
+
+enum class ArmMode : int8_t {
+  kStarting,  // no usable sensor data yet
+  kTare,      // averaging the force/torque sensor offset (handle must be free)
+  kRunning,   // admittance control
+  kHolding,   // stale/invalid sensor, device fault, saturation or loop fault: hold
+  kEstop,     // e-stop latched: hold until reset
+};
+
+struct ControllerOutput {
+  haptic_command_t command{};   // utime/seq left to the publisher
+  haptic_state_t state{};       // utime/seq left to the publisher
+  ArmMode mode = ArmMode::kStarting;
+  int8_t heartbeat_state = heartbeat_t::STARTING;
+  const std::string* status = nullptr;   // never null after Update
+};
+
+// Operator wrench from a raw sensor reading: removes the offset and the weight of the handle
+// beyond the sensor (mass at handle_com_E_m, gravity along -z_N), then applies the dead band
+// (|x| < band -> 0, else shrunk by band, so it is continuous). f, tau in E.
+void CompensateSensorWrench(const SensorConfig& sensor, const Eigen::Vector3d& offset_f,
+                            const Eigen::Vector3d& offset_tau, const Eigen::Matrix3d& R_NE,
+                            const Eigen::Vector3d& raw_f, const Eigen::Vector3d& raw_tau,
+                            Eigen::Vector3d* f_E, Eigen::Vector3d* tau_E);
+Eigen::Vector3d DeadBand(const Eigen::Vector3d& x, double band);
+
+class HapticArmController {
+ public:
+  explicit HapticArmController(const HapticArmConfig& config);
+
+  // One control cycle. Never throws, never allocates.
+  void Update(const ControllerInput& in, ControllerOutput* out);
+
+  ArmMode mode() const { return mode_; }
+  const Admittance& admittance() const { return admittance_; }
+  const HapticArmConfig& config() const { return config_; }
+  // Transitions of the sensor, platform and feedback streams into staleness.
+  int64_t stale_events() const {
+    return sensor_watch_.stale_events() + platform_watch_.stale_events() +
+           feedback_watch_.stale_events();
+  }
+  const Eigen::Vector3d& ft_offset_force() const { return offset_f_; }
+  const Eigen::Vector3d& ft_offset_torque() const { return offset_tau_; }
+
+ private:
+  double StepLength(double dt_s) const;
+  void UpdatePlatform(const ControllerInput& in, int32_t* flags);
+  void RunAdmittance(const ControllerInput& in, int32_t* flags, Vector7d* q_cmd, Vector7d* qd_cmd);
+  void FillState(const ControllerInput& in, int32_t flags, ControllerOutput* out);
+
+  HapticArmConfig config_;
+  Eigen::Isometry3d X_PN_;
+  Admittance admittance_;
+  ArmMode mode_ = ArmMode::kStarting;
+
+  // Platform (PLATFORM_STATE): last good pose, velocity (zero while stale).
+  Eigen::Isometry3d X_WP_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d v_WP_W_ = Eigen::Vector3d::Zero();
+  double psi_dot_ = 0;
+  bool platform_fresh_ = false;
+  bool reanchor_ = false;
+
+  // Measurement of this cycle.
+  bool measured_ = false;
+  Vector7d q_meas_ = Vector7d::Zero();
+  Eigen::Isometry3d X_NE_meas_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d f_op_E_ = Eigen::Vector3d::Zero(), tau_op_E_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_env_W_ = Eigen::Vector3d::Zero(), tau_env_W_ = Eigen::Vector3d::Zero();
+
+  // Sensor offset and its tare.
+  Eigen::Vector3d offset_f_, offset_tau_;
+  bool tare_done_ = false;
+  double tare_time_s_ = 0;
+  int tare_count_ = 0;
+  Eigen::Vector3d tare_sum_f_ = Eigen::Vector3d::Zero(), tare_sum_tau_ = Eigen::Vector3d::Zero();
+
+  // Commanded joint references and the reference pose in N of the last cycle (for re-anchoring).
+  Vector7d q_cmd_;
+  Eigen::Vector3d p_ref_N_ = Eigen::Vector3d::Zero(), v_ref_N_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_ref_N_ = Eigen::Matrix3d::Identity();
+  double manipulability_ = 0;
+
+  const std::string kStatusRunning{""}, kStatusWaiting, kStatusTare{"taring force sensor"},
+      kStatusStale, kStatusFault{"device fault: holding"},
+      kStatusSaturated{"force/torque sensor saturated: holding"},
+      kStatusLoopFault{"control loop overrun fault: holding"}, kStatusEstop{"e-stop latched"};
+  StaleWatch sensor_watch_, platform_watch_, feedback_watch_;
+};
+
+}  // namespace tp

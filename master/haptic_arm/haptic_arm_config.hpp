@@ -1,0 +1,85 @@
+#pragma once
+// Configuration of tp-haptic-arm (config/haptic_arm.yaml documents every key with its default).
+// Shared with the operator simulation, which reads the same file for the model and the mounting.
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "common/kinematics/vishard7.hpp"
+#include "common/runtime/config.hpp"
+
+namespace tp {
+
+// Admittance (eq. 1 and Euler's equations). Translational mass/damping per horizontal and vertical
+// direction of W; rotational inertia/damping per principal axis of the handle frame E
+// (x roll = the handle axis, y pitch, z yaw).
+struct AdmittanceConfig {
+  double mass_horizontal_kg = 3.0, mass_vertical_kg = 3.0;
+  double damping_horizontal_Ns_m = 10.0, damping_vertical_Ns_m = 10.0;
+  Eigen::Vector3d inertia_kgm2{0.02, 0.02, 0.02};
+  Eigen::Vector3d damping_rot_Nms_rad{0.1, 0.1, 0.1};
+};
+
+// Virtual walls: springs/dampers that act on the admittance when the reference enters a band of
+// width margin inside the admissible set (workspace boundary and joint limits).
+struct WallConfig {
+  double margin_m = 0.03, stiffness_N_m = 3000.0, damping_Ns_m = 150.0;
+  double margin_rad = 0.15, stiffness_Nm_rad = 20.0, damping_Nms_rad = 1.0;
+};
+
+// Force/torque sensor processing: offset (configured, refined by a tare at start), gravity of the
+// handle beyond the sensor, dead band.
+struct SensorConfig {
+  double dead_band_N = 0.5, dead_band_Nm = 0.02;
+  double handle_mass_kg = 0.3;
+  Eigen::Vector3d handle_com_E_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_force_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_torque_Nm = Eigen::Vector3d::Zero();
+  bool tare_on_start = true;
+  double tare_duration_s = 0.2;
+  double gravity_m_s2 = 9.81;
+};
+
+struct TimeoutConfig {
+  // HAPTIC_<S>_SENSOR older than this: hold position. 20 ms suits the sim device over LCM on a
+  // shared machine; an in-process real driver can use 2-3 periods.
+  double sensor_s = 0.02;
+  double platform_s = 0.05;   // PLATFORM_STATE older than this: keep the last pose, zero velocity
+  double feedback_s = 0.05;   // REMOTE_<S>_WRENCH older than this: drop the feedback term
+};
+
+// Pose of the arm base N in the platform frame P (axes parallel to P by default).
+struct MountingConfig {
+  Eigen::Vector3d p_PN_P = Eigen::Vector3d::Zero();
+  double yaw_PN_rad = 0.0;
+  Eigen::Isometry3d X_PN() const;
+};
+
+struct HapticArmConfig {
+  std::string side = "left";        // "left" or "right"
+  Vishard7Model model;
+  ManipulabilityOptimum optimum;    // derived from model (r_opt, Fig. 8)
+  AdmittanceConfig admittance;
+  WallConfig walls;
+  SensorConfig sensor;
+  TimeoutConfig timeouts;
+  MountingConfig mounting;          // of this side
+  std::string device = "sim";       // device implementation: "sim"
+  double period_s = 0.001;          // control period (1 kHz)
+  double heartbeat_hz = 10.0;
+  double rate_limit_margin = 1.2;   // q_ref may change by at most margin * qd_max * dt per cycle
+
+  std::string SideUpper() const { return side == "left" ? "LEFT" : "RIGHT"; }
+  int8_t SideIndex() const { return side == "left" ? 0 : 1; }
+};
+
+// Default mounting per DEVELOPING.md: N_L at (n_P, -d_P/2), N_R at (n_P, +d_P/2) in P, with
+// d_P = 0.5 m, n_P = 0.15 m, base height 0.95 m.
+MountingConfig DefaultMounting(const std::string& side);
+
+// Reads the whole file's sections (model, admittance, walls, sensor, timeouts, device, loop and
+// both `left` and `right` mountings, so CheckAllKeysUsed() on `root` passes afterwards) and returns
+// the configuration of `side` ("left" or "right"). Throws ConfigError.
+HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& side);
+
+}  // namespace tp
