@@ -42,6 +42,7 @@ controller:
   gain_rotation: 1.5         # [1/s]
   deadband_translation: 0.01 # [m]
   deadband_rotation_deg: 1.0
+  min_speed: 0.005           # smaller P outputs count as zero: no re-steering to creep [m/s]
   speed_max: 0.8             # translational speed bound [m/s] (platform top speed 1.5 m/s)
   yaw_rate_max: 1.0          # [rad/s]
   accel_max: 1.0             # [m/s^2]

@@ -11,6 +11,9 @@ struct ControllerConfig {
   double gain_rotation = 1.5;        // [1/s]
   double deadband_translation = 0.01;  // [m]
   double deadband_rotation = 0.0175;   // [rad] (1 deg)
+  double min_speed = 0.005;          // P outputs with |(xdot, ydot, psidot / kappa)| below this
+                                     // count as zero, so the wheels are not re-steered to creep
+                                     // the last millimetres out of the dead band [m/s]
   double speed_max = 0.8;            // translational speed bound [m/s], <= kPlatformTopSpeed
   double yaw_rate_max = 1.0;         // [rad/s]
   double accel_max = 1.0;            // translational acceleration bound [m/s^2]

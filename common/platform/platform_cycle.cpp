@@ -37,6 +37,10 @@ CycleOutput PlatformCycle::Update(const CycleInput& in) {
     bool deadband = false;
     v = PoseToVelocity(Eigen::Vector3d(out.target.x, out.target.y, out.target.psi), c_.controller,
                        &deadband);
+    if (Eigen::Vector3d(v.x(), v.y(), v.z() / kappa_).norm() < c_.controller.min_speed) {
+      v.setZero();
+      deadband = true;
+    }
     if (deadband) out.target_flags |= platform_target_t::FLAG_DEADBAND;
   }
   if (in.stop) v.setZero();

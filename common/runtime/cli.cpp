@@ -1,5 +1,7 @@
 #include "common/runtime/cli.hpp"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include <exception>
@@ -40,6 +42,23 @@ int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* o,
     spdlog::error("{}", e.what());
   }
   return 1;
+}
+
+LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
+                         const std::function<void(const LoopTick&, const LoopStats&)>& cycle) {
+  LoopConfig config;
+  config.period_s = 1.0 / rate_hz;
+  config.rt_priority = options.rt_priority;
+  config.lock_memory = options.rt_priority > 0;
+  PeriodicLoop loop(config);
+  LoopStats stats;
+  const int64_t stats_every = std::max<int64_t>(1, static_cast<int64_t>(rate_hz / 20));
+  loop.Run([&](const LoopTick& tick) {
+    if (tick.cycle % stats_every == 0) stats = loop.Stats();
+    cycle(tick, stats);
+    return true;
+  });
+  return loop.Stats();
 }
 
 }  // namespace tp

@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/runtime/loop.hpp"
+
 namespace tp {
 
 // Common flags every process has.
@@ -21,6 +23,12 @@ void AddCommonOptions(CLI::App& app, CommonOptions* options);
 // Set-up exceptions (ConfigError, std::runtime_error) are printed as one line and give exit code 1.
 int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* options,
             const std::function<int()>& body);
+
+// Runs a process' control loop at rate_hz until a stop signal (SIGINT/SIGTERM): SCHED_FIFO and
+// locked memory when options.rt_priority > 0; `cycle` gets the tick and loop statistics refreshed
+// at 20 Hz (for the heartbeat). Returns the final statistics.
+LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
+                         const std::function<void(const LoopTick&, const LoopStats&)>& cycle);
 
 // Project version string.
 const char* Version();

@@ -1,0 +1,322 @@
+#include "master/platform/platform_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/geometry/geometry.hpp"
+
+namespace tp {
+namespace {
+
+const std::string kStatusRunning;
+const std::string kStatusEstop = "e-stop engaged: controlled stop until reset";
+const std::string kStatusOverrun = "loop overrun fault: stopped";
+const std::string kStatusWaitWheels = "waiting for the wheel modules to report";
+const std::string kStatusWaitHandles = "waiting for both HAPTIC_<S>_STATE";
+const std::string kStatusHandlesStale = "handle states stale: stopped";
+constexpr const char* kWheelNames[kPlatformWheels] = {"FL", "FR", "RL", "RR"};
+
+bool Within(const double* v, int n, double bound) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]) || std::abs(v[i]) > bound) return false;
+  return true;
+}
+
+Eigen::Vector2d Xy(const double p[3]) { return {p[0], p[1]}; }
+
+}  // namespace
+
+std::string ValidateHapticState(const haptic_state_t& m, int8_t side) {
+  if (m.side != side) return "side does not match the channel";
+  if (!Within(m.p_PE_P, 3, 3.0)) return "p_PE_P not finite or beyond 3 m";
+  if (!Within(m.p_PN_P, 3, 2.0)) return "p_PN_P not finite or beyond 2 m";
+  if (!AllFinite({m.q2, m.q3})) return "q2/q3 not finite";
+  if (!(m.r_opt >= 0.05 && m.r_opt <= 1.0)) return "r_opt outside 0.05..1 m";
+  return "";
+}
+
+std::string ValidateTrackingOperator(const tracking_operator_t& m) {
+  if (!Within(m.p_WT, 3, 100) || !Within(m.p_WSl, 3, 100) || !Within(m.p_WSr, 3, 100)) {
+    return "positions not finite or beyond 100 m";
+  }
+  if (!std::isfinite(m.yaw)) return "yaw not finite";
+  if (!(m.age_s >= 0 && m.age_s < 1e6)) return "age_s negative or not finite";
+  return "";
+}
+
+std::string ValidateTrackingPlatform(const tracking_platform_t& m) {
+  const double p[2] = {m.x, m.y};
+  if (!Within(p, 2, 100)) return "x/y not finite or beyond 100 m";
+  if (!AllFinite({m.psi, m.vx, m.vy, m.psi_dot})) return "not finite";
+  if (!(m.age_s >= 0 && m.age_s < 1e6)) return "age_s negative or not finite";
+  return "";
+}
+
+PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& config)
+    : c_(config),
+      can_(&can),
+      left_(bus, channels::HapticState("LEFT"),
+            [](const haptic_state_t& m) { return ValidateHapticState(m, haptic_state_t::LEFT); }),
+      right_(bus, channels::HapticState("RIGHT"),
+             [](const haptic_state_t& m) { return ValidateHapticState(m, haptic_state_t::RIGHT); }),
+      operator_(bus, channels::kTrackingOperator, ValidateTrackingOperator),
+      tracking_(bus, channels::kTrackingPlatform, ValidateTrackingPlatform),
+      estop_(bus, kProcessName, [this] { return wheel_fault_now_.load(); }),
+      reset_watch_(bus, channels::kEstop),
+      state_pub_(bus, channels::kPlatformState),
+      target_pub_(bus, channels::kPlatformTarget),
+      heartbeat_(bus, kProcessName),
+      cycle_(config.geometry, config.cycle),
+      estimator_(config.geometry, config.fusion),
+      mounting_(SymmetricMounting(config.fallback_d_P, config.fallback_n_P)),
+      left_watch_(config.handle_timeout_s),
+      right_watch_(config.handle_timeout_s),
+      tracking_watch_(config.tracking_max_age_s),
+      wheel_watch_{StaleWatch(config.status_timeout_s), StaleWatch(config.status_timeout_s),
+                   StaleWatch(config.status_timeout_s), StaleWatch(config.status_timeout_s)},
+      status_(&kStatusWaitWheels),
+      latched_status_(&kStatusWaitWheels) {
+  reset_watch_.OnMessage([this](const Sample<estop_t>& s) {
+    if (!s.msg.engage) reset_requested_.store(true);
+  });
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    wheel_silent_status_[i] = std::string("wheel module ") + kWheelNames[i] +
+                              " silent: stopped until a TP_ESTOP reset";
+    wheel_fault_status_[i] = std::string("wheel module ") + kWheelNames[i] +
+                             " reports a fault: stopped until a TP_ESTOP reset";
+  }
+}
+
+void PlatformNode::ReadCan(double now_s) {
+  for (int round = 0; round < 8; ++round) {
+    const int n = can_->Receive(rx_frames_.data(), kMaxFramesPerCycle);
+    for (int k = 0; k < n; ++k) {
+      wheelcan::Message m;
+      const wheelcan::DecodeResult r = wheelcan::DecodeForController(rx_frames_[k], &m);
+      can_counters_.Count(r);
+      if (r != wheelcan::DecodeResult::kOk) continue;
+      WheelFeedback& w = wheels_[m.wheel];
+      if (m.kind == wheelcan::Kind::kStatus) {
+        w.status = m.status;
+        w.last_status_s = now_s;
+        w.reported = true;
+      } else {
+        w.module_state = m.state;
+        w.last_heartbeat_s = now_s;
+      }
+    }
+    if (n < kMaxFramesPerCycle) break;
+  }
+}
+
+void PlatformNode::SendSetpoints(const WheelCommand& cmd, bool enable) {
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    wheelcan::Setpoint s;
+    s.angle = cmd.angle[i];
+    s.speed = enable ? cmd.speed[i] : 0.0;
+    s.enable = enable;
+    s.counter = counter_;
+    can_->Send(wheelcan::EncodeSetpoint(i, s));
+  }
+  can_->Send(wheelcan::EncodeSync(counter_));
+  ++counter_;
+}
+
+void PlatformNode::SendStop() {
+  WheelCommand hold;
+  for (int i = 0; i < kPlatformWheels; ++i) hold.angle[i] = wheels_[i].status.angle;
+  SendSetpoints(hold, false);
+}
+
+RxCounters PlatformNode::rx_counters() const {
+  RxCounters rx = left_.counters() + right_.counters() + operator_.counters() + tracking_.counters();
+  const CanBusCounters can = can_->counters();
+  rx.accepted += can_counters_.accepted;
+  rx.rejected += can_counters_.rejected() + can.rx_rejected;
+  rx.lost += can.rx_lost;
+  return rx;
+}
+
+void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
+  const double dt = std::clamp(dt_s, 1e-4, 0.05);
+  ReadCan(now_s);
+
+  // Wheel modules: freshness, faults, the latched stop.
+  WheelArray angle{}, speed{}, weight{};
+  bool all_fresh = true, all_reported = true, any_fatal = false;
+  int first_stale = -1, first_fatal = -1;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    const WheelFeedback& w = wheels_[i];
+    const bool fresh = wheel_watch_[i].Update(now_s - w.last_status_s);
+    angle[i] = w.status.angle;
+    speed[i] = w.status.speed;
+    weight[i] = fresh ? 1.0 : 0.0;
+    all_reported = all_reported && w.reported;
+    if (!fresh) {
+      all_fresh = false;
+      if (first_stale < 0) first_stale = i;
+    }
+    if (fresh && (w.status.faults & wheelcan::kFaultsFatal)) {
+      any_fatal = true;
+      if (first_fatal < 0) first_fatal = i;
+    }
+  }
+  if (!wheels_ready_ && all_reported && all_fresh) {
+    wheels_ready_ = true;
+    cycle_.Reset(angle);
+  }
+  if (wheels_ready_ && !wheel_latched_ && (first_stale >= 0 || first_fatal >= 0)) {
+    wheel_latched_ = true;
+    latched_flags_ = first_stale >= 0 ? int32_t{platform_state_t::FLAG_WHEEL_STALE}
+                                      : int32_t{platform_state_t::FLAG_WHEEL_FAULT};
+    latched_status_ = first_stale >= 0 ? &wheel_silent_status_[first_stale]
+                                       : &wheel_fault_status_[first_fatal];
+  }
+  const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal);
+  wheel_fault_now_.store(fault_now);
+  if (reset_requested_.exchange(false) && wheel_latched_ && !fault_now) {
+    wheel_latched_ = false;
+    latched_flags_ = 0;
+  }
+
+  // Pose estimate: odometry, then the tracked pose while it is fresh.
+  estimator_.Predict(angle, speed, weight, dt);
+  bool fused = false;
+  if (tracking_.Get(&tracking_sample_)) {
+    const tracking_platform_t& m = tracking_sample_.msg;
+    const double age = m.age_s + tracking_age_.Update(now_s, tracking_.counters().accepted);
+    fused = tracking_watch_.Update(m.stale ? INFINITY : age);
+    if (fused) estimator_.FuseTracking(m.x, m.y, m.psi, age, dt);
+  }
+
+  // Handles and the arm mounting they report.
+  const bool have_l = left_.Get(&left_sample_), have_r = right_.Get(&right_sample_);
+  const bool fresh_l = left_watch_.Update(have_l ? left_age_.Update(now_s, left_.counters().accepted) : INFINITY);
+  const bool fresh_r = right_watch_.Update(have_r ? right_age_.Update(now_s, right_.counters().accepted) : INFINITY);
+  const bool handles_fresh = fresh_l && fresh_r;
+  const haptic_state_t& ml = left_sample_.msg;
+  const haptic_state_t& mr = right_sample_.msg;
+  if (handles_fresh) {
+    handles_ready_ = true;
+    ArmMounting reported;
+    reported.p_PNl = Xy(ml.p_PN_P);
+    reported.p_PNr = Xy(mr.p_PN_P);
+    const Eigen::Vector2d across = reported.p_PNr - reported.p_PNl;
+    if (across.norm() >= 0.05 && across.y() > 0) {  // left base at smaller y_P (DEVELOPING.md)
+      mounting_ = reported;
+      mounting_from_arms_ = true;
+    }
+  }
+
+  CycleInput in;
+  in.handles_valid = handles_fresh;
+  in.p_PL = Xy(ml.p_PE_P);
+  in.p_PR = Xy(mr.p_PE_P);
+  in.mounting = mounting_;
+  in.r_opt = handles_fresh ? 0.5 * (ml.r_opt + mr.r_opt) : 0.42;
+  if (operator_.Get(&operator_sample_)) {
+    const tracking_operator_t& m = operator_sample_.msg;
+    const double age = m.age_s + operator_age_.Update(now_s, operator_.counters().accepted);
+    in.operator_valid = !m.stale && age <= c_.operator_timeout_s;
+    const double c = std::cos(estimator_.psi()), s = std::sin(estimator_.psi());
+    auto to_P = [&](const double p[3]) {
+      const double dx = p[0] - estimator_.x(), dy = p[1] - estimator_.y();
+      return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+    };
+    in.p_PSl = to_P(m.p_WSl);
+    in.p_PSr = to_P(m.p_WSr);
+    in.forward = WrapAngle(m.yaw - estimator_.psi());
+  }
+  const bool estop = estop_.engaged();
+  const bool stop = estop || stats.overrun_fault || !handles_fresh || !wheels_ready_ ||
+                    wheel_latched_ || fault_now;
+  in.stop = stop;
+  in.measured_angle = angle;
+  in.dt = dt;
+  const CycleOutput out = cycle_.Update(in);
+  const bool at_rest = out.wheels.v_cmd.isZero();
+  SendSetpoints(out.wheels, !(stop && at_rest));
+
+  // State and target.
+  int32_t flags = latched_flags_;
+  if (estop) flags |= platform_state_t::FLAG_ESTOP;
+  if (!all_fresh) flags |= platform_state_t::FLAG_WHEEL_STALE;
+  if (any_fatal) flags |= platform_state_t::FLAG_WHEEL_FAULT;
+  if (!handles_fresh) flags |= platform_state_t::FLAG_HANDLES_STALE;
+  if (!fused) flags |= platform_state_t::FLAG_TRACKING_STALE;
+  if (out.wheels.steering_wait) flags |= platform_state_t::FLAG_STEERING_WAIT;
+  if (out.velocity_limited || out.wheels.speed_limited) flags |= platform_state_t::FLAG_VEL_LIMIT;
+  if (out.acceleration_limited) flags |= platform_state_t::FLAG_ACC_LIMIT;
+  if (stop && at_rest) flags |= platform_state_t::FLAG_STOPPED;
+
+  state_.x = estimator_.x();
+  state_.y = estimator_.y();
+  state_.psi = estimator_.psi();
+  const Eigen::Vector3d v_W = estimator_.v_W();
+  state_.vx = v_W.x();
+  state_.vy = v_W.y();
+  state_.psi_dot = v_W.z();
+  state_.cmd_vx = out.wheels.v_cmd.x();
+  state_.cmd_vy = out.wheels.v_cmd.y();
+  state_.cmd_psi_dot = out.wheels.v_cmd.z();
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    state_.wheel_angle[i] = angle[i];
+    state_.wheel_speed[i] = speed[i];
+    state_.wheel_angle_cmd[i] = out.wheels.angle[i];
+    state_.wheel_speed_cmd[i] = out.wheels.speed[i];
+  }
+  state_.tracking_fused = fused;
+  state_.flags = flags;
+
+  const OptimalPose& t = out.target;
+  const double c = std::cos(state_.psi), s = std::sin(state_.psi);
+  target_.x_rel = t.x;
+  target_.y_rel = t.y;
+  target_.psi_rel = t.psi;
+  target_.x = state_.x + c * t.x - s * t.y;
+  target_.y = state_.y + s * t.x + c * t.y;
+  target_.psi = WrapAngle(state_.psi + t.psi);
+  target_.p_PL_eff[0] = out.p_PL_eff.x();
+  target_.p_PL_eff[1] = out.p_PL_eff.y();
+  target_.p_PR_eff[0] = out.p_PR_eff.x();
+  target_.p_PR_eff[1] = out.p_PR_eff.y();
+  target_.n_opt = t.n_opt;
+  target_.strategy = static_cast<int8_t>(out.strategy_used);
+  target_.flags = out.target_flags;
+
+  // Heartbeat state: the most severe condition wins.
+  if (stats.overrun_fault) {
+    hb_state_ = heartbeat_t::FAULT;
+    status_ = &kStatusOverrun;
+  } else if (estop) {
+    hb_state_ = heartbeat_t::ESTOPPED;
+    status_ = &kStatusEstop;
+  } else if (wheel_latched_) {
+    hb_state_ = heartbeat_t::SAFE_STOP;
+    status_ = latched_status_;
+  } else if (!wheels_ready_) {
+    hb_state_ = heartbeat_t::STARTING;
+    status_ = &kStatusWaitWheels;
+  } else if (!handles_ready_) {
+    hb_state_ = heartbeat_t::STARTING;
+    status_ = &kStatusWaitHandles;
+  } else if (!handles_fresh) {
+    hb_state_ = heartbeat_t::SAFE_STOP;
+    status_ = &kStatusHandlesStale;
+  } else {
+    hb_state_ = heartbeat_t::RUNNING;
+    status_ = &kStatusRunning;
+  }
+  Publish(now_s, stats);
+}
+
+void PlatformNode::Publish(double now_s, const LoopStats& stats) {
+  state_pub_.Publish(state_);
+  target_pub_.Publish(target_);
+  int64_t stale_events = left_watch_.stale_events() + right_watch_.stale_events() +
+                         tracking_watch_.stale_events();
+  for (const StaleWatch& w : wheel_watch_) stale_events += w.stale_events();
+  heartbeat_.Update(now_s, hb_state_, *status_, stats, rx_counters(), stale_events, state_.flags);
+}
+
+}  // namespace tp

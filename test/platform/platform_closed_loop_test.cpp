@@ -1,0 +1,339 @@
+// tp-platform's library driving the simulated wheel modules (tp_wheel_sim) in one process over an
+// in-memory LCM: convergence, stops and their latches, input validation. Simulated time, no sleeps.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/can/can_bus.hpp"
+#include "common/runtime/node.hpp"
+#include "master/platform/platform_node.hpp"
+#include "master/wheel_sim/platform_sim.hpp"
+#include "test/platform/fake_arms.hpp"
+
+namespace tp {
+namespace {
+
+using Eigen::Vector2d;
+using platform_test::FakeArms;
+using ::testing::HasSubstr;
+
+struct Rig {
+  explicit Rig(PlatformNodeConfig config = LoadPlatformNodeConfig(ConfigNode::Empty()),
+               PlatformSimConfig sim_config = PlatformSimConfig{})
+      : cfg(config),
+        world(node_bus.medium()),
+        node_can(node_bus, channels::kCanTx, channels::kCanRx),
+        sim_can(world, channels::kCanRx, channels::kCanTx),
+        node(node_bus, node_can, cfg),
+        sim(sim_config),
+        left(world, channels::HapticState("LEFT")),
+        right(world, channels::HapticState("RIGHT")),
+        tracking(world, channels::kTrackingPlatform),
+        estop(world, channels::kEstop),
+        heartbeat(world, channels::kHeartbeat) {
+    platform_test::OptimalHandlesInP(arms.mounting, arms.r_opt, 0.4, &arms.p_WL, &arms.p_WR);
+  }
+
+  // One 4 ms controller cycle with four 1 ms simulation steps.
+  void Cycle() {
+    arms.p_WL += 0.004 * handle_velocity;
+    arms.p_WR += 0.004 * handle_velocity;
+    world.HandleAll();
+    CanFrame frames[64];
+    for (int n; (n = sim_can.Receive(frames, 64)) > 0;) {
+      for (int i = 0; i < n; ++i) sim.OnFrame(frames[i]);
+    }
+    std::vector<CanFrame> out;
+    for (int j = 0; j < 4; ++j) sim.Step(0.001, &out);
+    for (const CanFrame& f : out) sim_can.Send(f);
+    if (publish_handles) {
+      haptic_state_t l = arms.State(haptic_state_t::LEFT, sim.x(), sim.y(), sim.psi());
+      haptic_state_t r = arms.State(haptic_state_t::RIGHT, sim.x(), sim.y(), sim.psi());
+      left.Publish(l);
+      right.Publish(r);
+    }
+    if (publish_tracking) {
+      tracking_platform_t t{};
+      t.x = sim.x();
+      t.y = sim.y();
+      t.psi = sim.psi();
+      tracking.Publish(t);
+    }
+    node_bus.HandleAll();
+    node.Step(t, 0.004, stats);
+    t += 0.004;
+  }
+  void Run(double seconds) {
+    for (int k = 0; k < static_cast<int>(std::lround(seconds / 0.004)); ++k) Cycle();
+  }
+  void SendEstop(bool engage) {
+    estop_t m{};
+    m.source = "test";
+    m.engage = engage;
+    estop.Publish(m);
+  }
+  double Speed() const { return std::hypot(sim.vx(), sim.vy()); }
+  // Distance of each handle from its arm base in the true platform frame, minus r_opt.
+  double WorstROptError() const {
+    double worst = 0;
+    for (int8_t side : {haptic_state_t::LEFT, haptic_state_t::RIGHT}) {
+      const haptic_state_t m = arms.State(side, sim.x(), sim.y(), sim.psi());
+      worst = std::max(worst, std::abs(std::hypot(m.p_NE_N[0], m.p_NE_N[1]) - arms.r_opt));
+    }
+    return worst;
+  }
+
+  PlatformNodeConfig cfg;
+  MemoryBus node_bus, world;
+  LcmCanBus node_can, sim_can;
+  PlatformNode node;
+  PlatformSim sim;
+  Publisher<haptic_state_t> left, right;
+  Publisher<tracking_platform_t> tracking;
+  Publisher<estop_t> estop;
+  Subscriber<heartbeat_t> heartbeat;
+  FakeArms arms;
+  LoopStats stats;
+  bool publish_handles = true, publish_tracking = true;
+  Vector2d handle_velocity = Vector2d::Zero();  // the operator walking [m/s in W]
+  double t = 100.0;
+};
+
+TEST(PlatformClosedLoop, WaitsForTheWheelModulesBeforeMoving) {
+  Rig rig;
+  rig.sim.SetModuleSilent(0, true);
+  rig.arms.p_WL.x() += 0.3;
+  rig.arms.p_WR.x() += 0.3;
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::STARTING);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_STALE);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_STOPPED);
+  EXPECT_EQ(rig.sim.x(), 0.0);
+  rig.sim.SetModuleSilent(0, false);
+  rig.Run(0.5);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  EXPECT_GT(rig.sim.x(), 0.05);
+}
+
+// Handles displaced by 0.3 m (diagonally) and the handle line turned by 10 deg: the platform
+// drives until both handles are back on the r_opt circle of their arm bases.
+TEST(PlatformClosedLoop, BringsDisplacedHandlesBackToTheOptimum) {
+  Rig rig;
+  const Vector2d shift(0.3 * std::cos(0.5), 0.3 * std::sin(0.5));
+  const Vector2d mid = 0.5 * (rig.arms.p_WL + rig.arms.p_WR) + shift;
+  const double a = 10 * M_PI / 180;
+  auto turn = [&](const Vector2d& p) {
+    const double dx = p.x() + shift.x() - mid.x(), dy = p.y() + shift.y() - mid.y();
+    return Vector2d(mid.x() + std::cos(a) * dx - std::sin(a) * dy,
+                    mid.y() + std::sin(a) * dx + std::cos(a) * dy);
+  };
+  rig.arms.p_WL = turn(rig.arms.p_WL);
+  rig.arms.p_WR = turn(rig.arms.p_WR);
+  ASSERT_GT(rig.WorstROptError(), 0.15);
+  double top_speed = 0;
+  for (int k = 0; k < 1500; ++k) {  // 6 s
+    rig.Cycle();
+    top_speed = std::max(top_speed, rig.Speed());
+  }
+  EXPECT_LE(top_speed, rig.cfg.cycle.controller.speed_max + 1e-6);
+  // The bound: dead band 1 cm and 1 deg, plus the P output below min_speed (0.005 / 1.5 = 3 mm):
+  // the platform within 1.5 cm and 1.5 deg of the optimum, each handle within 2 cm of its r_opt
+  // circle (1.5 deg of heading moves a handle 0.2 m off the centre line by 5 mm).
+  EXPECT_LT(rig.WorstROptError(), 0.02);
+  EXPECT_NEAR(rig.sim.psi(), a, 1.5 * M_PI / 180);
+  EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
+  EXPECT_LT(std::abs(rig.node.target().psi_rel), 1.5 * M_PI / 180);
+  EXPECT_LT(rig.Speed(), 1e-3);
+  // The estimate follows the true pose.
+  EXPECT_NEAR(rig.node.state().x, rig.sim.x(), 0.005);
+  EXPECT_NEAR(rig.node.state().y, rig.sim.y(), 0.005);
+  EXPECT_TRUE(rig.node.state().tracking_fused);
+}
+
+TEST(PlatformClosedLoop, UsesTheMountingTheArmsReport) {
+  Rig rig;
+  rig.arms.mounting = SymmetricMounting(0.5, 0.15);
+  platform_test::OptimalHandlesInP(rig.arms.mounting, rig.arms.r_opt, 0.45, &rig.arms.p_WL, &rig.arms.p_WR);
+  rig.Run(2.0);
+  EXPECT_TRUE(rig.node.mounting_from_arms());
+  EXPECT_NEAR(rig.node.mounting().d_P(), 0.5, 1e-12);
+  EXPECT_NEAR(rig.node.mounting().n_P(), 0.15, 1e-12);
+  // Already optimal for that mounting (not for the config's d_P = 0.4): the platform stays.
+  EXPECT_LT(std::hypot(rig.sim.x(), rig.sim.y()), 0.005);
+}
+
+// The operator walks off faster than the platform's speed bound: it follows at top speed.
+void DriveFast(Rig* rig) {
+  rig->handle_velocity = Vector2d(0.85, 0.0);
+  rig->Run(2.5);
+  ASSERT_NEAR(std::hypot(rig->node.state().cmd_vx, rig->node.state().cmd_vy),
+              rig->cfg.cycle.controller.speed_max, 1e-9);
+  rig->handle_velocity.setZero();  // the operator stops, about 0.6 m ahead of the optimum
+}
+
+TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.sim.SetModuleSilent(1, true);
+  double prev = rig.node.state().cmd_vx;
+  int cycles = 0;
+  while (!(rig.node.state().flags & platform_state_t::FLAG_STOPPED) && cycles < 500) {
+    rig.Cycle();
+    const double v = rig.node.state().cmd_vx;
+    EXPECT_LE(prev - v, rig.cfg.cycle.controller.stop_decel * 0.004 + 1e-9);  // controlled
+    prev = v;
+    ++cycles;
+  }
+  // Status timeout 40 ms, then 0.8 m/s at 1.5 m/s^2: about 0.57 s.
+  EXPECT_NEAR(cycles * 0.004, 0.04 + 0.8 / 1.5, 0.03);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::SAFE_STOP);
+  EXPECT_THAT(rig.node.status(), HasSubstr("FR"));
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_STALE);
+  // The module returns: still stopped (latched) ...
+  rig.sim.SetModuleSilent(1, false);
+  rig.Run(1.0);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  EXPECT_LT(rig.Speed(), 0.02);
+  // ... until a reset; then it drives to the optimum again.
+  const double error_stopped = std::hypot(rig.node.target().x_rel, rig.node.target().y_rel);
+  EXPECT_GT(error_stopped, 0.1);
+  rig.SendEstop(false);
+  rig.Run(5.0);  // the stop left the platform yawed: heading and position converge together
+  EXPECT_FALSE(rig.node.wheel_stop_latched());
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
+}
+
+TEST(PlatformClosedLoop, AResetIsRefusedWhileAModuleIsStillSilent) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.sim.SetModuleSilent(3, true);
+  rig.Run(1.0);
+  rig.SendEstop(false);
+  rig.Run(0.5);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  EXPECT_THAT(rig.node.status(), HasSubstr("RR"));
+}
+
+TEST(PlatformClosedLoop, AFaultingWheelModuleStopsThePlatform) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.sim.SetModuleFaults(2, wheelcan::kFaultDriveOvercurrent);
+  rig.Run(1.0);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_FAULT);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_STOPPED);
+  EXPECT_THAT(rig.node.status(), HasSubstr("RL reports a fault"));
+}
+
+TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.SendEstop(true);
+  double prev = rig.node.state().cmd_vx;
+  for (int k = 0; k < 250; ++k) {
+    rig.Cycle();
+    EXPECT_LE(prev - rig.node.state().cmd_vx, rig.cfg.cycle.controller.stop_decel * 0.004 + 1e-9);
+    prev = rig.node.state().cmd_vx;
+  }
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::ESTOPPED);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_ESTOP);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_STOPPED);
+  const double x_stopped = rig.sim.x();
+  rig.Run(1.0);
+  EXPECT_NEAR(rig.sim.x(), x_stopped, 1e-3);
+  rig.SendEstop(false);
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  EXPECT_GT(rig.sim.x(), x_stopped + 0.2);
+}
+
+TEST(PlatformClosedLoop, StaleHandleStatesStopThePlatformAndFreshOnesResume) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.publish_handles = false;
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::SAFE_STOP);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_HANDLES_STALE);
+  EXPECT_LT(rig.Speed(), 1e-3);
+  const double x_stopped = rig.sim.x();
+  rig.publish_handles = true;
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  EXPECT_GT(rig.sim.x(), x_stopped + 0.1);  // 0.29 m to go at the restart
+}
+
+TEST(PlatformClosedLoop, RejectsAndCountsInvalidInputs) {
+  Rig rig;
+  rig.Run(0.2);
+  haptic_state_t bad = rig.arms.State(haptic_state_t::LEFT, 0, 0, 0);
+  bad.p_PE_P[0] = NAN;
+  rig.left.Publish(bad);
+  bad = rig.arms.State(haptic_state_t::LEFT, 0, 0, 0);
+  rig.right.Publish(bad);  // a left state on the right channel
+  CanFrame wrong = wheelcan::EncodeStatus(0, wheelcan::Status{});
+  wrong.dlc = 4;
+  for (int i = 4; i < 8; ++i) wrong.data[i] = 0;
+  rig.sim_can.Send(wrong);
+  CanFrame unknown;
+  unknown.id = 0x123;
+  rig.sim_can.Send(unknown);
+  rig.Run(0.5);
+  EXPECT_EQ(rig.node.can_counters().bad_length, 1);
+  EXPECT_EQ(rig.node.can_counters().bad_id, 1);
+  EXPECT_EQ(rig.node.rx_counters().rejected, 4);
+  ASSERT_TRUE(rig.heartbeat.Latest().has_value());
+  EXPECT_EQ(rig.heartbeat.Latest()->msg.rx_rejected, 4);
+  EXPECT_EQ(rig.heartbeat.Latest()->msg.process, "tp-platform");
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);  // rejected, not fatal
+}
+
+// Odometry drifts when the wheels' ground speed differs from what they report; the tracked pose
+// removes the drift.
+TEST(PlatformClosedLoop, FusesTheTrackedPoseAgainstOdometryDrift) {
+  PlatformSimConfig sim_config;
+  sim_config.ground_speed_scale = 0.95;
+  for (bool track : {false, true}) {
+    Rig rig(LoadPlatformNodeConfig(ConfigNode::Empty()), sim_config);
+    rig.publish_tracking = track;
+    DriveFast(&rig);
+    rig.Run(2.0);
+    const double error = std::abs(rig.node.state().x - rig.sim.x());
+    if (track) {
+      EXPECT_LT(error, 0.02);  // bias 0.04 m/s x tau 0.3 s = 1.2 cm
+      EXPECT_FALSE(rig.node.state().flags & platform_state_t::FLAG_TRACKING_STALE);
+    } else {
+      EXPECT_GT(error, 0.1);  // 5 % of about 3 m
+      EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_TRACKING_STALE);
+    }
+  }
+}
+
+TEST(PlatformClosedLoop, ArmWorkspaceStrategyFollowsTheOperatorsShoulders) {
+  PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::LoadString("strategy: arm_workspace"));
+  Rig rig(cfg);
+  rig.Run(1.0);
+  // No TRACKING_OPERATOR yet: falls back to the manipulability optimum.
+  EXPECT_TRUE(rig.node.target().flags & platform_target_t::FLAG_NO_OPERATOR);
+  EXPECT_EQ(rig.node.target().strategy, +platform_target_t::MANIPULABILITY);
+  // Operator with bent arms: shoulders 0.15 m behind the handles (+x_P), facing -x_P.
+  Publisher<tracking_operator_t> op(rig.world, channels::kTrackingOperator);
+  tracking_operator_t m{};
+  m.yaw = M_PI;
+  m.p_WSl[0] = rig.arms.p_WL.x() + 0.15;
+  m.p_WSl[1] = rig.arms.p_WL.y();
+  m.p_WSr[0] = rig.arms.p_WR.x() + 0.15;
+  m.p_WSr[1] = rig.arms.p_WR.y();
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 0) op.Publish(m);
+    rig.Cycle();
+  }
+  EXPECT_EQ(rig.node.target().strategy, +platform_target_t::ARM_WORKSPACE);
+  EXPECT_FALSE(rig.node.target().flags & platform_target_t::FLAG_NO_OPERATOR);
+  // Effective handles 0.25 m from the shoulders: the platform moved 0.1 m away from the hands.
+  EXPECT_NEAR(rig.sim.x(), -0.1, 0.015);
+  EXPECT_NEAR(rig.node.target().p_PL_eff[0], rig.arms.p_WL.x() - 0.1 - rig.sim.x(), 0.002);
+}
+
+}  // namespace
+}  // namespace tp
