@@ -1,0 +1,46 @@
+// tp-tracking: receives ART DTrack datagrams and publishes the operator's and the platform's pose.
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
+#include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
+#include "master/tracking/tracking_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tp-tracking: ART DTrack UDP receiver -> TRACKING_OPERATOR, TRACKING_PLATFORM, "
+               "TRACKING_BODIES"};
+  tp::CommonOptions options;
+  tp::AddCommonOptions(app, &options);
+  std::string config_path = "config/tracking.yaml";
+  std::optional<int> udp_port;
+  app.add_option("--config", config_path, "tracking configuration (YAML)");
+  app.add_option("--udp-port", udp_port, "DTrack UDP port (overrides udp.port)")
+      ->check(CLI::Range(1, 65535));
+  return tp::RunMain(app, argc, argv, &options, [&] {
+    const tp::ConfigNode root = tp::ConfigNode::LoadFile(config_path);
+    tp::TrackingConfig config = tp::LoadTrackingConfig(root);
+    root.CheckAllKeysUsed();
+    config.loop.rt_priority = options.rt_priority;
+    if (udp_port) config.port = *udp_port;
+
+    auto bus = tp::MakeLcmBus(options.lcm_url);
+    tp::UdpReceiver socket(config.bind_address, config.port, config.multicast_group,
+                           config.multicast_interface);
+    tp::TrackingNode node(*bus, config, tp::MonotonicSeconds());
+    tp::BusThread bus_thread(*bus);
+    spdlog::info("tp-tracking: DTrack on {}:{}{}, {} bodies, output {} Hz on {}",
+                 config.multicast_group.empty() ? config.bind_address : config.multicast_group,
+                 socket.port(), config.multicast_group.empty() ? "" : " (multicast)",
+                 config.bodies.size(), config.output_rate_hz, bus->url());
+    tp::PeriodicLoop loop(config.loop);
+    loop.Run([&](const tp::LoopTick& tick) {
+      node.Drain(socket, tick.now_s);
+      node.Publish(tick.now_s, &loop);
+      return true;
+    });
+    spdlog::info("tp-tracking: stopped after {} datagrams ({} rejected)",
+                 node.receiver().counters().datagrams, node.receiver().counters().RejectedTotal());
+    return 0;
+  });
+}
