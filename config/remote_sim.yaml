@@ -1,0 +1,33 @@
+# tp-remote-sim: the remote robot and its world in Bullet. Paths are relative to this file.
+robot_file: remote_robot.yaml       # robot model, shared with tp-teleop-arm
+scene_file: scenes/room5x5.yaml     # environment (meshes, poses, masses)
+physics:
+  time_step_s: 0.001                # one step per cycle (1 kHz)
+  solver_iterations: 50             # sequential-impulse iterations per step
+  gravity_mps2: 9.81
+  dynamic_margin_m: 0.001           # convex hulls of dynamic objects are inflated by this
+  static_margin_m: 0.0              # static triangle meshes are exact
+base:
+  # X_W'B at start: x [m], y [m], psi [deg]. Where tp-master-sim puts the platform for
+  # config/scenarios/paper_path.yaml (facing the operator at S, south), with the box between the hands.
+  initial_pose: [-1.75, -0.86, -90]
+arms:
+  motor_time_constant_s: 0.01       # joint servo: position error decays with this time constant
+grasp:
+  engage_grip: 0.5                  # a touching hand grasps when grip >= this
+  release_grip: 0.4                 # and lets go when grip < this
+  contact_tolerance_m: 0.005        # hand surface within this of an object counts as touching
+  max_force_n: 300                  # grip force of one hand beyond which the object slips out
+  bandwidth_hz: 15                  # grip natural frequency for the held object (spring-damper)
+  damping_ratio: 0.7
+  max_torque_nm: 30                 # grip torque beyond which the object slips out
+wrist_sensor:                       # Gaussian noise on the simulated wrist force/torque sensor
+  noise_force_n: 0.05
+  noise_torque_nm: 0.002
+  seed: 1
+timeouts:                           # stale commands -> controlled stop and hold
+  arm_command_s: 0.02
+  base_command_s: 0.1
+publish:
+  state_rate_hz: 1000               # REMOTE_STATE
+  heartbeat_rate_hz: 10

@@ -1,0 +1,10 @@
+# tp-teleop-arm --side left|right: one remote arm follows one haptic handle. Every key is optional.
+robot_file: remote_robot.yaml   # the remote robot model (shared with tp-remote-sim); relative to this file
+site_offset: {x_m: 0, y_m: 0, yaw_deg: 0}   # X_W'W: where the operator room W lies in the remote world W'
+rate_hz: 1000
+handle_stale_s: 0.02            # HAPTIC_<S>_STATE older than this: the remote arm holds
+remote_stale_s: 0.05            # REMOTE_STATE older than this: hold, feedback marked invalid
+wrench_cutoff_hz: 40            # low-pass of the fed-back wrist wrench
+wrench_force_max_n: 400         # bound of the fed-back force (the haptic arm bounds it again)
+wrench_torque_max_nm: 40
+velocity_scale: 1.0             # fraction of the remote joint speed/acceleration limits used

@@ -1,0 +1,48 @@
+// tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
+#include <spdlog/spdlog.h>
+
+#include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
+#include "common/runtime/loop.hpp"
+#include "teleoperator/remote_sim/remote_sim_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tp-remote-sim: the remote mobile teleoperator (base, two 7-DOF arms, hands) and its "
+               "world in Bullet; speaks the channels of a real robot driver"};
+  tp::CommonOptions options;
+  tp::AddCommonOptions(app, &options);
+  std::string config_file;
+  double speed = 1.0, duration = 0.0;
+  app.add_option("--config", config_file, "configuration file (config/remote_sim.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--speed", speed,
+                 "simulated seconds per wall-clock second (1: real time; 0: as fast as possible)")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--duration", duration, "stop after this much simulated time [s] (0: run until stopped)")
+      ->check(CLI::Range(0.0, 1e9));
+  return tp::RunMain(app, argc, argv, &options, [&] {
+    const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
+    auto bus = tp::MakeLcmBus(options.lcm_url);
+    tp::remote::RemoteSimNode node(*bus, config);
+    tp::BusThread bus_thread(*bus);
+    spdlog::info("tp-remote-sim: scene '{}' ({} objects), {} ms steps, speed {}",
+                 config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
+    auto done = [&] { return duration > 0 && node.sim().time() >= duration - 1e-9; };
+    if (speed > 0) {
+      tp::LoopConfig lc;
+      lc.period_s = config.time_step_s / speed;
+      lc.rt_priority = options.rt_priority;
+      lc.lock_memory = options.rt_priority > 0;
+      tp::PeriodicLoop loop(lc);
+      loop.Run([&](const tp::LoopTick& tick) {
+        node.Step(tick.now_s, loop.Stats());
+        return !done();
+      });
+    } else {
+      while (!tp::StopRequested() && !done()) node.Step(tp::MonotonicSeconds());
+    }
+    spdlog::info("tp-remote-sim: stopped at t = {:.3f} s", node.sim().time());
+    return 0;
+  });
+}

@@ -1,0 +1,143 @@
+#pragma once
+// The remote mobile teleoperator and its world in Bullet (double precision, Featherstone).
+//
+// One btMultiBody tree holds the whole robot: a fixed root, the base on three driven joints
+// (prismatic x, prismatic y in W', revolute yaw; velocity motors with the drive force/torque
+// limits stand for the wheel drives, whose floor contact is not modelled), and the two 7-DOF arms
+// as children of the base, so the base physically carries the arms and whatever they hold. Arm
+// joints are position-controlled by btMultiBodyJointMotor with the motor force/torque limits and
+// joint-limit constraints. The hands are compliant spheres (contact stiffness and damping).
+//
+// Grasp: a hand that touches a dynamic object while grip >= grasp.engage_grip holds it with a
+// compliant grip, a spring-damper wrench between the hand point and the point of the object it
+// grasped (translation and rotation; natural frequency grasp.bandwidth_hz for the object's mass
+// and inertia, damping ratio grasp.damping_ratio), applied equal and opposite to hand and object.
+// While held, the hand-object contact is switched off (the grip replaces it). The grasp ends when
+// grip < grasp.release_grip, or the object slips: the grip wrench would exceed grasp.max_force_n
+// or grasp.max_torque_nm. A compliant grip (rather than a rigid constraint) makes the load sharing
+// of two hands on one object determinate, as it is for real grippers.
+//
+// The wrist wrench is what a gravity- and inertia-compensated force/torque sensor at the hand
+// would read: contact impulses on the hand over the step plus the grip wrench, reported as the
+// wrench the hand exerts ON the environment (force [N] and torque [N m] about the hand point H,
+// in W'). Pushing a wall in +x gives force.x > 0; holding a box of mass m gives a total force.z
+// of about +m g (the hands push the box up).
+//
+// Not real-time safe to construct (loads meshes, allocates). Step() allocates nothing itself;
+// Bullet's solver arrays grow to their high-water mark with the first contacts.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "common/runtime/config.hpp"
+#include "teleoperator/remote_model/robot_model.hpp"
+#include "teleoperator/remote_sim/scene.hpp"
+
+namespace tp::remote {
+
+using Wrench = Eigen::Matrix<double, 6, 1>;  // (force [N], torque [N m])
+
+struct RemoteSimConfig {
+  std::string file;                 // the file it was loaded from ("" for defaults)
+  RemoteRobotModel robot;
+  Scene scene;
+  // physics
+  double time_step_s = 0.001;
+  int solver_iterations = 50;
+  double gravity_mps2 = 9.81;
+  double dynamic_margin_m = 0.001;  // collision margin of dynamic convex hulls (inflates them)
+  double static_margin_m = 0.0;     // collision margin of static triangle meshes
+  // robot
+  double initial_x = 0, initial_y = 0, initial_psi = 0;  // X_W'B at start [m, m, rad]
+  double motor_time_constant_s = 0.01;  // arm joint servo: position error decays with this
+  // grasp
+  double engage_grip = 0.5, release_grip = 0.4;
+  double grasp_contact_tolerance_m = 0.005;  // hand surface within this of the object counts as touching
+  double grasp_bandwidth_hz = 15.0;          // natural frequency of the grip for the held object
+  double grasp_damping_ratio = 0.7;
+  double grasp_max_force_n = 300.0;          // grip force beyond which the object slips out
+  double grasp_max_torque_nm = 30.0;         // grip torque beyond which the object slips out
+  // wrist force/torque sensor noise (white, Gaussian)
+  double sensor_noise_force_n = 0.05;
+  double sensor_noise_torque_nm = 0.002;
+  uint64_t seed = 1;
+  // process (tp-remote-sim)
+  double arm_stale_s = 0.02;
+  double base_stale_s = 0.1;
+  double state_rate_hz = 1000.0;
+  double heartbeat_rate_hz = 10.0;
+};
+
+// Loads config/remote_sim.yaml-style files (robot and scene files relative to it). Throws
+// ConfigError naming file and key.
+RemoteSimConfig LoadRemoteSimConfig(const std::string& path);
+RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root);
+
+struct ArmCommand {
+  ArmVector q = ArmVector::Zero();   // joint position targets (q1 [m], others [rad])
+  ArmVector qd = ArmVector::Zero();  // velocity feed-forward
+  double grip = 0.0;                 // 0 open .. 1 closed
+};
+
+struct ArmSimState {
+  ArmVector q = ArmVector::Zero(), qd = ArmVector::Zero();  // measured
+  ArmVector q_ref = ArmVector::Zero(), qd_ref = ArmVector::Zero();  // reference the motors servo to
+  Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();   // hand pose in W'
+  Wrench wrench_W = Wrench::Zero();  // what the hand exerts on the environment, in W', about H
+  double grip = 0.0;
+  bool stopping = false;             // in a controlled stop (or holding after it)
+  int grasped = -1;                  // index into objects(), -1: none
+  Wrench grip_wrench_W = Wrench::Zero();  // grip wrench on the held object (part of wrench_W)
+  int contact_points = 0;            // manifold points touching the hand
+};
+
+struct BaseSimState {
+  double x = 0, y = 0, psi = 0;          // X_W'B
+  double vx = 0, vy = 0, psi_dot = 0;    // in W'
+  PlanarVelocity v_ref;                  // velocity the drives servo to (after limits)
+  bool stopping = false;
+};
+
+struct ObjectSimState {
+  std::string name;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // mesh frame in W'
+};
+
+class RemoteSim {
+ public:
+  explicit RemoteSim(const RemoteSimConfig& config);
+  ~RemoteSim();
+  RemoteSim(const RemoteSim&) = delete;
+  RemoteSim& operator=(const RemoteSim&) = delete;
+
+  // Joint targets for one arm; the robot moves there within its joint speed and acceleration
+  // limits (joints clamped to their limits). Non-finite values are ignored (stop).
+  void CommandArm(Side side, const ArmCommand& command);
+  // Controlled stop of one arm: decelerate at the acceleration limits, then hold (power kept,
+  // grip unchanged so a held object is not dropped).
+  void StopArm(Side side);
+  // Base velocity in W' (vx, vy [m/s], psi_dot [rad/s]), within the drive limits.
+  void CommandBase(const PlanarVelocity& v_W);
+  // Controlled stop of the base: decelerate at the limits to zero velocity and hold.
+  void StopBase();
+
+  // Advances the world by time_step_s.
+  void Step();
+
+  double time() const;
+  const ArmSimState& arm(Side side) const;
+  const BaseSimState& base() const;
+  const std::vector<ObjectSimState>& objects() const;  // dynamic objects, scene order
+  int FindObject(const std::string& name) const;       // -1 if absent
+  const RemoteSimConfig& config() const;
+  int64_t grasp_events() const;  // grasps engaged since start
+  int64_t slip_events() const;   // grasps lost because the object slipped
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tp::remote

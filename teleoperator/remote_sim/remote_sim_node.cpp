@@ -1,0 +1,158 @@
+#include "teleoperator/remote_sim/remote_sim_node.hpp"
+
+#include <cmath>
+
+namespace tp::remote {
+
+std::string ValidateArmCommand(const RemoteRobotModel& model, Side side,
+                               const remote_arm_command_t& m) {
+  if (!AllFinite(m.q) || !AllFinite(m.qd) || !std::isfinite(m.grip)) return "non-finite value";
+  if (m.grip < 0.0 || m.grip > 1.0) return "grip outside [0, 1]";
+  const ArmKinematics& k = model.kinematics(side);
+  for (int j = 0; j < kArmDofs; ++j) {
+    if (m.q[j] < k.q_min[j] - 1e-6 || m.q[j] > k.q_max[j] + 1e-6)
+      return "joint " + std::to_string(j + 1) + " outside its limits";
+    if (std::abs(m.qd[j]) > 10.0 * k.qd_max[j])
+      return "joint " + std::to_string(j + 1) + " velocity beyond 10x its limit";
+  }
+  return "";
+}
+
+std::string ValidateBaseCommand(const remote_base_command_t& m) {
+  if (!AllFinite({m.vx, m.vy, m.psi_dot, m.x_ref, m.y_ref, m.psi_ref})) return "non-finite value";
+  if (std::hypot(m.vx, m.vy) > 10.0 || std::abs(m.psi_dot) > 10.0) return "velocity out of range";
+  return "";
+}
+
+RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, const std::string& process)
+    : sim_(config),
+      arm_sub_left_(bus, channels::RemoteArmCommand("LEFT"),
+                    [model = config.robot](const remote_arm_command_t& m) {
+                      return ValidateArmCommand(model, Side::kLeft, m);
+                    }),
+      arm_sub_right_(bus, channels::RemoteArmCommand("RIGHT"),
+                     [model = config.robot](const remote_arm_command_t& m) {
+                       return ValidateArmCommand(model, Side::kRight, m);
+                     }),
+      base_sub_(bus, channels::kRemoteBaseCommand, ValidateBaseCommand),
+      estop_(bus, process),
+      state_pub_(bus, channels::kRemoteState),
+      heartbeat_(bus, process, config.heartbeat_rate_hz),
+      arm_watch_{StaleWatch(config.arm_stale_s), StaleWatch(config.arm_stale_s)},
+      base_watch_(config.base_stale_s) {
+  publish_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (config.state_rate_hz * config.time_step_s))));
+  const auto& objects = sim_.objects();
+  state_.num_objects = static_cast<int32_t>(objects.size());
+  state_.objects.resize(objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) state_.objects[i].name = objects[i].name;
+  FillState();
+}
+
+RxCounters RemoteSimNode::rx() const {
+  return arm_sub_left_.counters() + arm_sub_right_.counters() + base_sub_.counters();
+}
+
+bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch* watch) {
+  if (accepted != in->accepted) {
+    in->accepted = accepted;
+    in->last_rx_s = now_s;
+  }
+  return watch->Update(now_s - in->last_rx_s);
+}
+
+void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats) {
+  const bool estop = estop_.engaged();
+  bool any_stale = false, any_disabled = false, base_stale = false;
+  Subscriber<remote_arm_command_t>* subs[2] = {&arm_sub_left_, &arm_sub_right_};
+  for (Side s : kSides) {
+    const int i = Index(s);
+    const bool fresh = Fresh(&arm_in_[i], subs[i]->counters().accepted, now_s, &arm_watch_[i]);
+    const bool have = subs[i]->Get(&arm_sample_);
+    any_stale |= !fresh;
+    if (estop || !fresh || !have || !arm_sample_.msg.enable) {
+      any_disabled |= fresh && have && !arm_sample_.msg.enable;
+      sim_.StopArm(s);
+      continue;
+    }
+    ArmCommand c;
+    for (int j = 0; j < kArmDofs; ++j) {
+      c.q[j] = arm_sample_.msg.q[j];
+      c.qd[j] = arm_sample_.msg.qd[j];
+    }
+    c.grip = arm_sample_.msg.grip;
+    sim_.CommandArm(s, c);
+  }
+  {
+    const bool fresh = Fresh(&base_in_, base_sub_.counters().accepted, now_s, &base_watch_);
+    const bool have = base_sub_.Get(&base_sample_);
+    base_stale = !fresh;
+    if (estop || !fresh || !have || !base_sample_.msg.enable) {
+      any_disabled |= fresh && have && !base_sample_.msg.enable;
+      sim_.StopBase();
+    } else {
+      sim_.CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
+    }
+  }
+  sim_.Step();
+  ++steps_;
+
+  int32_t flags = 0;
+  if (estop) flags |= remote_state_t::FLAG_ESTOP;
+  if (any_stale) flags |= remote_state_t::FLAG_ARM_STALE;
+  if (base_stale) flags |= remote_state_t::FLAG_BASE_STALE;
+  if (estop || any_stale || base_stale || any_disabled) flags |= remote_state_t::FLAG_HOLDING;
+  state_.flags = flags;
+  if (steps_ % publish_every_ == 0) {
+    FillState();
+    state_pub_.Publish(state_);
+  }
+  const int8_t hb_state = estop ? heartbeat_t::ESTOPPED
+                          : (any_stale || base_stale) ? heartbeat_t::SAFE_STOP
+                                                      : heartbeat_t::RUNNING;
+  const std::string& status = estop        ? status_estop_
+                              : any_stale  ? status_arm_stale_
+                              : base_stale ? status_base_stale_
+                              : any_disabled ? status_disabled_
+                                             : status_ok_;
+  heartbeat_.Update(now_s, hb_state, status, loop_stats, rx(),
+                    arm_watch_[0].stale_events() + arm_watch_[1].stale_events() + base_watch_.stale_events(),
+                    flags);
+}
+
+void RemoteSimNode::FillState() {
+  const BaseSimState& b = sim_.base();
+  state_.sim_time_s = sim_.time();
+  state_.base_x = b.x;
+  state_.base_y = b.y;
+  state_.base_psi = b.psi;
+  state_.base_vx = b.vx;
+  state_.base_vy = b.vy;
+  state_.base_psi_dot = b.psi_dot;
+  for (Side s : kSides) {
+    const ArmSimState& a = sim_.arm(s);
+    double* q = s == Side::kLeft ? state_.q_left : state_.q_right;
+    double* qd = s == Side::kLeft ? state_.qd_left : state_.qd_right;
+    double* p = s == Side::kLeft ? state_.p_WH_left : state_.p_WH_right;
+    double* w = s == Side::kLeft ? state_.wrench_left : state_.wrench_right;
+    for (int j = 0; j < kArmDofs; ++j) {
+      q[j] = a.q[j];
+      qd[j] = a.qd[j];
+    }
+    for (int j = 0; j < 3; ++j) p[j] = a.X_WH.translation()[j];
+    for (int j = 0; j < 6; ++j) w[j] = a.wrench_W[j];
+    (s == Side::kLeft ? state_.grasp_left : state_.grasp_right) = a.grasped >= 0;
+  }
+  const auto& objects = sim_.objects();
+  for (size_t i = 0; i < objects.size(); ++i) {
+    remote_object_t& o = state_.objects[i];
+    const Eigen::Vector3d p = objects[i].X_WO.translation();
+    const Eigen::Quaterniond q(objects[i].X_WO.linear());
+    for (int j = 0; j < 3; ++j) o.p[j] = p[j];
+    o.quat[0] = q.w();
+    o.quat[1] = q.x();
+    o.quat[2] = q.y();
+    o.quat[3] = q.z();
+  }
+}
+
+}  // namespace tp::remote

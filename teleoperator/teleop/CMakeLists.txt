@@ -1,0 +1,12 @@
+# tp-teleop-arm and tp-teleop-base: the teleoperator-side controllers (LCM in, LCM out).
+add_library(tp_teleop teleop.cpp)
+add_library(tp::teleop ALIAS tp_teleop)
+target_include_directories(tp_teleop PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tp_teleop PUBLIC tp::remote_model tp::runtime tp::geometry)
+
+add_executable(tp-teleop-arm arm_main.cpp)
+target_link_libraries(tp-teleop-arm PRIVATE tp::teleop)
+add_executable(tp-teleop-base base_main.cpp)
+target_link_libraries(tp-teleop-base PRIVATE tp::teleop)
+
+tp_add_gtest(teleop_test SOURCES test/teleop_test.cpp LIBS tp::teleop)

@@ -1,0 +1,331 @@
+#include "teleoperator/teleop/teleop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/geometry/geometry.hpp"
+#include "teleoperator/remote_model/motion_limits.hpp"
+
+namespace tp::teleop {
+namespace {
+
+using remote::ArmVector;
+using remote::kArmDofs;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+SiteOffset LoadSite(const ConfigNode& root) {
+  SiteOffset s;
+  if (!root.Has("site_offset")) return s;
+  const ConfigNode n = root.Child("site_offset");
+  s.x = n.Get<double>("x_m", 0.0, Range{-1e4, 1e4});
+  s.y = n.Get<double>("y_m", 0.0, Range{-1e4, 1e4});
+  s.psi = n.Get<double>("yaw_deg", 0.0, Range{-360, 360}) * M_PI / 180.0;
+  return s;
+}
+
+remote::RemoteRobotModel LoadRobot(const ConfigNode& root) {
+  if (!root.Has("robot_file")) return remote::RemoteRobotModel();
+  return remote::LoadRemoteRobotModelFile(
+      remote::ResolveConfigPath(root, root.Require<std::string>("robot_file")));
+}
+
+template <class T>
+bool AllFiniteArray(const T& a) {
+  for (double v : a)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+// Planar pose (x, y, psi) of W'-frame quantities from a W-frame pose through the site offset.
+Eigen::Vector3d MapPlanar(const SiteOffset& s, double x, double y, double psi) {
+  const double c = std::cos(s.psi), sn = std::sin(s.psi);
+  return Eigen::Vector3d(s.x + c * x - sn * y, s.y + sn * x + c * y, WrapAngle(psi + s.psi));
+}
+
+}  // namespace
+
+Eigen::Isometry3d SiteOffset::X_RW() const { return PlanarPose(x, y, psi); }
+
+TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
+  TeleopArmConfig c;
+  c.robot = LoadRobot(root);
+  c.site = LoadSite(root);
+  c.rate_hz = root.Get<double>("rate_hz", c.rate_hz, Range{10, 10000});
+  c.handle_stale_s = root.Get<double>("handle_stale_s", c.handle_stale_s, Range{1e-3, 10});
+  c.remote_stale_s = root.Get<double>("remote_stale_s", c.remote_stale_s, Range{1e-3, 10});
+  c.wrench_cutoff_hz = root.Get<double>("wrench_cutoff_hz", c.wrench_cutoff_hz, Range{0, 1000});
+  c.wrench_force_max_n = root.Get<double>("wrench_force_max_n", c.wrench_force_max_n, Range{0, 5000});
+  c.wrench_torque_max_nm =
+      root.Get<double>("wrench_torque_max_nm", c.wrench_torque_max_nm, Range{0, 500});
+  c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
+  root.CheckAllKeysUsed();
+  return c;
+}
+
+TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root) {
+  TeleopBaseConfig c;
+  c.robot = LoadRobot(root);
+  c.site = LoadSite(root);
+  c.limits = c.robot.base_limits;
+  c.rate_hz = root.Get<double>("rate_hz", c.rate_hz, Range{10, 10000});
+  c.platform_stale_s = root.Get<double>("platform_stale_s", c.platform_stale_s, Range{1e-3, 10});
+  c.remote_stale_s = root.Get<double>("remote_stale_s", c.remote_stale_s, Range{1e-3, 10});
+  c.gain_translation = root.Get<double>("gain_translation", c.gain_translation, Range{0, 100});
+  c.gain_rotation = root.Get<double>("gain_rotation", c.gain_rotation, Range{0, 100});
+  if (root.Has("limits")) {
+    const ConfigNode l = root.Child("limits");
+    // Never beyond what the robot itself allows.
+    const remote::PlanarLimits& r = c.robot.base_limits;
+    c.limits.max_speed = l.Get<double>("max_speed_mps", r.max_speed, Range{0.01, r.max_speed});
+    c.limits.max_accel = l.Get<double>("max_accel_mps2", r.max_accel, Range{0.01, r.max_accel});
+    c.limits.max_yaw_rate =
+        l.Get<double>("max_yaw_rate_radps", r.max_yaw_rate, Range{0.01, r.max_yaw_rate});
+    c.limits.max_yaw_accel =
+        l.Get<double>("max_yaw_accel_radps2", r.max_yaw_accel, Range{0.01, r.max_yaw_accel});
+  }
+  root.CheckAllKeysUsed();
+  return c;
+}
+
+std::string ValidateHapticState(const haptic_state_t& m) {
+  if (m.side != haptic_state_t::LEFT && m.side != haptic_state_t::RIGHT) return "side not 0 or 1";
+  if (!AllFiniteArray(m.p_WE_W) || !AllFiniteArray(m.quat_WE) || !std::isfinite(m.grip))
+    return "non-finite handle pose or grip";
+  for (double v : m.p_WE_W)
+    if (std::abs(v) > 1e3) return "handle position implausible (> 1 km)";
+  const double n = std::sqrt(m.quat_WE[0] * m.quat_WE[0] + m.quat_WE[1] * m.quat_WE[1] +
+                             m.quat_WE[2] * m.quat_WE[2] + m.quat_WE[3] * m.quat_WE[3]);
+  if (std::abs(n - 1.0) > 1e-3) return "handle quaternion not normalised";
+  if (m.grip < 0.0 || m.grip > 1.0) return "grip outside [0, 1]";
+  return "";
+}
+
+std::string ValidatePlatformState(const platform_state_t& m) {
+  for (double v : {m.x, m.y, m.psi, m.vx, m.vy, m.psi_dot})
+    if (!std::isfinite(v)) return "non-finite pose or velocity";
+  if (std::abs(m.x) > 1e3 || std::abs(m.y) > 1e3) return "platform position implausible";
+  if (std::hypot(m.vx, m.vy) > 10.0 || std::abs(m.psi_dot) > 20.0)
+    return "platform velocity implausible";
+  return "";
+}
+
+std::string ValidateRemoteState(const remote_state_t& m) {
+  for (double v : {m.base_x, m.base_y, m.base_psi, m.base_vx, m.base_vy, m.base_psi_dot})
+    if (!std::isfinite(v)) return "non-finite base state";
+  if (!AllFiniteArray(m.q_left) || !AllFiniteArray(m.q_right) || !AllFiniteArray(m.qd_left) ||
+      !AllFiniteArray(m.qd_right) || !AllFiniteArray(m.wrench_left) ||
+      !AllFiniteArray(m.wrench_right))
+    return "non-finite joint state or wrench";
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side)
+    : c_(config),
+      side_(side),
+      handle_sub_(bus, channels::HapticState(remote::ChannelSide(side)),
+                  [side](const haptic_state_t& m) {
+                    std::string r = ValidateHapticState(m);
+                    if (r.empty() && m.side != remote::Index(side)) r = "state of the other arm";
+                    return r;
+                  }),
+      remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
+      estop_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
+      cmd_pub_(bus, channels::RemoteArmCommand(remote::ChannelSide(side))),
+      wrench_pub_(bus, channels::RemoteWrench(remote::ChannelSide(side))),
+      heartbeat_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
+      handle_watch_(config.handle_stale_s),
+      remote_watch_(config.remote_stale_s) {}
+
+void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
+  const int s = remote::Index(side_);
+  const bool have_handle = handle_sub_.Get(&handle_);
+  const bool have_remote = remote_sub_.Get(&remote_);
+  const bool handle_fresh = handle_watch_.Update(have_handle ? handle_.Age(now_s) : INFINITY);
+  const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
+  const bool estop = estop_.engaged();
+  const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
+  const bool handle_holding = have_handle && (handle_.msg.flags & hold_bits) != 0;
+
+  flags_ = 0;
+  if (!handle_fresh) flags_ |= kArmHandleStale;
+  if (!remote_fresh) flags_ |= kArmRemoteStale;
+  if (estop) flags_ |= kArmEstop;
+  if (handle_holding) flags_ |= kArmHolding;
+
+  const remote_state_t& r = remote_.msg;
+  const double* q_meas = s == 0 ? r.q_left : r.q_right;
+  const bool follow = handle_fresh && remote_fresh && !estop && !handle_holding;
+  dt_s = std::clamp(dt_s, 0.0, 0.05);
+
+  if (follow) {
+    if (!engaged_) {  // (re)start from the measured configuration: no jump
+      for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
+      qd_ref_.setZero();
+      engaged_ = true;
+    }
+    const haptic_state_t& h = handle_.msg;
+    Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
+    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
+    X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
+    const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
+    const Eigen::Isometry3d X_AH =
+        (X_RB * c_.robot.X_BA(side_)).inverse() * c_.site.X_RW() * X_WE;
+    const remote::ArmIkResult ik = remote::ArmInverseKinematics(c_.robot.kinematics(side_), X_AH, q_ref_);
+    if (ik.flags & (remote::kArmIkReachClamped | remote::kArmIkJointClamped)) flags_ |= kArmIkClamped;
+    if (ik.flags & remote::kArmIkWristSingular) flags_ |= kArmWristSingular;
+    // Shape the references within the joint limits: the command never asks for more than the
+    // robot can do, so the robot follows it without lag building up inside the driver.
+    remote::AxisLimits lim;
+    for (int j = 0; j < kArmDofs; ++j) {
+      const remote::AxisLimits jl = c_.robot.JointLimits(side_, j);
+      lim.max_velocity = jl.max_velocity * c_.velocity_scale;
+      lim.max_acceleration = jl.max_acceleration * c_.velocity_scale;
+      remote::TrackStep(ik.q[j], 0.0, lim, dt_s, &q_ref_[j], &qd_ref_[j]);
+      const remote::ArmKinematics& k = c_.robot.kinematics(side_);
+      if (q_ref_[j] < k.q_min[j] || q_ref_[j] > k.q_max[j]) {
+        q_ref_[j] = std::clamp(q_ref_[j], k.q_min[j], k.q_max[j]);
+        qd_ref_[j] = 0.0;
+      }
+    }
+    status_.clear();
+  } else {
+    engaged_ = false;
+    qd_ref_.setZero();
+    if (remote_fresh)
+      for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
+    status_ = estop ? "e-stop latched: remote arm holding"
+              : !handle_fresh ? "handle state stale: remote arm holding"
+              : !remote_fresh ? "remote state stale: remote arm holding"
+                              : "handle holding: remote arm holding";
+  }
+
+  for (int j = 0; j < kArmDofs; ++j) {
+    cmd_.q[j] = q_ref_[j];
+    cmd_.qd[j] = qd_ref_[j];
+  }
+  cmd_.grip = have_handle ? std::clamp(handle_.msg.grip, 0.0, 1.0) : cmd_.grip;
+  cmd_.enable = follow;
+  // Nothing is commanded before the robot's configuration is known (references would be zeros).
+  if (have_remote) cmd_pub_.Publish(cmd_);
+
+  // Feedback: the wrench the remote hand exerts on its environment, in W.
+  if (remote_fresh) {
+    const double* w = s == 0 ? r.wrench_left : r.wrench_right;
+    const Eigen::Matrix3d R_WR = c_.site.X_RW().linear().transpose();
+    Vector6d x;
+    x.head<3>() = R_WR * Eigen::Vector3d(w[0], w[1], w[2]);
+    x.tail<3>() = R_WR * Eigen::Vector3d(w[3], w[4], w[5]);
+    if (!have_wrench_) {
+      wrench_filtered_ = x;
+      have_wrench_ = true;
+    }
+    wrench_filtered_ += remote::LowPassAlpha(c_.wrench_cutoff_hz, dt_s > 0 ? dt_s : 1.0 / c_.rate_hz) *
+                        (x - wrench_filtered_);
+  } else {
+    have_wrench_ = false;
+    wrench_filtered_.setZero();
+  }
+  Eigen::Vector3d f = wrench_filtered_.head<3>(), t = wrench_filtered_.tail<3>();
+  if (f.norm() > c_.wrench_force_max_n) {
+    f *= c_.wrench_force_max_n / f.norm();
+    flags_ |= kArmWrenchLimited;
+  }
+  if (t.norm() > c_.wrench_torque_max_nm) {
+    t *= c_.wrench_torque_max_nm / t.norm();
+    flags_ |= kArmWrenchLimited;
+  }
+  for (int i = 0; i < 3; ++i) {
+    wrench_.force[i] = f[i];
+    wrench_.torque[i] = t[i];
+  }
+  wrench_.valid = remote_fresh;
+  wrench_pub_.Publish(wrench_);
+
+  const int8_t state = estop      ? heartbeat_t::ESTOPPED
+                       : follow   ? heartbeat_t::RUNNING
+                       : have_remote ? heartbeat_t::SAFE_STOP
+                                     : heartbeat_t::STARTING;
+  heartbeat_.Update(now_s, state, status_, stats, handle_sub_.counters() + remote_sub_.counters(),
+                    handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
+void TeleopArmNode::SendHold() {
+  cmd_.enable = false;
+  for (int j = 0; j < kArmDofs; ++j) cmd_.qd[j] = 0;
+  if (remote_sub_.Get(&remote_)) cmd_pub_.Publish(cmd_);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config)
+    : c_(config),
+      platform_sub_(bus, channels::kPlatformState, ValidatePlatformState),
+      remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
+      estop_(bus, "tp-teleop-base"),
+      cmd_pub_(bus, channels::kRemoteBaseCommand),
+      heartbeat_(bus, "tp-teleop-base"),
+      platform_watch_(config.platform_stale_s),
+      remote_watch_(config.remote_stale_s) {}
+
+void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats) {
+  const bool have_platform = platform_sub_.Get(&platform_);
+  const bool have_remote = remote_sub_.Get(&remote_);
+  const bool platform_fresh =
+      platform_watch_.Update(have_platform ? platform_.Age(now_s) : INFINITY);
+  const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
+  const bool estop = estop_.engaged();
+  flags_ = 0;
+  if (!platform_fresh) flags_ |= kBasePlatformStale;
+  if (!remote_fresh) flags_ |= kBaseRemoteStale;
+  if (estop) flags_ |= kBaseEstop;
+  const bool follow = platform_fresh && remote_fresh && !estop;
+  dt_s = std::clamp(dt_s, 0.0, 0.05);
+
+  remote::PlanarVelocity desired{};
+  if (follow) {
+    const platform_state_t& p = platform_.msg;
+    const remote_state_t& r = remote_.msg;
+    const Eigen::Vector3d target = MapPlanar(c_.site, p.x, p.y, p.psi);
+    const double c = std::cos(c_.site.psi), sn = std::sin(c_.site.psi);
+    desired.vx = c * p.vx - sn * p.vy + c_.gain_translation * (target.x() - r.base_x);
+    desired.vy = sn * p.vx + c * p.vy + c_.gain_translation * (target.y() - r.base_y);
+    desired.psi_dot = p.psi_dot + c_.gain_rotation * WrapAngle(target.z() - r.base_psi);
+    cmd_.x_ref = target.x();
+    cmd_.y_ref = target.y();
+    cmd_.psi_ref = target.z();
+    status_.clear();
+  } else {
+    status_ = estop             ? "e-stop latched: remote base stopping"
+              : !platform_fresh ? "platform state stale: remote base stopping"
+                                : "remote state stale: remote base stopping";
+  }
+  unsigned lf = 0;
+  v_ = remote::LimitPlanarVelocity(desired, v_, c_.limits, dt_s, &lf);
+  if (lf & remote::kPlanarSpeedLimited) flags_ |= kBaseSpeedLimited;
+  if (lf & remote::kPlanarAccelLimited) flags_ |= kBaseAccelLimited;
+  cmd_.vx = v_.vx;
+  cmd_.vy = v_.vy;
+  cmd_.psi_dot = v_.psi_dot;
+  cmd_.enable = follow;
+  if (!follow) {  // the robot brakes at its own limits; the ramp restarts from standstill
+    v_ = remote::PlanarVelocity{};
+    cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
+  }
+  cmd_pub_.Publish(cmd_);
+  const int8_t state = estop ? heartbeat_t::ESTOPPED
+                       : follow ? heartbeat_t::RUNNING
+                                : heartbeat_t::SAFE_STOP;
+  heartbeat_.Update(now_s, state, status_, stats,
+                    platform_sub_.counters() + remote_sub_.counters(),
+                    platform_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
+void TeleopBaseNode::SendHold() {
+  cmd_.enable = false;
+  cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
+  cmd_pub_.Publish(cmd_);
+}
+
+}  // namespace tp::teleop

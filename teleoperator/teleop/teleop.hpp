@@ -1,0 +1,163 @@
+#pragma once
+// The teleoperator-side controllers (paper Sec. 2, Fig. 1): the remote arms follow the operator's
+// handles, the remote base mirrors the operator platform, and the remote contact wrenches go back to
+// the haptic arms. Both controllers speak only LCM channels, so they drive tp-remote-sim or a real
+// robot driver alike.
+//
+// Frames: W is the operator room, W' the remote world. X_W'W (site offset, planar) maps operator
+// poses into the remote world; identity when both rooms coincide (loopback).
+//
+// tp-teleop-arm --side S: HAPTIC_<S>_STATE (handle pose in W) -> X_W'E -> hand target in the arm
+// base A through the measured remote base pose (REMOTE_STATE) -> the paper's inverse function
+// (teleoperator/remote_model) -> joint references shaped within the joint speed and acceleration
+// limits -> REMOTE_<S>_ARM_COMMAND. REMOTE_STATE's wrist wrench (hand on environment, W') is
+// rotated to W, low-pass filtered and published as REMOTE_<S>_WRENCH.
+//
+// tp-teleop-base: PLATFORM_STATE (X_WP, velocity) -> X_W'P -> REMOTE_BASE_COMMAND: the platform's
+// velocity as feed-forward plus a P term on the pose error of the measured base, within the base's
+// speed and acceleration limits.
+//
+// Safe behaviour: stale inputs (handle state older than handle_stale_s, platform state older than
+// platform_stale_s, remote state older than remote_stale_s), a latched e-stop, or a handle in its
+// hold state send enable = false: the robot decelerates at its limits and holds with power kept. On
+// resume the references restart from the measured configuration (no jump).
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/config.hpp"
+#include "common/runtime/loop.hpp"
+#include "common/runtime/messages.hpp"
+#include "common/runtime/node.hpp"
+#include "teleoperator/remote_model/robot_model.hpp"
+#include "tp/haptic_state_t.hpp"
+#include "tp/platform_state_t.hpp"
+#include "tp/remote_arm_command_t.hpp"
+#include "tp/remote_base_command_t.hpp"
+#include "tp/remote_state_t.hpp"
+#include "tp/wrench_t.hpp"
+
+namespace tp::teleop {
+
+// Planar map from the operator room W to the remote world W'.
+struct SiteOffset {
+  double x = 0, y = 0, psi = 0;  // X_W'W [m, m, rad]
+  Eigen::Isometry3d X_RW() const;  // R = W'
+};
+
+struct TeleopArmConfig {
+  remote::RemoteRobotModel robot;
+  SiteOffset site;
+  double rate_hz = 1000.0;
+  double handle_stale_s = 0.02;     // HAPTIC_<S>_STATE older than this: hold
+  double remote_stale_s = 0.05;     // REMOTE_STATE older than this: hold, feedback invalid
+  double wrench_cutoff_hz = 40.0;   // first-order low-pass on the fed-back wrist wrench
+  double wrench_force_max_n = 400;  // fed-back force bound (norm) [N]
+  double wrench_torque_max_nm = 40; // fed-back torque bound (norm) [N m]
+  double velocity_scale = 1.0;      // fraction of the joint speed/acceleration limits used (0, 1]
+};
+
+struct TeleopBaseConfig {
+  remote::RemoteRobotModel robot;
+  SiteOffset site;
+  double rate_hz = 200.0;
+  double platform_stale_s = 0.1;
+  double remote_stale_s = 0.1;
+  double gain_translation = 2.0;  // [1/s]
+  double gain_rotation = 2.0;     // [1/s]
+  remote::PlanarLimits limits;    // default: the robot's base limits
+};
+
+// Loaders (config/teleop_arm.yaml, config/teleop_base.yaml); unknown keys and bad values throw
+// ConfigError naming file and key.
+TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root);
+TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root);
+
+std::string ValidateHapticState(const haptic_state_t& m);
+std::string ValidatePlatformState(const platform_state_t& m);
+std::string ValidateRemoteState(const remote_state_t& m);
+
+// Flags in the heartbeat of tp-teleop-arm.
+enum TeleopArmFlag : int32_t {
+  kArmHandleStale = 1,
+  kArmRemoteStale = 2,
+  kArmEstop = 4,
+  kArmHolding = 8,       // the handle is in its hold state (haptic FLAG_HOLDING / FLAG_ESTOP)
+  kArmIkClamped = 16,    // the target was outside the remote arm's workspace or joint limits
+  kArmWristSingular = 32,
+  kArmWrenchLimited = 64,
+};
+
+class TeleopArmNode {
+ public:
+  TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side);
+  // One cycle at monotonic time now_s with step dt_s.
+  void Step(double now_s, double dt_s, const LoopStats& stats = {});
+  // Sends enable = false once (on shutdown).
+  void SendHold();
+
+  const remote_arm_command_t& command() const { return cmd_; }
+  const wrench_t& wrench() const { return wrench_; }
+  int32_t flags() const { return flags_; }
+  bool engaged() const { return engaged_; }
+  const std::string& status() const { return status_; }
+
+ private:
+  TeleopArmConfig c_;
+  remote::Side side_;
+  Subscriber<haptic_state_t> handle_sub_;
+  Subscriber<remote_state_t> remote_sub_;
+  EstopLatch estop_;
+  Publisher<remote_arm_command_t> cmd_pub_;
+  Publisher<wrench_t> wrench_pub_;
+  HeartbeatPublisher heartbeat_;
+  StaleWatch handle_watch_, remote_watch_;
+  Sample<haptic_state_t> handle_{};
+  Sample<remote_state_t> remote_{};
+  remote_arm_command_t cmd_{};
+  wrench_t wrench_{};
+  remote::ArmVector q_ref_ = remote::ArmVector::Zero(), qd_ref_ = remote::ArmVector::Zero();
+  Eigen::Matrix<double, 6, 1> wrench_filtered_ = Eigen::Matrix<double, 6, 1>::Zero();
+  bool engaged_ = false;   // references are following the handle
+  bool have_wrench_ = false;
+  int32_t flags_ = 0;
+  std::string status_;
+};
+
+enum TeleopBaseFlag : int32_t {
+  kBasePlatformStale = 1,
+  kBaseRemoteStale = 2,
+  kBaseEstop = 4,
+  kBaseSpeedLimited = 8,
+  kBaseAccelLimited = 16,
+};
+
+class TeleopBaseNode {
+ public:
+  TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config);
+  void Step(double now_s, double dt_s, const LoopStats& stats = {});
+  void SendHold();
+
+  const remote_base_command_t& command() const { return cmd_; }
+  int32_t flags() const { return flags_; }
+  const std::string& status() const { return status_; }
+
+ private:
+  TeleopBaseConfig c_;
+  Subscriber<platform_state_t> platform_sub_;
+  Subscriber<remote_state_t> remote_sub_;
+  EstopLatch estop_;
+  Publisher<remote_base_command_t> cmd_pub_;
+  HeartbeatPublisher heartbeat_;
+  StaleWatch platform_watch_, remote_watch_;
+  Sample<platform_state_t> platform_{};
+  Sample<remote_state_t> remote_{};
+  remote_base_command_t cmd_{};
+  remote::PlanarVelocity v_{};
+  int32_t flags_ = 0;
+  std::string status_;
+};
+
+}  // namespace tp::teleop

@@ -1,0 +1,328 @@
+// tp-teleop-arm and tp-teleop-base nodes on a capture bus, cycled by hand in simulated time.
+// Truth: the remote arm's forward kinematics (round trip handle pose -> joints -> hand pose), the
+// configured joint limits, rotation of the wrench by the site offset, and the P law.
+#include "teleoperator/teleop/teleop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/geometry/geometry.hpp"
+#include "common/testing/capture_bus.hpp"
+#include "tp/estop_t.hpp"
+
+namespace tp::teleop {
+namespace {
+
+using remote::ArmVector;
+using remote::Side;
+
+std::string ConfigFile(const char* name) {
+  const char* root = std::getenv("TP_ROOT");
+  return std::string(root ? root : ".") + "/config/" + name;
+}
+
+struct ArmRig {
+  explicit ArmRig(TeleopArmConfig config = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml"))))
+      : cfg(std::move(config)) {
+    for (const char* c : {"REMOTE_LEFT_ARM_COMMAND", "REMOTE_LEFT_WRENCH", "TP_HEARTBEAT"}) bus.Record(c);
+    node = std::make_unique<TeleopArmNode>(bus, cfg, Side::kLeft);
+    q_robot = cfg.robot.HomeConfiguration(Side::kLeft);
+    remote.base_x = 0.3;
+    remote.base_y = -0.2;
+    remote.base_psi = 0.4;
+  }
+  // The handle pose in W that corresponds to remote joint positions q (through the site offset).
+  Eigen::Isometry3d HandleFor(const ArmVector& q) const {
+    const Eigen::Isometry3d X_RH = PlanarPose(remote.base_x, remote.base_y, remote.base_psi) *
+                                   cfg.robot.X_BA(Side::kLeft) *
+                                   remote::ArmForwardKinematics(cfg.robot.kinematics(Side::kLeft), q);
+    return cfg.site.X_RW().inverse() * X_RH;
+  }
+  void SetHandle(const Eigen::Isometry3d& X_WE) {
+    for (int i = 0; i < 3; ++i) handle.p_WE_W[i] = X_WE.translation()[i];
+    ToWxyz(Eigen::Quaterniond(X_WE.linear()), handle.quat_WE);
+  }
+  // One cycle: the robot follows its last command exactly (an ideal servo), then the node runs.
+  void Cycle(bool send_handle = true, bool send_remote = true) {
+    now += 0.001;
+    if (command.enable)
+      for (int j = 0; j < 7; ++j) q_robot[j] = command.q[j];
+    for (int j = 0; j < 7; ++j) remote.q_left[j] = q_robot[j];
+    handle.seq = ++seq;
+    remote.seq = seq;
+    if (send_handle) bus.Deliver("HAPTIC_LEFT_STATE", handle, now);
+    if (send_remote) bus.Deliver("REMOTE_STATE", remote, now);
+    node->Step(now, 0.001);
+    bus.Last("REMOTE_LEFT_ARM_COMMAND", &command);
+    bus.Last("REMOTE_LEFT_WRENCH", &wrench);
+    bus.Last("TP_HEARTBEAT", &heartbeat);
+  }
+  Eigen::Vector3d HandInW() const { return HandleFor(q_robot).translation(); }
+
+  testutil::CaptureBus bus;
+  TeleopArmConfig cfg;
+  std::unique_ptr<TeleopArmNode> node;
+  ArmVector q_robot;
+  haptic_state_t handle{};
+  remote_state_t remote{};
+  remote_arm_command_t command{};
+  wrench_t wrench{};
+  heartbeat_t heartbeat{};
+  double now = 5.0;
+  int64_t seq = 0;
+};
+
+TEST(TeleopArm, RemoteHandReachesTheHandlePose) {
+  TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
+  cfg.site = SiteOffset{1.0, -2.0, 0.5};  // the remote world is shifted and turned
+  ArmRig rig(cfg);
+  ArmVector q_goal = rig.q_robot;
+  q_goal[0] += 0.1;   // 10 cm up
+  q_goal[1] += 0.3;   // SCARA moves
+  q_goal[2] -= 0.2;
+  q_goal[3] = -(q_goal[1] + q_goal[2]) + rig.cfg.robot.kinematics(Side::kLeft).q4_0;  // decoupling
+  const Eigen::Isometry3d X_WE = rig.HandleFor(q_goal);
+  rig.SetHandle(X_WE);
+  for (int i = 0; i < 3000; ++i) rig.Cycle();
+  EXPECT_TRUE(rig.command.enable);
+  EXPECT_LT((rig.HandInW() - X_WE.translation()).norm(), 1e-6);
+  const Eigen::Isometry3d X_got = rig.HandleFor(rig.q_robot);
+  EXPECT_LT(Eigen::AngleAxisd(X_got.linear().transpose() * X_WE.linear()).angle(), 1e-6);
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::RUNNING});
+}
+
+TEST(TeleopArm, ReferencesRespectTheJointSpeedAndAccelerationLimits) {
+  ArmRig rig;
+  ArmVector q_goal = rig.q_robot;
+  q_goal[1] += 1.0;
+  rig.SetHandle(rig.HandleFor(q_goal));
+  ArmVector q_prev = rig.q_robot, qd_prev = ArmVector::Zero();
+  double peak_speed = 0;
+  for (int i = 0; i < 2000; ++i) {
+    rig.Cycle();
+    for (int j = 0; j < 7; ++j) {
+      const remote::AxisLimits lim = rig.cfg.robot.JointLimits(Side::kLeft, j);
+      const double qd = (rig.command.q[j] - q_prev[j]) / 0.001;
+      EXPECT_LE(std::abs(qd), lim.max_velocity * (1 + 1e-9) + 1e-9) << "joint " << j + 1;
+      EXPECT_LE(std::abs(qd - qd_prev[j]) / 0.001, lim.max_acceleration * (1 + 1e-6) + 1e-6)
+          << "joint " << j + 1 << " cycle " << i;
+      if (j == 1) peak_speed = std::max(peak_speed, std::abs(qd));
+      qd_prev[j] = qd;
+      q_prev[j] = rig.command.q[j];
+    }
+  }
+  // The big move of joint 2 reaches its speed limit (the limiter is not just slow).
+  EXPECT_NEAR(peak_speed, rig.cfg.robot.JointLimits(Side::kLeft, 1).max_velocity, 1e-6);
+}
+
+TEST(TeleopArm, StaleHandleHoldsAtTheMeasuredConfigurationAndResumesWithoutAJump) {
+  ArmRig rig;
+  ArmVector q_goal = rig.q_robot;
+  q_goal[1] += 0.5;
+  rig.SetHandle(rig.HandleFor(q_goal));
+  for (int i = 0; i < 100; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
+  // Handle states stop: within handle_stale_s (20 ms) + one cycle the command disables.
+  int cycles_to_hold = -1;
+  for (int i = 0; i < 100; ++i) {
+    rig.Cycle(/*send_handle=*/false);
+    if (!rig.command.enable) {
+      cycles_to_hold = i + 1;
+      break;
+    }
+  }
+  ASSERT_GT(cycles_to_hold, 0);
+  EXPECT_LE(cycles_to_hold, 22);
+  for (int j = 0; j < 7; ++j) EXPECT_DOUBLE_EQ(rig.command.q[j], rig.q_robot[j]);
+  for (int i = 0; i < 150; ++i) rig.Cycle(/*send_handle=*/false);  // heartbeats are 10 Hz
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::SAFE_STOP});
+  EXPECT_FALSE(rig.command.enable);
+  // Resume: the first reference is one limited step from the held configuration.
+  const ArmVector held = rig.q_robot;
+  rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
+  for (int j = 0; j < 7; ++j) {
+    const remote::AxisLimits lim = rig.cfg.robot.JointLimits(Side::kLeft, j);
+    EXPECT_LE(std::abs(rig.command.q[j] - held[j]), lim.max_acceleration * 1e-6 + 1e-12);
+  }
+}
+
+TEST(TeleopArm, EstopAndHandleHoldDisableTheArm) {
+  ArmRig rig;
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  for (int i = 0; i < 10; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
+  rig.handle.flags = haptic_state_t::FLAG_HOLDING;
+  rig.Cycle();
+  EXPECT_FALSE(rig.command.enable);
+  rig.handle.flags = 0;
+  rig.Cycle();
+  EXPECT_TRUE(rig.command.enable);
+  estop_t e{};
+  e.source = "test";
+  e.engage = true;
+  rig.bus.Deliver("TP_ESTOP", e, rig.now);
+  rig.Cycle();
+  EXPECT_FALSE(rig.command.enable) << "stopped within one cycle";
+  for (int i = 0; i < 150; ++i) rig.Cycle();  // heartbeats are 10 Hz
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::ESTOPPED});
+  EXPECT_FALSE(rig.command.enable) << "e-stop latches";
+  e.engage = false;
+  rig.bus.Deliver("TP_ESTOP", e, rig.now);
+  rig.Cycle();
+  EXPECT_TRUE(rig.command.enable) << "reset releases";
+}
+
+TEST(TeleopArm, InvalidHandleStatesAreRejectedAndNeverCommanded) {
+  ArmRig rig;
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  for (int i = 0; i < 10; ++i) rig.Cycle();
+  haptic_state_t bad = rig.handle;
+  bad.p_WE_W[0] = NAN;
+  for (int i = 0; i < 30; ++i) {
+    rig.now += 0.001;
+    bad.seq = ++rig.seq;
+    rig.bus.Deliver("HAPTIC_LEFT_STATE", bad, rig.now);
+    rig.remote.seq = rig.seq;
+    rig.bus.Deliver("REMOTE_STATE", rig.remote, rig.now);
+    rig.node->Step(rig.now, 0.001);
+  }
+  rig.bus.Last("REMOTE_LEFT_ARM_COMMAND", &rig.command);
+  EXPECT_FALSE(rig.command.enable) << "only rejected messages for 30 ms: stale";
+  for (double v : rig.command.q) EXPECT_TRUE(std::isfinite(v));
+  rig.handle.side = haptic_state_t::RIGHT;  // the other arm's state on our channel
+  rig.Cycle();
+  rig.Cycle();
+  EXPECT_FALSE(rig.command.enable);
+}
+
+TEST(TeleopArm, WrenchIsRotatedIntoWFilteredAndBounded) {
+  TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
+  cfg.site = SiteOffset{0, 0, M_PI / 2};
+  ArmRig rig(cfg);
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  rig.remote.wrench_left[0] = 10.0;  // hand pushes along x_W'
+  rig.remote.wrench_left[5] = 1.0;   // torque about z
+  rig.Cycle();
+  // First-order filter: the first sample initialises, so no step through zero.
+  EXPECT_NEAR(rig.wrench.force[1], -10.0, 1e-9);  // x_W' is -y_W when W' = Rz(90) W
+  EXPECT_NEAR(rig.wrench.force[0], 0.0, 1e-9);
+  EXPECT_NEAR(rig.wrench.torque[2], 1.0, 1e-9);
+  EXPECT_TRUE(rig.wrench.valid);
+  // A step of +10 N: after one time constant (1 / (2 pi f_c)) the filter has gone 63 %.
+  rig.remote.wrench_left[0] = 20.0;
+  const int tau_cycles = static_cast<int>(std::round(1000.0 / (2 * M_PI * cfg.wrench_cutoff_hz)));
+  for (int i = 0; i < tau_cycles; ++i) rig.Cycle();
+  EXPECT_NEAR(-rig.wrench.force[1], 10.0 + 10.0 * (1 - std::exp(-tau_cycles * 2 * M_PI * cfg.wrench_cutoff_hz / 1000.0)), 1e-6);
+  // Beyond the bound: scaled to the bound, direction kept.
+  rig.remote.wrench_left[0] = 3000.0;
+  for (int i = 0; i < 500; ++i) rig.Cycle();
+  EXPECT_NEAR(std::hypot(rig.wrench.force[0], rig.wrench.force[1]), cfg.wrench_force_max_n, 1e-6);
+  EXPECT_TRUE(rig.node->flags() & kArmWrenchLimited);
+  // The remote side goes silent: feedback invalid and zero.
+  for (int i = 0; i < 60; ++i) rig.Cycle(true, false);
+  EXPECT_FALSE(rig.wrench.valid);
+  EXPECT_EQ(rig.wrench.force[1], 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct BaseRig {
+  explicit BaseRig(TeleopBaseConfig config = LoadTeleopBaseConfig(ConfigNode::LoadFile(ConfigFile("teleop_base.yaml"))))
+      : cfg(std::move(config)) {
+    bus.Record("REMOTE_BASE_COMMAND");
+    node = std::make_unique<TeleopBaseNode>(bus, cfg);
+  }
+  // The robot integrates its command exactly; the platform moves at its velocity.
+  void Cycle(double dt = 0.005, bool send_platform = true) {
+    now += dt;
+    platform.x += platform.vx * dt;
+    platform.y += platform.vy * dt;
+    platform.psi += platform.psi_dot * dt;
+    if (cmd.enable) {
+      remote.base_x += cmd.vx * dt;
+      remote.base_y += cmd.vy * dt;
+      remote.base_psi += cmd.psi_dot * dt;
+    }
+    platform.seq = remote.seq = ++seq;
+    if (send_platform) bus.Deliver("PLATFORM_STATE", platform, now);
+    bus.Deliver("REMOTE_STATE", remote, now);
+    node->Step(now, dt);
+    bus.Last("REMOTE_BASE_COMMAND", &cmd);
+  }
+  testutil::CaptureBus bus;
+  TeleopBaseConfig cfg;
+  std::unique_ptr<TeleopBaseNode> node;
+  platform_state_t platform{};
+  remote_state_t remote{};
+  remote_base_command_t cmd{};
+  double now = 1.0;
+  int64_t seq = 0;
+};
+
+TEST(TeleopBase, MirrorsAMovingPlatformWithoutSteadyStateError) {
+  BaseRig rig;
+  rig.platform.x = 0.5;
+  rig.platform.y = -0.3;
+  rig.platform.psi = 1.0;
+  rig.platform.vx = 0.25;   // a walking operator (paper: 0.2-0.29 m/s)
+  rig.platform.vy = -0.1;
+  rig.platform.psi_dot = 0.2;
+  for (int i = 0; i < 2000; ++i) rig.Cycle();  // 10 s
+  EXPECT_NEAR(rig.remote.base_x, rig.platform.x, 1e-4);
+  EXPECT_NEAR(rig.remote.base_y, rig.platform.y, 1e-4);
+  EXPECT_NEAR(WrapAngle(rig.remote.base_psi - rig.platform.psi), 0.0, 1e-4);
+  EXPECT_NEAR(rig.cmd.vx, 0.25, 1e-4);
+  EXPECT_TRUE(rig.cmd.enable);
+}
+
+TEST(TeleopBase, ObeysTheBaseLimitsAndTheSiteOffset) {
+  TeleopBaseConfig cfg = LoadTeleopBaseConfig(ConfigNode::LoadFile(ConfigFile("teleop_base.yaml")));
+  cfg.site = SiteOffset{2.0, 1.0, M_PI / 2};
+  BaseRig rig(cfg);
+  rig.platform.x = 1.0;  // in W; in W' that is (2, 2) with psi = pi/2
+  double v_prev = 0, a_max = 0, v_max = 0;
+  for (int i = 0; i < 2000; ++i) {
+    rig.Cycle();
+    const double v = std::hypot(rig.cmd.vx, rig.cmd.vy);
+    v_max = std::max(v_max, v);
+    a_max = std::max(a_max, std::abs(v - v_prev) / 0.005);
+    v_prev = v;
+  }
+  EXPECT_NEAR(rig.remote.base_x, 2.0, 1e-4);
+  EXPECT_NEAR(rig.remote.base_y, 2.0, 1e-4);
+  EXPECT_NEAR(rig.remote.base_psi, M_PI / 2, 1e-4);
+  EXPECT_LE(v_max, cfg.limits.max_speed + 1e-9);
+  EXPECT_LE(a_max, cfg.limits.max_accel + 1e-6);
+}
+
+TEST(TeleopBase, StalePlatformStopsTheBase) {
+  BaseRig rig;
+  rig.platform.vx = 0.3;
+  for (int i = 0; i < 400; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.cmd.enable);
+  int cycles = 0;
+  while (rig.cmd.enable && cycles < 100) {
+    rig.Cycle(0.005, /*send_platform=*/false);
+    ++cycles;
+  }
+  EXPECT_FALSE(rig.cmd.enable);
+  EXPECT_LE(cycles * 0.005, rig.cfg.platform_stale_s + 0.0051);
+  EXPECT_EQ(rig.cmd.vx, 0.0);
+  EXPECT_TRUE(rig.node->flags() & kBasePlatformStale);
+}
+
+TEST(TeleopConfig, BadValuesNameTheKey) {
+  try {
+    LoadTeleopBaseConfig(ConfigNode::LoadString("limits: {max_speed_mps: 5.0}\n", "base.yaml"));
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_speed_mps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("base.yaml"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadTeleopArmConfig(ConfigNode::LoadString("rate_hzz: 100\n", "arm.yaml")), ConfigError);
+}
+
+}  // namespace
+}  // namespace tp::teleop
