@@ -19,6 +19,10 @@ endforeach()
 lcm_add_library(tp_lcmtypes CPP ${tp_cpp_headers})
 target_include_directories(tp_lcmtypes INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/cpp>)
 target_link_libraries(tp_lcmtypes INTERFACE lcm)
+# lcm_coretypes.h decodes doubles/floats through int64_t/int32_t pointers: with strict aliasing GCC
+# may read a decoded field's value from before the decode (seen at -O2). Every user of the types
+# is built without that assumption (regression test: tools/bridge/test/lcm_decode_test.cpp).
+target_compile_options(tp_lcmtypes INTERFACE -fno-strict-aliasing)
 add_library(tp::lcmtypes ALIAS tp_lcmtypes)
 
 lcm_wrap_types(

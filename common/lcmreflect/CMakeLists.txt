@@ -9,7 +9,7 @@ add_custom_command(
   DEPENDS ${_tp_lcm_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_lcm.cmake
   COMMENT "Embedding lcmtypes/*.lcm for tp_lcmreflect")
 
-add_library(tp_lcmreflect schema.cpp value.cpp format.cpp ${_builtin})
+add_library(tp_lcmreflect schema.cpp value.cpp format.cpp stream.cpp ${_builtin})
 add_library(tp::lcmreflect ALIAS tp_lcmreflect)
 target_include_directories(tp_lcmreflect PUBLIC ${PROJECT_SOURCE_DIR})
 

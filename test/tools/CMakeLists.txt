@@ -1,0 +1,14 @@
+# Multi-process tests of tp-spy and tp-log (ports 7760-7769), with their own test publisher.
+add_executable(tp-test-publisher test_publisher.cpp)
+target_link_libraries(tp-test-publisher PRIVATE tp::runtime)
+set_target_properties(tp-test-publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test)
+
+get_target_property(_tp_lcm_jar lcm-java JAR_FILE)
+tp_add_gtest(tools_test SOURCES tools_test.cpp LIBS tp::log tp::lcmreflect tp::lcmtypes yaml-cpp
+  TIMEOUT 180)
+target_compile_definitions(tools_test PRIVATE TP_LCM_JAR="${_tp_lcm_jar}"
+  TP_TOOLS_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(tools_test tp-test-publisher tp-spy tp-log tp_lcmtypes_python)
+if(TARGET tp_lcmtypes_jar)
+  add_dependencies(tools_test tp_lcmtypes_jar)
+endif()

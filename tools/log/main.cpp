@@ -1,0 +1,334 @@
+// tp-log: record, replay, inspect and export sessions (LCM event logs with a manifest).
+//
+// Recording uses the LCM log API in-process rather than lcm-logger as a child: each event is
+// flushed before the next is taken (SIGKILL-safe, lcm-logger flushes on a 100 ms timer), the
+// manifest, channel filter, bus self-test and heartbeat live in one process, and the timestamps
+// come from one monotonic clock (anchored to the wall clock at start), so replays keep their
+// timing across wall-clock steps. The files are standard LCM logs: lcm-logplayer plays them.
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/lcmreflect/schema.hpp"
+#include "common/lcmreflect/stream.hpp"
+#include "common/runtime/bus.hpp"
+#include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
+#include "common/runtime/loop.hpp"
+#include "common/runtime/node.hpp"
+#include "tools/log/export.hpp"
+#include "tools/log/info.hpp"
+#include "tools/log/log_io.hpp"
+#include "tools/log/recorder.hpp"
+#include "tools/log/replay.hpp"
+#include "tools/log/session.hpp"
+#include "tp/estop_t.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tp::log::Manifest;
+
+struct RecordOptions {
+  std::string name;
+  std::string channels = ".*";
+  std::string dir;
+  std::string stack;
+  std::vector<std::string> configs;
+  double duration_s = 0;
+  std::string note;
+};
+
+std::string DefaultSessionsDir() {
+  const char* d = std::getenv("TP_SESSIONS_DIR");
+  return d && *d ? d : "sessions";
+}
+
+std::string Mb(int64_t bytes) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.1f MB", static_cast<double>(bytes) / 1e6);
+  return b;
+}
+
+int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<std::string> argv) {
+  // Everything that can fail on bad input fails before the session folder exists.
+  std::vector<std::string> stack_files, stack_configs;
+  if (!o.stack.empty()) {
+    stack_files = tp::log::StackChain(o.stack);
+    stack_configs = tp::log::StackCommandFiles(o.stack);
+  }
+  for (const auto& c : o.configs)
+    if (!fs::is_regular_file(c)) throw std::runtime_error("--config " + c + ": no such file");
+  tp::log::ChannelFilter check(o.channels);  // throws on a bad regex
+
+  auto bus = tp::MakeLcmBus(common.lcm_url);
+  // --rt-priority: receive times stay accurate on a loaded machine (the recorder only sleeps in poll).
+  if (common.rt_priority > 0) tp::TryEnableRealtime(common.rt_priority, false);
+  const int64_t start_utime = tp::NowUtime();
+  const double start_mono = tp::MonotonicSeconds();
+  const std::string folder =
+      tp::log::CreateSessionFolder(o.dir.empty() ? DefaultSessionsDir() : o.dir, o.name, start_utime);
+
+  Manifest m;
+  m.session = fs::path(folder).filename().string();
+  m.tool_version = tp::Version();
+  m.host = tp::log::HostName();
+  m.user = tp::log::UserName();
+  m.lcm_url = bus->url();
+  m.channels = o.channels;
+  m.command_line = std::move(argv);
+  m.git_revision = tp::log::GitRevision(tp::log::SourceRoot(), &m.git_dirty);
+  m.start_utime = start_utime;
+  m.note = o.note;
+  for (const auto& f : stack_files) m.stack.push_back(tp::log::CopyIntoSession(folder, "stack", f));
+  std::vector<std::string> configs = o.configs;
+  for (const auto& f : stack_configs)
+    if (std::find(configs.begin(), configs.end(), f) == configs.end()) configs.push_back(f);
+  for (const auto& f : configs) m.configs.push_back(tp::log::CopyIntoSession(folder, "config", f));
+  const std::string manifest_path = (fs::path(folder) / tp::log::kManifestFileName).string();
+  tp::log::WriteManifest(manifest_path, m);
+
+  tp::log::Recorder rec((fs::path(folder) / tp::log::kLogFileName).string());
+  bool write_failed = false;
+  bus->Subscribe(o.channels, [&](const std::string& channel, const void* data, int size, double t) {
+    if (tp::lcmreflect::IsBusSelfTestChannel(channel) || write_failed) return;
+    const int64_t utime = start_utime + static_cast<int64_t>(std::llround((t - start_mono) * 1e6));
+    if (!rec.Write(channel, data, size, utime)) write_failed = true;
+  });
+  tp::HeartbeatPublisher heartbeat(*bus, "tp-log-record");
+  const bool tty = isatty(STDERR_FILENO);
+  std::fprintf(stderr, "tp-log: recording %s on %s (channels \"%s\"), Ctrl-C stops\n", folder.c_str(),
+               bus->url().c_str(), o.channels.c_str());
+  double next_status = start_mono + 1.0, next_manifest = start_mono + 5.0;
+  while (!tp::StopRequested() && !write_failed) {
+    const double now = tp::MonotonicSeconds();
+    if (o.duration_s > 0 && now - start_mono >= o.duration_s) break;
+    if (bus->Handle(50) < 0 && errno != EINTR)  // EINTR: a signal (Ctrl-C is seen next turn)
+      throw std::runtime_error("LCM receive failed on " + bus->url());
+    tp::RxCounters rx;
+    rx.accepted = rec.events();
+    rx.rejected = rec.write_errors();
+    heartbeat.Update(now, tp::heartbeat_t::RUNNING, "", tp::LoopStats{}, rx, 0, 0);
+    if (now >= next_status) {
+      next_status = now + (tty ? 1.0 : 10.0);
+      std::fprintf(stderr, tty ? "\r%s: %lld events, %zu channels, %s, %.0f s   " : "%s: %lld events, %zu channels, %s, %.0f s\n",
+                   m.session.c_str(), static_cast<long long>(rec.events()), rec.per_channel().size(),
+                   Mb(rec.bytes()).c_str(), now - start_mono);
+    }
+    if (now >= next_manifest) {  // keeps the counts of a killed recorder close
+      next_manifest = now + 5.0;
+      m.events = rec.events();
+      m.bytes = rec.bytes();
+      tp::log::WriteManifest(manifest_path, m);
+    }
+  }
+  m.end_utime = tp::NowUtime();
+  m.clean_stop = !write_failed;
+  m.events = rec.events();
+  m.bytes = rec.bytes();
+  tp::log::WriteManifest(manifest_path, m);
+  if (tty) std::fprintf(stderr, "\n");
+  std::fprintf(stderr, "tp-log: recorded %lld events on %zu channels (%s) in %.1f s into %s\n",
+               static_cast<long long>(rec.events()), rec.per_channel().size(), Mb(rec.bytes()).c_str(),
+               tp::MonotonicSeconds() - start_mono, folder.c_str());
+  std::printf("%s\n", folder.c_str());
+  if (write_failed) {
+    std::fprintf(stderr, "tp-log: error: cannot write %s (disk full?); the log is readable up to "
+                         "the last event written\n", rec.path().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+void SleepUntil(double t_s) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(t_s);
+  ts.tv_nsec = static_cast<long>((t_s - static_cast<double>(ts.tv_sec)) * 1e9);
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+std::string ProgressBar(double fraction, int width) {
+  const int n = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
+  return "[" + std::string(n, '#') + std::string(width - n, '.') + "]";
+}
+
+int Replay(const std::string& session, const tp::log::ReplayOptions& o,
+           const tp::CommonOptions& common, bool quiet) {
+  const auto paths = tp::log::ResolveSession(session);
+  const tp::log::ReplayPlan plan = tp::log::PlanReplay(paths.log, o);
+  if (plan.events == 0) throw std::runtime_error(paths.log + ": no event matches the selection");
+  auto bus = tp::MakeLcmBus(common.lcm_url);
+  // --rt-priority: messages leave on time even on a loaded machine (the player only sleeps).
+  if (common.rt_priority > 0) tp::TryEnableRealtime(common.rt_priority, false);
+  // A live e-stop (someone else's) stops the replay: its messages may be what is driving things.
+  std::atomic<bool> estop{false};
+  std::string estop_by;
+  if (!o.with_estop) {
+    bus->Subscribe("TP_ESTOP", [&](const std::string&, const void* data, int size, double) {
+      tp::estop_t e;
+      if (e.decode(data, 0, size) == size && e.engage) {
+        estop_by = e.source + ": " + e.reason;
+        estop.store(true);
+      }
+    });
+  }
+  const bool tty = isatty(STDERR_FILENO) && !quiet;
+  const double total_s = plan.duration_s() / o.speed;
+  if (!quiet)
+    std::fprintf(stderr, "tp-log: replaying %s: %lld events, %.1f s of log at x%g on %s%s\n",
+                 paths.log.c_str(), static_cast<long long>(plan.events), plan.duration_s(), o.speed,
+                 bus->url().c_str(), o.loop ? ", looping" : "");
+  tp::log::ReplayProgress progress;
+  int64_t errors = 0;
+  double next_draw = 0, next_poll = 0;
+  int last_decile = 0;
+  auto draw = [&](bool force) {
+    const double now = tp::MonotonicSeconds();
+    if (quiet || (!force && now < next_draw)) return;
+    next_draw = now + 0.1;
+    const double frac = plan.duration_s() > 0 ? progress.played_s / plan.duration_s()
+                                              : static_cast<double>(progress.events) / plan.events;
+    if (tty) {
+      std::fprintf(stderr, "\r%s %6.1f/%.1f s  x%g  %lld/%lld events%s   ", ProgressBar(frac, 30).c_str(),
+                   progress.played_s, plan.duration_s(), o.speed, static_cast<long long>(progress.events),
+                   static_cast<long long>(plan.events),
+                   o.loop ? (" pass " + std::to_string(progress.pass)).c_str() : "");
+    } else if (static_cast<int>(frac * 10) > last_decile || force) {
+      last_decile = static_cast<int>(frac * 10);
+      std::fprintf(stderr, "tp-log: %3.0f%%  %.1f/%.1f s  %lld events\n", 100 * frac,
+                   progress.played_s, plan.duration_s(), static_cast<long long>(progress.events));
+    }
+  };
+  auto wait_until = [&](double due) {
+    while (true) {
+      if (tp::StopRequested() || estop.load()) return false;
+      const double now = tp::MonotonicSeconds();
+      const double left = due - now;
+      if (now >= next_poll) {  // look at TP_ESTOP at least every 20 ms, even in dense stretches
+        next_poll = now + 0.02;
+        bus->Handle(0);
+        continue;
+      }
+      if (left <= 0) return true;
+      if (left > 0.005) {
+        bus->Handle(static_cast<int>(std::min(left - 0.003, 0.1) * 1e3));
+        draw(false);
+      } else {
+        SleepUntil(due);
+        return !tp::StopRequested();
+      }
+    }
+  };
+  auto publish = [&](const tp::log::EventView& e) {
+    const bool ok = bus->Publish(*e.channel, e.data, e.size);
+    draw(false);
+    return ok;
+  };
+  const double started = tp::MonotonicSeconds();
+  bool completed = true;
+  int64_t published = 0;
+  do {
+    last_decile = 0;
+    completed = tp::log::PlayOnce(paths.log, o, plan, tp::MonotonicSeconds(), wait_until, publish,
+                                  &progress, &errors);
+    published += progress.events;
+    draw(true);
+    ++progress.pass;
+  } while (o.loop && completed);
+  if (tty) std::fprintf(stderr, "\n");
+  if (!quiet)
+    std::fprintf(stderr, "tp-log: replayed %lld events in %.1f s (%.1f s expected per pass)%s\n",
+                 static_cast<long long>(published), tp::MonotonicSeconds() - started, total_s,
+                 errors ? (", " + std::to_string(errors) + " publish errors").c_str() : "");
+  if (estop.load()) {
+    std::fprintf(stderr, "tp-log: replay stopped: TP_ESTOP engaged (%s)\n", estop_by.c_str());
+    return 3;
+  }
+  return errors ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tp-log: record, replay, inspect and export sessions (LCM logs + manifest)"};
+  tp::CommonOptions common;
+  tp::AddCommonOptions(app, &common);
+  app.require_subcommand(1);
+  app.fallthrough();
+  std::vector<std::string> types;
+
+  RecordOptions rec;
+  auto* record = app.add_subcommand("record", "record a session folder <dir>/<name>/");
+  record->add_option("--name", rec.name, "session folder name (default: start time YYYYmmdd-HHMMSS)");
+  record->add_option("--channels", rec.channels, "record only channels matching this regex");
+  record->add_option("--dir", rec.dir, "folder of sessions (default: $TP_SESSIONS_DIR or ./sessions)");
+  record->add_option("--stack", rec.stack, "stack file in use: copied with the files it extends and "
+                                           "the files its commands name");
+  record->add_option("--config", rec.configs, "config files in use, copied into the session")->expected(1, -1);
+  record->add_option("--duration", rec.duration_s, "stop after this many seconds (0: at Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e7));
+  record->add_option("--note", rec.note, "free text stored in the manifest");
+
+  std::string session;
+  tp::log::ReplayOptions rep;
+  bool quiet = false;
+  auto* replay = app.add_subcommand("replay", "play a session back on the bus");
+  replay->add_option("session", session, "session folder or .lcm file")->required();
+  replay->add_option("--speed", rep.speed, "playback speed factor (> 0)")->check(CLI::PositiveNumber);
+  replay->add_option("--channels", rep.channels, "replay only channels matching this regex");
+  replay->add_option("--start", rep.start_s, "begin this many seconds after the log's first event")
+      ->check(CLI::NonNegativeNumber);
+  replay->add_option("--end", rep.end_s, "end this many seconds after the log's first event")
+      ->check(CLI::NonNegativeNumber);
+  replay->add_flag("--loop", rep.loop, "start over at the end until stopped");
+  replay->add_flag("--with-estop", rep.with_estop,
+                   "also replay TP_ESTOP (and do not stop on live e-stops)");
+  replay->add_flag("--quiet", quiet, "no progress output");
+
+  bool json = false;
+  auto* info = app.add_subcommand("info", "channels, types, counts, rates, duration, seq gaps");
+  info->add_option("session", session, "session folder or .lcm file")->required();
+  info->add_flag("--json", json, "print JSON");
+  info->add_option("--types", types, "extra .lcm files or folders");
+
+  std::string csv_dir, export_channels = ".*";
+  auto* exp = app.add_subcommand("export", "decoded fields to one CSV file per channel");
+  exp->add_option("session", session, "session folder or .lcm file")->required();
+  exp->add_option("--channels", export_channels, "export only channels matching this regex");
+  exp->add_option("--csv", csv_dir, "output folder")->required();
+  exp->add_option("--types", types, "extra .lcm files or folders");
+
+  const std::vector<std::string> args(argv, argv + argc);
+  return tp::RunMain(app, argc, argv, &common, [&] {
+    if (*record) return Record(rec, common, args);
+    if (*replay) return Replay(session, rep, common, quiet);
+    const auto registry = tp::lcmreflect::TypeRegistry::BuiltinPlus(types);
+    if (*info) {
+      const auto i = tp::log::ComputeInfo(tp::log::ResolveSession(session), registry);
+      std::printf("%s\n", json ? tp::log::InfoJson(i).c_str() : tp::log::InfoText(i).c_str());
+      return 0;
+    }
+    tp::log::ChannelFilter filter(export_channels);
+    const auto paths = tp::log::ResolveSession(session);
+    const auto r = tp::log::ExportCsv(paths.log, registry, filter, csv_dir);
+    for (const auto& w : r.warnings) std::fprintf(stderr, "tp-log: warning: %s\n", w.c_str());
+    for (const auto& f : r.files)
+      std::printf("%s  %lld rows  (%s)\n", f.path.c_str(), static_cast<long long>(f.rows),
+                  f.channel.c_str());
+    if (r.files.empty()) {
+      std::fprintf(stderr, "tp-log: nothing exported (no decodable channel matches \"%s\")\n",
+                   export_channels.c_str());
+      return 1;
+    }
+    return 0;
+  });
+}
