@@ -1,0 +1,188 @@
+// tp-report as a program: a synthetic session folder in, report.json, the table and the PNGs out.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tools/report/json.hpp"
+#include "tools/report/test/pixels.hpp"
+#include "tools/report/test/synthetic_log.hpp"
+
+namespace tp::report {
+namespace {
+using testing::NonWhiteShare;
+namespace fs = std::filesystem;
+using testing::Reference;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs a shell command line; stdout and stderr are captured separately.
+Result RunCommand(const std::string& command, const fs::path& dir) {
+  const fs::path err_file = dir / "stderr.txt";
+  Result r;
+  FILE* p = ::popen((command + " 2>" + err_file.string()).c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  std::ostringstream os;
+  os << in.rdbuf();
+  r.err = os.str();
+  return r;
+}
+
+std::string ReadText(const fs::path& f) {
+  std::ifstream in(f);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+
+class ReportCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("tp_report_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "session");
+    testing::WriteReferenceSession((dir_ / "session" / "log.lcm").string());
+    std::ofstream(dir_ / "session" / "manifest.yaml") << "stack: loopback\nstarted: 2024-01-01T00:00:00\n";
+    std::ofstream(dir_ / "line.yaml") << "name: line\npath:\n  - [-1, 0]\n  - [0, 0]\n  - [1, 0]\n";
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& rel) const { return (dir_ / rel).string(); }
+  fs::path dir_;
+};
+
+TEST_F(ReportCli, WritesTheReportTheTableAndThePictures) {
+  const Result r = RunCommand("tp-report " + Path("session") + " --scenario " + Path("line.yaml") + " --out " +
+                           Path("out"),
+                       dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+
+  const Json report = Json::Parse(ReadText(dir_ / "out" / "report.json"));
+  ASSERT_EQ(report.Get("runs").as_array().size(), 1u);
+  const Json& run = report.Get("runs").as_array()[0];
+  EXPECT_EQ(run.Get("strategy").as_string(), "arm_workspace");
+  EXPECT_EQ(run.Get("scenario").as_string(), "line");
+  EXPECT_NEAR(run.Get("distance_m").as_number(), Reference::kDistance_m, 0.012);
+  EXPECT_NEAR(run.Get("duration_s").as_number(), Reference::kDuration_s, 0.1);
+  EXPECT_NEAR(run.Get("avg_speed_mps").as_number(), Reference::kSpeed_mps, 0.0025);
+  EXPECT_NEAR(run.Get("manipulability_min").Get("left").as_number(), Reference::kManipMinLeft, 1e-9);
+  EXPECT_NEAR(run.Get("manipulability_mean").Get("left").as_number(), Reference::kManipMeanLeft, 1e-6);
+  EXPECT_NEAR(run.Get("manipulability_min").Get("right").as_number(), Reference::kManipMinRight, 1e-9);
+  EXPECT_NEAR(run.Get("manipulability_mean").Get("right").as_number(), Reference::kManipMeanRight, 1e-6);
+  EXPECT_NEAR(run.Get("workspace_limit_fraction").as_number(), Reference::kLimitEither, 1e-6);
+  EXPECT_NEAR(run.Get("platform_speed_max_mps").as_number(), Reference::kPlatformSpeedMax_mps, 1e-6);
+  EXPECT_NEAR(run.Get("remote_hand_error_rms_m").Get("left").as_number(), Reference::kHandErrorLeft_m, 1e-6);
+  EXPECT_NEAR(run.Get("remote_hand_error_rms_m").Get("right").as_number(), Reference::kHandErrorRight_m, 1e-6);
+  EXPECT_TRUE(run.Get("box_dropped").as_bool());
+  EXPECT_EQ(run.Get("processes").Get("tp-platform").Get("overruns").as_number(), 3);
+  EXPECT_EQ(run.Get("processes").Get("tp-haptic-arm-left").Get("rx_lost").as_number(), 1);
+  EXPECT_EQ(run.Get("inputs").Get("REMOTE_STATE").Get("rejected").as_number(), 1);
+
+  // The table on stdout, the log lines on stderr.
+  EXPECT_NE(r.out.find("distance_m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("21.2 / 16.0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tp-platform"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("report.json"), std::string::npos) << r.err;
+
+  for (const char* name : {"trajectory.png", "manipulability.png", "manipulability_map.png"}) {
+    const cv::Mat img = cv::imread(Path("out/") + name);
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_GT(img.cols, 500) << name;
+    EXPECT_GT(img.rows, 300) << name;
+    EXPECT_GT(NonWhiteShare(img), 0.02) << name;
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(img, mean, stddev);
+    EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 20.0) << name;
+  }
+}
+
+TEST_F(ReportCli, JsonOnlyPrintsTheReportAndDrawsNothing) {
+  const Result r = RunCommand("tp-report " + Path("session/log.lcm") + " --json-only --out " + Path("out"), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json printed = Json::Parse(r.out);
+  EXPECT_EQ(printed.Dump(), Json::Parse(ReadText(dir_ / "out" / "report.json")).Dump());
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "trajectory.png"));
+  // No scenario given: noted, and the box is still judged (it fell with no hand on it).
+  const Json& run = printed.Get("runs").as_array()[0];
+  EXPECT_EQ(run.Get("notes").as_array().size(), 1u);
+  EXPECT_TRUE(run.Get("box_dropped").as_bool());
+}
+
+TEST_F(ReportCli, TwoSessionsAndAMergeGiveOneReportWithBothRuns) {
+  fs::copy(dir_ / "session", dir_ / "session2", fs::copy_options::recursive);
+  const Result both = RunCommand("tp-report " + Path("session") + " " + Path("session2") +
+                              " --strategy manipulability --strategy arm_workspace --out " + Path("both"),
+                          dir_);
+  ASSERT_EQ(both.exit_code, 0) << both.err;
+  const Json report = Json::Parse(ReadText(dir_ / "both" / "report.json"));
+  ASSERT_EQ(report.Get("runs").as_array().size(), 2u);
+  EXPECT_EQ(report.Get("runs").as_array()[0].Get("strategy").as_string(), "manipulability");
+  EXPECT_NE(both.out.find("manipulability"), std::string::npos);
+  const cv::Mat traj = cv::imread(Path("both/trajectory.png"));
+  EXPECT_GT(traj.cols, traj.rows * 3 / 2);  // two room panels side by side
+
+  ASSERT_EQ(RunCommand("tp-report " + Path("session") + " --json-only --strategy manipulability --out " + Path("a"), dir_)
+                .exit_code, 0);
+  ASSERT_EQ(RunCommand("tp-report " + Path("session2") + " --json-only --out " + Path("b"), dir_).exit_code, 0);
+  const Result merged = RunCommand("tp-report --merge " + Path("a/report.json") + " " + Path("b/report.json") +
+                                " --out " + Path("merged"),
+                            dir_);
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  const Json m = Json::Parse(ReadText(dir_ / "merged" / "report.json"));
+  ASSERT_EQ(m.Get("runs").as_array().size(), 2u);
+  EXPECT_EQ(m.Get("runs").as_array()[1].Get("strategy").as_string(), "arm_workspace");
+  std::istringstream lines(merged.out);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_LT(header.find("manipulability"), header.find("arm_workspace")) << merged.out;
+}
+
+TEST_F(ReportCli, LiveViewWithoutADisplayFailsWithAClearMessage) {
+  const Result r = RunCommand("env -u DISPLAY -u WAYLAND_DISPLAY tp-report --live", dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("DISPLAY"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Abort"), std::string::npos) << r.err;
+}
+
+TEST_F(ReportCli, BadInputsAreOneClearLineAndExitCodeOne) {
+  const Result missing = RunCommand("tp-report " + Path("no-such-session"), dir_);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("no-such-session"), std::string::npos) << missing.err;
+
+  std::ofstream(dir_ / "bad.yaml") << "path: {step_mm: 3}\n";
+  const Result config = RunCommand("tp-report " + Path("session") + " --config " + Path("bad.yaml"), dir_);
+  EXPECT_EQ(config.exit_code, 1);
+  EXPECT_NE(config.err.find("step_mm"), std::string::npos) << config.err;
+
+  const Result labels = RunCommand("tp-report " + Path("session") + " --strategy a --strategy b", dir_);
+  EXPECT_EQ(labels.exit_code, 1);
+  EXPECT_NE(labels.err.find("--strategy"), std::string::npos) << labels.err;
+
+  EXPECT_EQ(RunCommand("tp-report --version", dir_).exit_code, 0);
+  EXPECT_NE(RunCommand("tp-report --help", dir_).out.find("--scenario"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tp::report

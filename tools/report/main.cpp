@@ -1,0 +1,173 @@
+// tp-report: evaluates recorded sessions (report.json, summary table, PNG pictures), merges reports,
+// or shows the running system live (--live). See tools/report/README.md.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/cli.hpp"
+#include "common/runtime/config.hpp"
+#include "tools/report/live.hpp"
+#include "tools/report/pictures.hpp"
+#include "tools/report/report.hpp"
+
+namespace fs = std::filesystem;
+using namespace tp::report;
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+// The scenario named in a session's manifest: a path, or a name under $TP_ROOT/config/scenarios/.
+std::optional<std::string> ScenarioFileFor(const std::string& name) {
+  if (name.empty()) return std::nullopt;
+  std::vector<fs::path> candidates{name};
+  if (const char* root = std::getenv("TP_ROOT")) {
+    candidates.push_back(fs::path(root) / "config" / "scenarios" / name);
+    candidates.push_back(fs::path(root) / "config" / "scenarios" / (name + ".yaml"));
+  }
+  std::error_code ec;
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c, ec)) return c.string();
+  return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // stdout carries the table or the JSON; log lines go to stderr.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("tp-report"));
+  CLI::App app{"tp-report: the paper's section 5 evaluation of a recorded session (report.json, summary "
+               "table, trajectory / manipulability pictures), or a live top-down view of the running system"};
+  tp::CommonOptions common;
+  tp::AddCommonOptions(app, &common);
+  std::vector<std::string> inputs, strategies;
+  std::string out_dir, scenario_file, config_file;
+  bool json_only = false, merge = false, live = false;
+  double live_rate_hz = 20.0, live_seconds = 0.0;
+  app.add_option("inputs", inputs,
+                 "session folders or .lcm logs, one run each (with --merge: report.json files)");
+  app.add_option("--out", out_dir, "output folder (default: the session folder, or the log's folder)");
+  app.add_option("--scenario", scenario_file, "scenario YAML whose path is drawn and whose end is the box goal")
+      ->check(CLI::ExistingFile);
+  app.add_option("--config", config_file, "report configuration YAML (see tools/report/report.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--strategy", strategies, "label of each run (default: from PLATFORM_TARGET or the manifest)");
+  app.add_flag("--json-only", json_only, "write only report.json (no pictures) and print it instead of the table");
+  app.add_flag("--merge", merge, "merge the runs of several report.json files into --out/report.json");
+  app.add_flag("--live", live, "live top-down view of the running system (needs a display)");
+  app.add_option("--live-rate", live_rate_hz, "live view refresh rate [Hz]")->check(CLI::Range(1.0, 100.0));
+  app.add_option("--live-seconds", live_seconds, "close the live view after this long [s] (0: never)")
+      ->check(CLI::Range(0.0, 1e6));
+
+  return tp::RunMain(app, argc, argv, &common, [&]() -> int {
+    ReportConfig config = config_file.empty() ? LoadReportConfig(tp::ConfigNode::Empty())
+                                              : LoadReportConfig(tp::ConfigNode::LoadFile(config_file));
+    std::optional<ScenarioPath> scenario;
+    if (!scenario_file.empty()) {
+      scenario = LoadScenarioPath(scenario_file);
+      if (!scenario->note.empty()) spdlog::warn("{}", scenario->note);
+    }
+
+    if (live) {
+      std::string why;
+      if (!tp::report::DisplayAvailable(&why)) throw std::runtime_error("tp-report --live: " + why);
+      auto bus = tp::MakeLcmBus(common.lcm_url);
+      LiveView view(*bus, config, scenario.value_or(ScenarioPath{}));
+      tp::BusThread thread(*bus);
+      RunLiveWindow(view, live_rate_hz, live_seconds);
+      return 0;
+    }
+
+    if (inputs.empty()) throw std::runtime_error("give a session folder or .lcm log (or --live); see --help");
+    if (!strategies.empty() && strategies.size() != inputs.size())
+      throw std::runtime_error("--strategy given " + std::to_string(strategies.size()) + " times for " +
+                               std::to_string(inputs.size()) + " inputs; give one per input or none");
+
+    if (merge) {
+      std::vector<Json> reports;
+      for (const auto& in : inputs) {
+        try {
+          reports.push_back(Json::Parse(ReadFile(in)));
+        } catch (const JsonError& e) {
+          throw std::runtime_error(in + ": " + e.what());
+        }
+      }
+      const Json merged = MergeReports(reports);
+      const std::string dir = out_dir.empty() ? "." : out_dir;
+      fs::create_directories(dir);
+      WriteFile((fs::path(dir) / "report.json").string(), merged.Dump() + "\n");
+      std::cout << (json_only ? merged.Dump() + "\n" : FormatSummary(merged));
+      return 0;
+    }
+
+    std::vector<Session> sessions;
+    std::vector<std::optional<ScenarioPath>> scenarios;
+    std::vector<RunMetrics> metrics;
+    sessions.reserve(inputs.size());
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      sessions.push_back(LoadSession(inputs[i]));
+      const Session& s = sessions.back();
+      if (s.truncated) spdlog::warn("{}: the log ends in a partial event (recorder killed?)", s.log_path);
+      std::optional<ScenarioPath> sc = scenario;
+      if (!sc) {
+        if (auto file = ScenarioFileFor(s.manifest_scenario)) {
+          sc = LoadScenarioPath(*file);
+          if (!sc->note.empty()) spdlog::warn("{}", sc->note);
+        }
+      }
+      scenarios.push_back(sc);
+    }
+    for (size_t i = 0; i < sessions.size(); ++i) {
+      metrics.push_back(ComputeRun(sessions[i], config, scenarios[i] ? &*scenarios[i] : nullptr));
+      if (!strategies.empty()) metrics.back().strategy = strategies[i];
+    }
+    std::vector<Json> runs;
+    for (size_t i = 0; i < metrics.size(); ++i) {
+      Json run = ToJson(metrics[i]);
+      Json notes = Json::MakeArray();
+      if (!scenarios[i]) notes.Push("no scenario file: no path drawn, no box goal");
+      else if (!scenarios[i]->note.empty()) notes.Push(scenarios[i]->note);
+      run.Set("notes", notes);
+      runs.push_back(run);
+    }
+    const Json report = MakeReport(runs);
+
+    std::string dir = out_dir;
+    if (dir.empty()) {
+      dir = sessions.front().folder.empty() ? fs::path(sessions.front().log_path).parent_path().string()
+                                            : sessions.front().folder;
+      if (dir.empty()) dir = ".";
+    }
+    fs::create_directories(dir);
+    const std::string json_path = (fs::path(dir) / "report.json").string();
+    WriteFile(json_path, report.Dump() + "\n");
+    spdlog::info("wrote {}", json_path);
+    if (!json_only) {
+      std::vector<RunInput> pictures;
+      for (size_t i = 0; i < sessions.size(); ++i)
+        pictures.push_back(RunInput{&sessions[i], &metrics[i], scenarios[i] ? &*scenarios[i] : nullptr});
+      for (const auto& f : WritePictures(pictures, config, dir)) spdlog::info("wrote {}", f);
+    }
+    std::cout << (json_only ? report.Dump() + "\n" : FormatSummary(report));
+    return 0;
+  });
+}

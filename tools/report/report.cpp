@@ -1,0 +1,383 @@
+#include "tools/report/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "common/runtime/node.hpp"
+
+namespace tp::report {
+
+ReportConfig LoadReportConfig(const ConfigNode& n) {
+  ReportConfig c;
+  c.path.window_s = n.Get("path.smoothing_window_s", c.path.window_s, Range{0.0, 10.0});
+  c.path.step_m = n.Get("path.step_m", c.path.step_m, Range{1e-4, 1.0});
+  c.arm_config = n.Get<std::string>("arm_config", "");
+  if (c.arm_config.empty()) {
+    const char* root = std::getenv("TP_ROOT");
+    std::error_code ec;
+    const std::string fallback = root ? std::string(root) + "/config/haptic_arm.yaml" : "";
+    if (!fallback.empty() && std::filesystem::is_regular_file(fallback, ec)) c.arm_config = fallback;
+  }
+  // The arm file belongs to tp-haptic-arm (which checks its keys); only its model is read here.
+  if (!c.arm_config.empty()) c.arm = LoadVishard7Model(ConfigNode::LoadFile(c.arm_config).Child("model"));
+  c.workspace = WorkspaceFromModel(c.arm);
+  c.workspace.r_min_m = n.Get("workspace.r_min_m", c.workspace.r_min_m, Range{0.0, 2.0});
+  c.workspace.r_max_m = n.Get("workspace.r_max_m", c.workspace.r_max_m, Range{0.01, 3.0});
+  c.workspace.z_min_m = n.Get("workspace.z_min_m", c.workspace.z_min_m, Range{-3.0, 3.0});
+  c.workspace.z_max_m = n.Get("workspace.z_max_m", c.workspace.z_max_m, Range{-3.0, 3.0});
+  c.workspace.x_min_m = n.Get("workspace.x_min_m", c.workspace.x_min_m, Range{-3.0, 3.0});
+  c.workspace_margin_m = n.Get("workspace.limit_margin_m", c.workspace_margin_m, Range{0.0, 0.5});
+  if (c.workspace.r_min_m >= c.workspace.r_max_m)
+    n.Fail("workspace.r_min_m", "must be smaller than workspace.r_max_m");
+  if (c.workspace.z_min_m >= c.workspace.z_max_m)
+    n.Fail("workspace.z_min_m", "must be smaller than workspace.z_max_m");
+  c.max_gap_s = n.Get("max_gap_s", c.max_gap_s, Range{1e-4, 60.0});
+  c.hand_max_gap_s = n.Get("hand_error.max_gap_s", c.hand_max_gap_s, Range{1e-4, 10.0});
+  c.box.name = n.Get<std::string>("box.name", c.box.name);
+  c.box.lift_m = n.Get("box.lift_m", c.box.lift_m, Range{0.001, 2.0});
+  c.box.down_m = n.Get("box.down_m", c.box.down_m, Range{0.0, 2.0});
+  if (c.box.down_m >= c.box.lift_m) n.Fail("box.down_m", "must be smaller than box.lift_m");
+  c.box.goal_radius_m = n.Get("box.goal_radius_m", c.box.goal_radius_m, Range{0.01, 10.0});
+  if (n.Has("box.goal_xy")) {
+    const auto g = n.GetList("box.goal_xy", {}, 2, Range{-100, 100});
+    c.box_goal = Eigen::Vector2d(g[0], g[1]);
+  }
+  c.room_x_m = n.Get("room.size_x_m", c.room_x_m, Range{0.5, 100.0});
+  c.room_y_m = n.Get("room.size_y_m", c.room_y_m, Range{0.5, 100.0});
+  c.platform_length_m = n.Get("platform.length_m", c.platform_length_m, Range{0.1, 5.0});
+  c.platform_width_m = n.Get("platform.width_m", c.platform_width_m, Range{0.1, 5.0});
+  n.CheckAllKeysUsed();
+  return c;
+}
+
+std::string DetectStrategy(const Session& s) {
+  if (s.target.empty()) return s.manifest_strategy.empty() ? "unknown" : s.manifest_strategy;
+  size_t workspace = 0;
+  for (const auto& t : s.target) workspace += t.strategy == platform_target_t::ARM_WORKSPACE;
+  const double share = static_cast<double>(workspace) / static_cast<double>(s.target.size());
+  if (share >= 0.95) return "arm_workspace";
+  if (share <= 0.05) return "manipulability";
+  return "mixed";
+}
+
+RunMetrics ComputeRun(const Session& s, const ReportConfig& c, const ScenarioPath* scenario) {
+  RunMetrics r;
+  r.strategy = DetectStrategy(s);
+  r.scenario = scenario ? scenario->name : s.manifest_scenario;
+  r.source = s.log_path;
+  r.log_duration_s = s.log_duration_s;
+  r.log_truncated = s.truncated;
+  r.inputs = s.channels;
+
+  // Operator path (distance, duration, speed): the torso track in the horizontal plane.
+  if (s.torso.empty()) {
+    r.missing.push_back(channels::kTrackingOperator);
+  } else {
+    std::vector<double> t;
+    std::vector<Eigen::Vector2d> p;
+    for (const auto& x : s.torso) {
+      t.push_back(x.t);
+      p.push_back(x.p_WT.head<2>());
+    }
+    r.operator_path = FilteredPathLength(t, p, c.path);
+    r.distance_m = r.operator_path.length_m;
+    r.duration_s = std::isnan(r.operator_path.t_start) ? 0.0
+                                                       : r.operator_path.t_end - r.operator_path.t_start;
+    r.avg_speed_mps = r.duration_s > 0 ? r.distance_m / r.duration_s : NAN;
+  }
+
+  // Arms: manipulability, workspace limit, wall flag.
+  std::array<std::vector<double>, 2> times;
+  std::array<std::vector<bool>, 2> near;
+  for (int arm : {kLeft, kRight}) {
+    const auto& h = s.handle[arm];
+    if (h.empty()) {
+      r.missing.push_back(channels::HapticState(arm == kLeft ? "LEFT" : "RIGHT"));
+      continue;
+    }
+    std::vector<double> m;
+    std::vector<bool> wall;
+    for (const auto& x : h) {
+      times[arm].push_back(x.t);
+      m.push_back(x.manipulability);
+      near[arm].push_back(DistanceToWorkspaceBoundary(c.workspace, x.p_NE_N) < c.workspace_margin_m);
+      wall.push_back((x.flags & haptic_state_t::FLAG_WORKSPACE_WALL) != 0);
+    }
+    r.manipulability[arm] = TimeWeightedStats(times[arm], m, c.max_gap_s);
+    r.workspace_limit_fraction_by_arm[arm] = TimeFraction(times[arm], near[arm], c.max_gap_s);
+    r.workspace_wall_flag_fraction[arm] = TimeFraction(times[arm], wall, c.max_gap_s);
+  }
+  r.workspace_limit_fraction =
+      EitherTimeFraction(times[kLeft], near[kLeft], times[kRight], near[kRight], c.max_gap_s);
+
+  // Platform.
+  if (s.platform.empty()) {
+    r.missing.push_back(channels::kPlatformState);
+  } else {
+    std::vector<double> t;
+    std::vector<Eigen::Vector2d> p;
+    r.platform_speed_max_mps = 0;
+    for (const auto& x : s.platform) {
+      r.platform_speed_max_mps = std::max(r.platform_speed_max_mps, std::hypot(x.vx, x.vy));
+      t.push_back(x.t);
+      p.push_back(Eigen::Vector2d(x.x, x.y));
+    }
+    r.platform_distance_m = FilteredPathLength(t, p, c.path).length_m;
+  }
+
+  // Remote side: base path, hands vs handles, the box.
+  if (s.remote.empty()) {
+    r.missing.push_back(channels::kRemoteState);
+  } else {
+    std::vector<double> t;
+    std::vector<Eigen::Vector2d> p;
+    for (const auto& x : s.remote) {
+      t.push_back(x.t);
+      p.push_back(Eigen::Vector2d(x.base_x, x.base_y));
+    }
+    r.remote_base_distance_m = FilteredPathLength(t, p, c.path).length_m;
+    for (int arm : {kLeft, kRight}) r.hand_error[arm] = HandError(s.remote, s.handle[arm], arm, c.hand_max_gap_s);
+    std::optional<Eigen::Vector2d> goal = c.box_goal;
+    if (!goal && scenario) goal = scenario->goal;
+    r.box = EvaluateBox(s.remote, c.box, goal);
+    if (!r.box.found) r.missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
+  }
+
+  if (s.last_heartbeat.empty()) r.missing.push_back(channels::kHeartbeat);
+  for (const auto& [name, hb] : s.last_heartbeat) {
+    ProcessStats p;
+    p.process = name;
+    p.state = hb.state;
+    p.status = hb.status;
+    p.period_target_s = hb.period_target_s;
+    p.period_p50_s = hb.period_p50_s;
+    p.period_p99_s = hb.period_p99_s;
+    p.period_max_s = hb.period_max_s;
+    p.cycles = hb.cycles;
+    p.overruns = hb.overruns;
+    p.rx_rejected = hb.rx_rejected;
+    p.rx_lost = hb.rx_lost;
+    r.processes.push_back(p);
+  }
+  return r;
+}
+
+namespace {
+
+Json PerArm(double left, double right) {
+  Json j = Json::MakeObject();
+  j.Set("left", NumberOrNull(left));
+  j.Set("right", NumberOrNull(right));
+  return j;
+}
+
+const char* StateName(int state) {
+  switch (state) {
+    case heartbeat_t::STARTING: return "STARTING";
+    case heartbeat_t::RUNNING: return "RUNNING";
+    case heartbeat_t::SAFE_STOP: return "SAFE_STOP";
+    case heartbeat_t::ESTOPPED: return "ESTOPPED";
+    case heartbeat_t::FAULT: return "FAULT";
+    default: return "UNKNOWN";
+  }
+}
+
+}  // namespace
+
+Json ToJson(const RunMetrics& r) {
+  Json j = Json::MakeObject();
+  j.Set("strategy", r.strategy);
+  j.Set("scenario", r.scenario);
+  j.Set("source", r.source);
+  j.Set("distance_m", NumberOrNull(r.distance_m));
+  j.Set("duration_s", NumberOrNull(r.duration_s));
+  j.Set("avg_speed_mps", NumberOrNull(r.avg_speed_mps));
+  j.Set("manipulability_min", PerArm(r.manipulability[kLeft].min, r.manipulability[kRight].min));
+  j.Set("manipulability_mean", PerArm(r.manipulability[kLeft].mean, r.manipulability[kRight].mean));
+  j.Set("workspace_limit_fraction", NumberOrNull(r.workspace_limit_fraction));
+  j.Set("workspace_limit_fraction_by_arm",
+        PerArm(r.workspace_limit_fraction_by_arm[kLeft], r.workspace_limit_fraction_by_arm[kRight]));
+  j.Set("workspace_wall_flag_fraction",
+        PerArm(r.workspace_wall_flag_fraction[kLeft], r.workspace_wall_flag_fraction[kRight]));
+  j.Set("platform_speed_max_mps", NumberOrNull(r.platform_speed_max_mps));
+  j.Set("platform_distance_m", NumberOrNull(r.platform_distance_m));
+  j.Set("remote_base_distance_m", NumberOrNull(r.remote_base_distance_m));
+  j.Set("remote_hand_error_rms_m", PerArm(r.hand_error[kLeft].rms_m, r.hand_error[kRight].rms_m));
+  j.Set("remote_hand_error_max_m", PerArm(r.hand_error[kLeft].max_m, r.hand_error[kRight].max_m));
+  j.Set("box_dropped", r.box.found ? Json(r.box.dropped) : Json());
+  Json box = Json::MakeObject();
+  box.Set("found", r.box.found);
+  box.Set("lifted", r.box.lifted);
+  box.Set("drops", r.box.drops);
+  box.Set("first_drop_time_s", NumberOrNull(r.box.first_drop_time_s));
+  box.Set("reason", r.box.reason);
+  box.Set("rest_height_m", NumberOrNull(r.box.rest_height_m));
+  box.Set("final_height_m", NumberOrNull(r.box.final_height_m));
+  box.Set("final_goal_distance_m", NumberOrNull(r.box.final_goal_distance_m));
+  j.Set("box", box);
+
+  Json procs = Json::MakeObject();
+  for (const auto& p : r.processes) {
+    Json q = Json::MakeObject();
+    q.Set("state", StateName(p.state));
+    q.Set("status", p.status);
+    q.Set("period_target_s", NumberOrNull(p.period_target_s));
+    q.Set("period_p50_s", NumberOrNull(p.period_p50_s));
+    q.Set("period_p99_s", NumberOrNull(p.period_p99_s));
+    q.Set("period_max_s", NumberOrNull(p.period_max_s));
+    q.Set("cycles", p.cycles);
+    q.Set("overruns", p.overruns);
+    q.Set("rx_rejected", p.rx_rejected);
+    q.Set("rx_lost", p.rx_lost);
+    procs.Set(p.process, q);
+  }
+  j.Set("processes", procs);
+
+  Json inputs = Json::MakeObject();
+  for (const auto& [channel, count] : r.inputs) {
+    Json q = Json::MakeObject();
+    q.Set("accepted", count.accepted);
+    q.Set("rejected", count.rejected);
+    if (!count.last_reject_reason.empty()) q.Set("last_reject_reason", count.last_reject_reason);
+    inputs.Set(channel, q);
+  }
+  j.Set("inputs", inputs);
+  Json missing = Json::MakeArray();
+  for (const auto& m : r.missing) missing.Push(m);
+  j.Set("missing", missing);
+  j.Set("log_duration_s", r.log_duration_s);
+  j.Set("log_truncated", r.log_truncated);
+  return j;
+}
+
+Json MakeReport(const std::vector<Json>& runs) {
+  Json report = Json::MakeObject();
+  report.Set("runs", Json(Json::Array(runs.begin(), runs.end())));
+  return report;
+}
+
+Json MergeReports(const std::vector<Json>& reports) {
+  std::vector<Json> runs;
+  for (const Json& r : reports) {
+    const Json* list = r.Find("runs");
+    if (!list || !list->is_array()) throw JsonError("not a tp-report report (no 'runs' list)");
+    for (const Json& run : list->as_array()) runs.push_back(run);
+  }
+  return MakeReport(runs);
+}
+
+namespace {
+
+std::string Num(const Json* v, int decimals) {
+  if (!v || v->is_null()) return "-";
+  if (v->is_bool()) return v->as_bool() ? "true" : "false";
+  if (v->is_string()) return v->as_string();
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v->as_number());
+  return buf;
+}
+
+std::string ArmPair(const Json& run, const std::string& key, int decimals) {
+  const Json* v = run.Find(key);
+  if (!v || !v->is_object()) return "-";
+  return Num(v->Find("left"), decimals) + " / " + Num(v->Find("right"), decimals);
+}
+
+std::string Table(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> width;
+  for (const auto& row : rows) {
+    if (width.size() < row.size()) width.resize(row.size(), 0);
+    for (size_t k = 0; k < row.size(); ++k) width[k] = std::max(width[k], row[k].size());
+  }
+  std::ostringstream os;
+  for (const auto& row : rows) {
+    std::string line;
+    for (size_t k = 0; k < row.size(); ++k) {
+      line += row[k];
+      if (k + 1 < row.size()) line += std::string(width[k] - row[k].size() + 3, ' ');
+    }
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    os << line << "\n";
+  }
+  return os.str();
+}
+
+std::string Ms(const Json& proc, const char* key) {
+  const Json* v = proc.Find(key);
+  if (!v || !v->is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v->as_number() * 1e3);
+  return buf;
+}
+
+}  // namespace
+
+std::string FormatSummary(const Json& report) {
+  const auto& runs = report.Get("runs").as_array();
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> head{"key"};
+  for (const Json& run : runs) head.push_back(Num(run.Find("strategy"), 0));
+  head.push_back("paper (unexperienced / experienced)");
+  rows.push_back(head);
+  struct Row {
+    const char* label;
+    const char* key;
+    int decimals;
+    bool per_arm;
+    const char* paper;
+  };
+  const Row table[] = {
+      {"scenario", "scenario", 0, false, ""},
+      {"distance_m", "distance_m", 2, false, "21.2 / 16.0"},
+      {"duration_s", "duration_s", 1, false, "74 / 81"},
+      {"avg_speed_mps", "avg_speed_mps", 3, false, "0.29 / 0.20 (0.2-0.29)"},
+      {"manipulability_min_mps (L / R)", "manipulability_min", 3, true, ""},
+      {"manipulability_mean_mps (L / R)", "manipulability_mean", 3, true, ""},
+      {"workspace_limit_fraction", "workspace_limit_fraction", 3, false, ""},
+      {"workspace_wall_flag_fraction (L / R)", "workspace_wall_flag_fraction", 3, true, ""},
+      {"platform_speed_max_mps", "platform_speed_max_mps", 3, false, ""},
+      {"platform_distance_m", "platform_distance_m", 2, false, ""},
+      {"remote_hand_error_rms_m (L / R)", "remote_hand_error_rms_m", 4, true, ""},
+      {"box_dropped", "box_dropped", 0, false, "false (not dropped)"},
+  };
+  for (const Row& row : table) {
+    std::vector<std::string> line{row.label};
+    for (const Json& run : runs)
+      line.push_back(row.per_arm ? ArmPair(run, row.key, row.decimals) : Num(run.Find(row.key), row.decimals));
+    line.push_back(row.paper);
+    rows.push_back(line);
+  }
+  std::string out = Table(rows);
+
+  std::vector<std::vector<std::string>> procs{
+      {"run", "process", "state", "period p50 [ms]", "p99 [ms]", "max [ms]", "overruns", "rejected", "lost"}};
+  for (const Json& run : runs) {
+    const Json* ps = run.Find("processes");
+    if (!ps || !ps->is_object()) continue;
+    for (const auto& [name, p] : ps->as_object()) {
+      procs.push_back({Num(run.Find("strategy"), 0), name, Num(p.Find("state"), 0), Ms(p, "period_p50_s"),
+                       Ms(p, "period_p99_s"), Ms(p, "period_max_s"), Num(p.Find("overruns"), 0),
+                       Num(p.Find("rx_rejected"), 0), Num(p.Find("rx_lost"), 0)});
+    }
+  }
+  if (procs.size() > 1) out += "\n" + Table(procs);
+  std::vector<std::string> notes;
+  for (const Json& run : runs) {
+    const Json* missing = run.Find("missing");
+    if (!missing || !missing->is_array() || missing->as_array().empty()) continue;
+    std::string line = Num(run.Find("strategy"), 0) + ": not in the log:";
+    for (const Json& m : missing->as_array()) line += " " + m.as_string();
+    notes.push_back(line);
+  }
+  if (!notes.empty()) {
+    out += "\n";
+    for (const auto& n : notes) out += n + "\n";
+  }
+  return out;
+}
+
+}  // namespace tp::report
