@@ -1,0 +1,181 @@
+#include "tools/bridge/bridge_node.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <random>
+#include <vector>
+
+#include "common/runtime/clock.hpp"
+#include "common/runtime/loop.hpp"
+
+namespace tp::bridge {
+
+uint32_t RandomSenderId() {
+  std::random_device rd;
+  uint32_t id = 0;
+  while (id == 0) id = rd();
+  return id;
+}
+
+BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
+    : config_(config),
+      bus_(bus),
+      link_(config.listen_address, config.listen_port, config.peer_host, config.peer_port),
+      emulator_(config.emulation.enabled() ? std::make_unique<LinkEmulator>(config.emulation)
+                                           : nullptr),
+      bridge_(
+          config, [this](const uint8_t* d, int n) { return SendToLink(d, n); },
+          [this](const std::string& channel, const void* d, int n) {
+            return bus_.Publish(channel, d, n);
+          },
+          RandomSenderId()),
+      estop_(bus, config.name),
+      heartbeat_(bus, config.name, config.heartbeat_rate_hz),
+      stats_pub_(bus, kStatsChannel) {
+  const std::string regex = bridge_.LocalSubscription();
+  if (!regex.empty()) {
+    subscription_ = bus_.Subscribe(regex, [this](const std::string& channel, const void* d, int n,
+                                                 double t) { bridge_.OnLocal(channel, d, n, t); });
+  }
+  if (emulator_) {
+    spdlog::warn("{}: link emulation on: delay {} ms, jitter {} ms, loss {} (seed {})", config.name,
+                 config.emulation.delay_ms, config.emulation.jitter_ms, config.emulation.loss,
+                 config.emulation.seed);
+  }
+  spdlog::info("{}: local {} <-> peer {} (UDP port {}), {} rule(s) to the peer, {} from it",
+               config.name, bus_.url(), config.peer(), link_.local_port(), config.to_peer.size(),
+               config.from_peer.size());
+}
+
+BridgeNode::~BridgeNode() {
+  if (subscription_ >= 0) bus_.Unsubscribe(subscription_);
+}
+
+SendResult BridgeNode::SendToLink(const uint8_t* data, int size) {
+  if (emulator_) {
+    return emulator_->Submit(data, size, MonotonicSeconds()) ? SendResult::kSent
+                                                              : SendResult::kEmulatedLoss;
+  }
+  return link_.Send(data, size) ? SendResult::kSent : SendResult::kError;
+}
+
+int BridgeNode::Run() {
+  BusThread bus_thread(bus_);
+  LoopConfig lc;
+  lc.period_s = config_.period_s;
+  // The link loop is not a control loop: a slow cycle delays datagrams but is never a fault.
+  lc.max_consecutive_overruns = 1 << 30;
+  PeriodicLoop loop(lc);
+  std::vector<uint8_t> rx(kMaxDatagramBytes + 1);
+  const auto send_now = [this](const uint8_t* d, int n) {
+    if (!link_.Send(d, n)) ++deferred_send_errors_;
+  };
+  loop.Run([&](const LoopTick&) {
+    if (stop_.load()) return false;
+    for (int i = 0; i < 100000; ++i) {
+      bool from_peer = false;
+      const int n = link_.Receive(rx.data(), static_cast<int>(rx.size()), &from_peer);
+      if (n < 0) break;
+      if (!from_peer) {
+        bridge_.OnRejectedDatagram(true);
+      } else if (n >= static_cast<int>(rx.size())) {
+        bridge_.OnRejectedDatagram(false);
+      } else {
+        bridge_.OnDatagram(rx.data(), n, MonotonicSeconds(), NowUtime());
+      }
+    }
+    const double now = MonotonicSeconds();
+    if (emulator_) emulator_->Release(now, send_now);
+    bridge_.Poll(now);
+    Report(now, loop.Stats());
+    return true;
+  });
+  bus_thread.Stop();
+  const bridge_stats_t s = Stats();
+  spdlog::info("{}: stopped; sent {} datagrams ({} messages), received {} ({} republished), "
+               "lost {}, reordered {}, malformed {}, rtt {:.1f} ms",
+               config_.name, s.tx_datagrams, s.tx_messages, s.rx_datagrams, s.rx_messages,
+               s.rx_lost, s.rx_reordered, s.rx_malformed, s.rtt_ms);
+  return 0;
+}
+
+bridge_stats_t BridgeNode::Stats() const {
+  const BridgeCounters c = bridge_.counters();
+  bridge_stats_t s{};
+  s.process = config_.name;
+  s.peer = config_.peer();
+  s.link_up = c.link_up;
+  s.tx_datagrams = c.tx_datagrams;
+  s.tx_messages = c.tx_messages;
+  s.tx_bytes = c.tx_bytes;
+  s.tx_coalesced = c.tx_coalesced;
+  s.tx_oversized = c.tx_oversized;
+  s.tx_errors = c.tx_errors + deferred_send_errors_.load() +
+                (emulator_ ? emulator_->overflowed() : 0);
+  // Overflowed datagrams are reported as send errors, not as emulated loss.
+  s.tx_emulated_lost = emulator_ ? emulator_->lost() : 0;
+  s.echo_suppressed = c.echo_suppressed;
+  s.rx_datagrams = c.rx_datagrams;
+  s.rx_messages = c.rx_messages;
+  s.rx_bytes = c.rx_bytes;
+  s.rx_lost = c.rx_lost;
+  s.rx_reordered = c.rx_reordered;
+  s.rx_duplicates = c.rx_duplicates;
+  s.rx_malformed = c.rx_malformed;
+  s.rx_foreign = c.rx_foreign;
+  s.rx_rejected_channel = c.rx_rejected_channel;
+  s.rx_stale = c.rx_stale;
+  s.rx_peer_restarts = c.rx_peer_restarts;
+  s.link_down_events = c.link_down_events;
+  s.tx_rate_hz = c.tx_rate_hz;
+  s.rx_rate_hz = c.rx_rate_hz;
+  s.rx_loss_ratio = c.rx_loss_ratio;
+  s.rtt_ms = c.rtt_ms;
+  s.rtt_last_ms = c.rtt_last_ms;
+  s.one_way_delay_ms = c.one_way_delay_ms;
+  s.flags = Flags(c);
+  return s;
+}
+
+int32_t BridgeNode::Flags(const BridgeCounters& c) const {
+  return (c.link_up ? 0 : bridge_stats_t::FLAG_LINK_DOWN) |
+         (c.peer_seen ? 0 : bridge_stats_t::FLAG_NO_PEER_YET) |
+         (emulator_ ? bridge_stats_t::FLAG_EMULATION : 0) |
+         (estop_.engaged() ? bridge_stats_t::FLAG_ESTOP : 0);
+}
+
+void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
+  const BridgeCounters c = bridge_.counters();
+  int8_t state = heartbeat_t::RUNNING;
+  if (now_s >= next_report_s_) {
+    next_report_s_ = now_s + 1.0 / config_.heartbeat_rate_hz;
+    bridge_stats_t s = Stats();
+    stats_pub_.Publish(s);
+    if (estop_.engaged()) {
+      status_ = "e-stop engaged (still forwarding): " + estop_.reason();
+    } else if (!c.peer_seen) {
+      status_ = "waiting for the peer " + config_.peer();
+    } else if (!c.link_up) {
+      status_ = fmt::format("link down: nothing from {} for more than {} s", config_.peer(),
+                            config_.link_timeout_s);
+    } else {
+      status_.clear();
+    }
+  }
+  if (estop_.engaged()) {
+    state = heartbeat_t::ESTOPPED;
+  } else if (!c.peer_seen) {
+    state = heartbeat_t::STARTING;
+  } else if (!c.link_up) {
+    state = heartbeat_t::FAULT;
+  }
+  RxCounters rx;
+  rx.accepted = c.rx_messages;
+  rx.rejected = c.rx_malformed + c.rx_foreign + c.rx_rejected_channel;
+  rx.lost = c.rx_lost;
+  rx.reordered = c.rx_reordered;
+  heartbeat_.Update(now_s, state, status_, loop_stats, rx, c.link_down_events, Flags(c));
+}
+
+}  // namespace tp::bridge

@@ -1,0 +1,57 @@
+#pragma once
+// A running tp-bridge: the Bridge logic wired to the local bus, the UDP link (with optional link
+// emulation), TP_HEARTBEAT, TP_BRIDGE_STATS and TP_ESTOP.
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "common/runtime/bus.hpp"
+#include "common/runtime/node.hpp"
+#include "tools/bridge/bridge.hpp"
+#include "tools/bridge/link_emulator.hpp"
+#include "tools/bridge/udp_link.hpp"
+#include "tp/bridge_stats_t.hpp"
+
+namespace tp::bridge {
+
+inline constexpr const char* kStatsChannel = "TP_BRIDGE_STATS";
+
+class BridgeNode {
+ public:
+  // Opens the UDP socket and subscribes on `bus` (which must outlive the node). Throws
+  // std::runtime_error / ConfigError on set-up errors.
+  BridgeNode(const BridgeConfig& config, Bus& bus);
+  ~BridgeNode();
+
+  // Runs the bus thread and the link loop until Stop() or SIGINT/SIGTERM. Returns 0.
+  int Run();
+  void Stop() { stop_.store(true); }
+
+  // The statistics as published on TP_BRIDGE_STATS (utime/seq not stamped).
+  bridge_stats_t Stats() const;
+  int local_port() const { return link_.local_port(); }
+
+ private:
+  SendResult SendToLink(const uint8_t* data, int size);
+  void Report(double now_s, const LoopStats& loop_stats);
+  int32_t Flags(const BridgeCounters& c) const;
+
+  BridgeConfig config_;
+  Bus& bus_;
+  UdpLink link_;
+  std::unique_ptr<LinkEmulator> emulator_;
+  std::atomic<int64_t> deferred_send_errors_{0};
+  Bridge bridge_;
+  EstopLatch estop_;
+  HeartbeatPublisher heartbeat_;
+  Publisher<bridge_stats_t> stats_pub_;
+  int subscription_ = -1;
+  std::atomic<bool> stop_{false};
+  std::string status_;
+  double next_report_s_ = 0;
+};
+
+// A random sender id for the datagram header (never 0).
+uint32_t RandomSenderId();
+
+}  // namespace tp::bridge
