@@ -1,0 +1,224 @@
+// tp-bench-loop: period jitter of a 1 kHz tp::PeriodicLoop (our own, idle or under load), and/or
+// of any running process from its TP_HEARTBEAT statistics. Writes one JSON document.
+//
+//   tp-bench-loop --duration 60                          own loop, idle
+//   tp-bench-loop --duration 60 --load 2 --rt-priority 80    own loop, 2 CPU hogs, SCHED_FIFO
+//   tp-bench-loop --spawn "tp-launch config/stacks/loopback.yaml" --settle 5 --heartbeat haptic-arm
+//                                                         own loop and tp-haptic-arm under the stack
+#include <pthread.h>
+#include <sched.h>
+
+#include <chrono>
+#include <optional>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "bench/loop/background.hpp"
+#include "bench/loop/jitter.hpp"
+#include "bench/loop/report.hpp"
+#include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
+#include "common/runtime/loop.hpp"
+#include "common/runtime/node.hpp"
+
+namespace {
+
+struct Options {
+  double duration_s = 10;
+  double rate_hz = 1000;
+  double warmup_s = 1.0;
+  double settle_s = -1;  // <0: 0.5 s with background processes, else 0
+  int busy = 0;
+  std::vector<std::string> spawn;
+  std::string heartbeat_regex;
+  bool no_self = false;
+  bool publish_heartbeat = true;
+  std::string label;
+  std::string out = "-";
+};
+
+// Sleeps until `until` (monotonic), returning early on a stop signal.
+void SleepUntil(double until) {
+  while (!tp::StopRequested() && tp::MonotonicSeconds() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+const char* PolicyName(int policy) {
+  switch (policy) {
+    case SCHED_FIFO: return "SCHED_FIFO";
+    case SCHED_RR: return "SCHED_RR";
+    case SCHED_OTHER: return "SCHED_OTHER";
+    default: return "other";
+  }
+}
+
+int Run(const Options& o, const tp::CommonOptions& common) {
+  const double period_s = 1.0 / o.rate_hz;
+  const bool self = !o.no_self;
+  const bool listen = !o.heartbeat_regex.empty();
+  std::optional<std::regex> regex;
+  if (listen) {
+    try {
+      regex.emplace(o.heartbeat_regex);
+    } catch (const std::regex_error& e) {
+      throw std::runtime_error("--heartbeat '" + o.heartbeat_regex + "' is not a valid regex: " +
+                               e.what());
+    }
+  }
+
+  // Background first (fork before any thread exists), at normal scheduling.
+  tp::bench::Background background;
+  background.StartBusy(o.busy);
+  for (const auto& cmd : o.spawn) background.StartCommand(cmd);
+  const double settle_s = o.settle_s >= 0 ? o.settle_s : (o.busy > 0 || !o.spawn.empty() ? 0.5 : 0);
+
+  std::unique_ptr<tp::Bus> bus;
+  if (listen || (self && o.publish_heartbeat)) bus = tp::MakeLcmBus(common.lcm_url, listen);
+  std::unique_ptr<tp::QueueSubscriber<tp::heartbeat_t>> beats_sub;
+  std::unique_ptr<tp::BusThread> bus_thread;
+  if (listen) {
+    beats_sub = std::make_unique<tp::QueueSubscriber<tp::heartbeat_t>>(
+        *bus, tp::channels::kHeartbeat, 1 << 16);
+    bus_thread = std::make_unique<tp::BusThread>(*bus);
+  }
+  SleepUntil(tp::MonotonicSeconds() + settle_s);
+
+  const double start_s = tp::MonotonicSeconds();
+  const double measure_from_s = start_s + o.warmup_s;
+  const double end_s = measure_from_s + o.duration_s;
+  std::vector<tp::bench::CycleTimes> cycles;
+  size_t first_measured = 0;
+  tp::LoopStats loop_stats;
+  std::string policy = "SCHED_OTHER";
+  if (self) {
+    // Warm-up cycles are kept too: they define the deadlines of the measured ones.
+    cycles.reserve(static_cast<size_t>((o.warmup_s + o.duration_s + 1.0) * o.rate_hz) + 1000);
+    tp::LoopConfig config;
+    config.period_s = period_s;
+    config.rt_priority = common.rt_priority;
+    config.lock_memory = common.rt_priority > 0;
+    tp::PeriodicLoop loop(config);
+    std::optional<tp::HeartbeatPublisher> heartbeat;
+    if (o.publish_heartbeat) heartbeat.emplace(*bus, "tp-bench-loop", 10.0);
+    double next_heartbeat_s = 0;
+    const tp::RxCounters no_rx;
+    loop.Run([&](const tp::LoopTick& tick) {
+      if (tick.now_s < measure_from_s) first_measured = cycles.size() + 1;
+      if (heartbeat && tick.now_s >= next_heartbeat_s) {
+        next_heartbeat_s = tick.now_s + 0.1;
+        heartbeat->Update(tick.now_s, tp::heartbeat_t::RUNNING, "", loop.Stats(), no_rx, 0, 0);
+      }
+      if (cycles.size() == cycles.capacity()) return false;  // never reallocate in the loop
+      cycles.push_back({tick.now_s, tp::MonotonicSeconds()});
+      return tick.now_s < end_s;
+    });
+    loop_stats = loop.Stats();
+    int p = 0;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &p, &param);
+    policy = PolicyName(p);
+    // Back to normal scheduling for the analysis and the shutdown.
+    param.sched_priority = 0;
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+  } else {
+    SleepUntil(end_s);
+  }
+
+  std::vector<bool> alive;
+  for (size_t i = 0; i < background.commands().size(); ++i) alive.push_back(background.CommandAlive(i));
+  std::vector<tp::bench::ReceivedHeartbeat> beats;
+  if (listen) {
+    bus_thread->Stop();
+    std::vector<tp::Sample<tp::heartbeat_t>> samples;
+    beats_sub->Drain(&samples);
+    for (auto& s : samples) {
+      if (s.receive_time_s >= measure_from_s && s.receive_time_s <= end_s) {
+        beats.push_back({std::move(s.msg), s.receive_time_s});
+      }
+    }
+  }
+  background.StopAll();
+  if (tp::StopRequested()) spdlog::warn("stopped early by a signal; the figures cover a shorter run");
+
+  tp::bench::JsonWriter json;
+  json.BeginObject();
+  json.Field("benchmark", "loop");
+  json.Field("label", o.label);
+  json.Field("rate_hz", o.rate_hz);
+  json.Field("duration_s", o.duration_s);
+  json.Field("warmup_s", o.warmup_s);
+  json.Field("settle_s", settle_s);
+  json.Field("rt_priority_requested", common.rt_priority);
+  json.Key("load").BeginObject();
+  json.Field("busy_processes", o.busy);
+  json.Key("commands").BeginArray();
+  for (size_t i = 0; i < background.commands().size(); ++i) {
+    json.BeginObject().Field("command", background.commands()[i]).Field("alive_at_end", bool(alive[i]));
+    json.EndObject();
+  }
+  json.EndArray().EndObject();
+  json.Key("self");
+  if (self) {
+    json.BeginObject();
+    json.Field("realtime_granted", loop_stats.realtime);
+    json.Field("scheduler", policy);
+    json.Field("overruns", loop_stats.overruns);
+    json.Field("overrun_fault", loop_stats.overrun_fault);
+    tp::bench::WriteWakeAnalysis(json, tp::bench::AnalyzeCycles(cycles, period_s, first_measured));
+    json.EndObject();
+  } else {
+    json.Value(std::string("not measured (--no-self)"));
+  }
+  if (listen) {
+    json.Key("heartbeat").BeginObject();
+    json.Field("regex", o.heartbeat_regex);
+    json.Field("lcm_url", common.lcm_url);
+    json.Field("heartbeats_received", static_cast<int64_t>(beats.size()));
+    json.Key("processes").BeginArray();
+    for (const auto& a : tp::bench::AnalyzeHeartbeats(beats, *regex)) {
+      json.BeginObject();
+      tp::bench::WriteHeartbeatAnalysis(json, a);
+      json.EndObject();
+    }
+    json.EndArray().EndObject();
+  }
+  json.EndObject();
+  tp::bench::WriteTextFile(o.out, json.str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Period jitter of a 1 kHz PeriodicLoop, idle or under load, and of running processes "
+               "from their TP_HEARTBEAT statistics; writes JSON"};
+  tp::CommonOptions common;
+  tp::AddCommonOptions(app, &common);
+  Options o;
+  app.add_option("--duration", o.duration_s, "measured seconds (after settle and warm-up)")
+      ->check(CLI::Range(0.05, 86400.0));
+  app.add_option("--rate", o.rate_hz, "loop rate [Hz]")->check(CLI::Range(1.0, 100000.0));
+  app.add_option("--warmup", o.warmup_s, "seconds run but not measured")->check(CLI::Range(0.0, 600.0));
+  app.add_option("--settle", o.settle_s,
+                 "seconds to wait after starting background processes (default 0.5 with any)")
+      ->check(CLI::Range(0.0, 600.0));
+  app.add_option("--load", o.busy, "number of busy background processes")->check(CLI::Range(0, 256));
+  app.add_option("--spawn", o.spawn,
+                 "command started in the background with sh -c, stopped (SIGTERM to its group) at "
+                 "the end; repeatable (e.g. \"tp-launch config/stacks/loopback.yaml\")");
+  app.add_option("--heartbeat", o.heartbeat_regex,
+                 "also measure processes whose TP_HEARTBEAT name matches this regex");
+  app.add_flag("--no-self", o.no_self, "do not run our own loop (heartbeat measurement only)");
+  app.add_flag("!--no-publish-heartbeat", o.publish_heartbeat,
+               "do not publish TP_HEARTBEAT (as tp-bench-loop) from our own loop");
+  app.add_option("--label", o.label, "label copied into the JSON");
+  app.add_option("--out", o.out, "output JSON file ('-': stdout)");
+  return tp::RunMain(app, argc, argv, &common, [&] {
+    if (o.no_self && o.heartbeat_regex.empty()) {
+      throw std::runtime_error("--no-self needs --heartbeat REGEX: nothing to measure otherwise");
+    }
+    return Run(o, common);
+  });
+}

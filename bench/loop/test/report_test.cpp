@@ -1,0 +1,82 @@
+#include "bench/loop/report.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include <gtest/gtest.h>
+
+namespace tp::bench {
+namespace {
+
+TEST(Summarize, GivesNearestRankPercentilesOfOneToAThousand) {
+  std::vector<double> v(1000);
+  std::iota(v.begin(), v.end(), 1.0);
+  std::reverse(v.begin(), v.end());  // order must not matter
+  const Summary s = Summarize(v);
+  EXPECT_EQ(s.count, 1000);
+  EXPECT_EQ(s.min, 1);
+  EXPECT_DOUBLE_EQ(s.mean, 500.5);
+  EXPECT_EQ(s.p50, 500);   // ceil(0.5 * 1000) = 500th value
+  EXPECT_EQ(s.p90, 900);
+  EXPECT_EQ(s.p99, 990);
+  EXPECT_EQ(s.p999, 999);
+  EXPECT_EQ(s.max, 1000);
+}
+
+TEST(Summarize, TakesTheLargestValueForTailPercentilesOfSmallSets) {
+  const Summary s = Summarize({3.0, 1.0, 2.0});
+  EXPECT_EQ(s.p50, 2.0);   // ceil(1.5) = 2nd
+  EXPECT_EQ(s.p99, 3.0);
+  EXPECT_EQ(s.p999, 3.0);
+}
+
+TEST(Summarize, IsAllZerosForNoSamples) {
+  const Summary s = Summarize({});
+  EXPECT_EQ(s.count, 0);
+  EXPECT_EQ(s.p50, 0);
+  EXPECT_EQ(s.max, 0);
+}
+
+TEST(Median, IsTheMiddleValue) { EXPECT_EQ(Median({5.0, 1.0, 9.0, 7.0, 3.0}), 5.0); }
+
+TEST(JsonWriter, WritesNestedContainersWithCommasAndIndentation) {
+  JsonWriter j;
+  j.BeginObject();
+  j.Field("a", 1);
+  j.Key("list").BeginArray().Value(1.5).Value(true).BeginObject().EndObject().EndArray();
+  j.Key("empty").BeginArray().EndArray();
+  j.Field("s", "x");
+  j.EndObject();
+  EXPECT_EQ(j.str(),
+            "{\n"
+            "  \"a\": 1,\n"
+            "  \"list\": [\n"
+            "    1.5,\n"
+            "    true,\n"
+            "    {}\n"
+            "  ],\n"
+            "  \"empty\": [],\n"
+            "  \"s\": \"x\"\n"
+            "}\n");
+}
+
+TEST(JsonWriter, EscapesStringsAndWritesNonFiniteNumbersAsNull) {
+  JsonWriter j;
+  j.BeginArray().Value("q\"b\\n\nt\t\x01").Value(NAN).Value(INFINITY).EndArray();
+  EXPECT_EQ(j.str(), "[\n  \"q\\\"b\\\\n\\nt\\t\\u0001\",\n  null,\n  null\n]");
+}
+
+TEST(JsonWriter, WritesSummariesScaled) {
+  Summary s;
+  s.count = 2;
+  s.p50 = 1e-6;
+  s.max = 2e-6;
+  JsonWriter j;
+  j.BeginObject().SummaryObject("t_us", s, 1e6).EndObject();
+  EXPECT_NE(j.str().find("\"p50\": 1,"), std::string::npos) << j.str();
+  EXPECT_NE(j.str().find("\"max\": 2\n"), std::string::npos) << j.str();
+  EXPECT_NE(j.str().find("\"count\": 2,"), std::string::npos) << j.str();
+}
+
+}  // namespace
+}  // namespace tp::bench
