@@ -22,6 +22,7 @@ can:
   interface: can0            # SocketCAN interface (backend socketcan)
   bitrate: 1000000           # [bit/s], for the bus-load check
   status_timeout_s: 0.04     # a module whose STATUS is older than this is stale: the platform stops
+  stale_recovery_s: 0.5      # such a stop clears once all modules answered again this long (0: only a reset)
 
 strategy: manipulability     # manipulability (eq. 17-22) | arm_workspace (Fig. 10)
 

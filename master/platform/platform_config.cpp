@@ -20,6 +20,7 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   c.can_interface = can.Get<std::string>("interface", c.can_interface);
   c.can_bitrate = can.Get("bitrate", c.can_bitrate, Range{1e5, 1e6});
   c.status_timeout_s = can.Get("status_timeout_s", c.status_timeout_s, Range{0.005, 1.0});
+  c.stale_recovery_s = can.Get("stale_recovery_s", c.stale_recovery_s, Range{0.0, 60.0});
   const wheelcan::BusLoad load = wheelcan::ComputeBusLoad(c.rate_hz, c.can_bitrate);
   if (load.fraction >= wheelcan::kBusLoadLimit) {
     std::ostringstream os;

@@ -16,6 +16,10 @@ struct PlatformNodeConfig {
   std::string can_interface = "can0";
   double can_bitrate = 1e6;
   double status_timeout_s = 0.04;
+  // A stop latched because a module went silent clears by itself once every module has answered
+  // again for this long and nothing is faulted (0: only a TP_ESTOP reset clears it). Faults a
+  // module reports always need the reset.
+  double stale_recovery_s = 0.0;
   PlatformCycleConfig cycle;
   double fallback_d_P = 0.4, fallback_n_P = 0.2;  // until both arms report their bases
   FusionConfig fusion;

@@ -1,5 +1,7 @@
 #include "master/platform/platform_node.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -171,10 +173,24 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
                                       : int32_t{platform_state_t::FLAG_WHEEL_FAULT};
     latched_status_ = first_stale >= 0 ? &wheel_silent_status_[first_stale]
                                        : &wheel_fault_status_[first_fatal];
+    spdlog::warn("tp-platform: {}", *latched_status_);
   }
   const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal);
   wheel_fault_now_.store(fault_now);
   if (reset_requested_.exchange(false) && wheel_latched_ && !fault_now) {
+    wheel_latched_ = false;
+    latched_flags_ = 0;
+  }
+  // A latch from silence (not from a reported fault) may clear by itself after a healthy spell.
+  if (!fault_now) {
+    if (healthy_since_s_ < 0) healthy_since_s_ = now_s;
+  } else {
+    healthy_since_s_ = -1;
+  }
+  if (wheel_latched_ && c_.stale_recovery_s > 0 && latched_flags_ == platform_state_t::FLAG_WHEEL_STALE &&
+      healthy_since_s_ >= 0 && now_s - healthy_since_s_ >= c_.stale_recovery_s) {
+    spdlog::warn("tp-platform: {}; every module answered again for {:.2f} s: resuming",
+                 *latched_status_, c_.stale_recovery_s);
     wheel_latched_ = false;
     latched_flags_ = 0;
   }

@@ -108,6 +108,7 @@ class PlatformNode {
   bool handles_ready_ = false;   // both handles have been fresh at least once
   bool wheel_latched_ = false;   // a module went silent or faulted: stopped until reset
   int32_t latched_flags_ = 0;
+  double healthy_since_s_ = -1;  // every module fresh and unfaulted since (-1: not now)
   uint8_t counter_ = 0;
   Sample<haptic_state_t> left_sample_{}, right_sample_{};
   Sample<tracking_operator_t> operator_sample_{};

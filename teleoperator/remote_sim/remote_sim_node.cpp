@@ -1,5 +1,7 @@
 #include "teleoperator/remote_sim/remote_sim_node.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 
 namespace tp::remote {
@@ -95,6 +97,7 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats) {
   }
   sim_.Step();
   ++steps_;
+  LogGraspEvents();
 
   int32_t flags = 0;
   if (estop) flags |= remote_state_t::FLAG_ESTOP;
@@ -153,6 +156,32 @@ void RemoteSimNode::FillState() {
     o.quat[2] = q.y();
     o.quat[3] = q.z();
   }
+}
+
+void RemoteSimNode::LogGraspEvents() {
+  const int64_t slips = sim_.slip_events();
+  for (Side s : kSides) {
+    const int i = Index(s);
+    const ArmSimState& a = sim_.arm(s);
+    if (a.grasped != grasped_[i]) {
+      if (a.grasped >= 0) {
+        spdlog::info("tp-remote-sim: {} hand grasped '{}'", SideName(s), sim_.objects()[a.grasped].name);
+      } else if (slips > slips_seen_) {
+        spdlog::warn("tp-remote-sim: '{}' slipped out of the {} hand (grip force {:.0f} N, torque {:.1f} N m "
+                     "beyond the limits {:.0f} N, {:.0f} N m)",
+                     sim_.objects()[grasped_[i]].name, SideName(s), last_grip_wrench_[i].head<3>().norm(),
+                     last_grip_wrench_[i].tail<3>().norm(), sim_.config().grasp_max_force_n,
+                     sim_.config().grasp_max_torque_nm);
+      } else {
+        spdlog::info("tp-remote-sim: {} hand released '{}' (grip {:.2f})", SideName(s),
+                     sim_.objects()[grasped_[i]].name, a.grip);
+      }
+      grasped_[i] = a.grasped;
+    }
+    last_grip_wrench_[i] = a.grip_wrench_W;
+    last_grip_[i] = a.grip;
+  }
+  slips_seen_ = slips;
 }
 
 }  // namespace tp::remote

@@ -44,6 +44,7 @@ class RemoteSimNode {
   };
   bool Fresh(Input* in, int64_t accepted, double now_s, StaleWatch* watch);
   void FillState();
+  void LogGraspEvents();
 
   RemoteSim sim_;
   Subscriber<remote_arm_command_t> arm_sub_left_, arm_sub_right_;
@@ -58,6 +59,11 @@ class RemoteSimNode {
   StaleWatch arm_watch_[2], base_watch_;
   int publish_every_ = 1;
   int64_t steps_ = 0;
+  // Grasp events are logged (who holds what, and why a grasp ended).
+  int grasped_[2] = {-1, -1};
+  Wrench last_grip_wrench_[2] = {Wrench::Zero(), Wrench::Zero()};
+  double last_grip_[2] = {0, 0};
+  int64_t slips_seen_ = 0;
   const std::string status_ok_ = "", status_estop_ = "e-stop latched",
                     status_arm_stale_ = "arm commands stale: arms stopped and holding",
                     status_base_stale_ = "base commands stale: base stopped and holding",

@@ -205,6 +205,22 @@ TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
   EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
 }
 
+TEST(PlatformClosedLoop, WithStaleRecoveryASilenceClearsAfterAHealthySpellButAFaultDoesNot) {
+  PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::LoadString("can: {stale_recovery_s: 0.5}"));
+  Rig rig(cfg);
+  DriveFast(&rig);
+  rig.sim.SetModuleSilent(2, true);
+  rig.Run(0.2);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  rig.sim.SetModuleSilent(2, false);
+  rig.Run(0.4);  // answering again, but not yet for 0.5 s
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  rig.Run(0.2);
+  EXPECT_FALSE(rig.node.wheel_stop_latched());
+  rig.Run(5.0);
+  EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
+}
+
 TEST(PlatformClosedLoop, AResetIsRefusedWhileAModuleIsStillSilent) {
   Rig rig;
   DriveFast(&rig);
