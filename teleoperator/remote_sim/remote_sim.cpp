@@ -482,6 +482,7 @@ void RemoteSim::Impl::UpdateGrasp(Side s, int touching) {
                          st.grip_wrench_W.tail<3>().norm() > cfg.grasp_max_torque_nm;
     if (a.grip < cfg.release_grip || slipped) {
       body->setIgnoreCollisionCheck(a.hand, false);
+      if (slipped) st.slip_wrench_W = st.grip_wrench_W;
       st.grasped = -1;
       st.grip_wrench_W.setZero();
       if (slipped) ++slip_events;

@@ -90,6 +90,7 @@ struct ArmSimState {
   bool stopping = false;             // in a controlled stop (or holding after it)
   int grasped = -1;                  // index into objects(), -1: none
   Wrench grip_wrench_W = Wrench::Zero();  // grip wrench on the held object (part of wrench_W)
+  Wrench slip_wrench_W = Wrench::Zero();  // the grip wrench that made the last slip
   int contact_points = 0;            // manifold points touching the hand
 };
 

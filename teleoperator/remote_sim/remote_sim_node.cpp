@@ -169,8 +169,8 @@ void RemoteSimNode::LogGraspEvents() {
       } else if (slips > slips_seen_) {
         spdlog::warn("tp-remote-sim: '{}' slipped out of the {} hand (grip force {:.0f} N, torque {:.1f} N m "
                      "beyond the limits {:.0f} N, {:.0f} N m)",
-                     sim_.objects()[grasped_[i]].name, SideName(s), last_grip_wrench_[i].head<3>().norm(),
-                     last_grip_wrench_[i].tail<3>().norm(), sim_.config().grasp_max_force_n,
+                     sim_.objects()[grasped_[i]].name, SideName(s), a.slip_wrench_W.head<3>().norm(),
+                     a.slip_wrench_W.tail<3>().norm(), sim_.config().grasp_max_force_n,
                      sim_.config().grasp_max_torque_nm);
       } else {
         spdlog::info("tp-remote-sim: {} hand released '{}' (grip {:.2f})", SideName(s),
@@ -178,8 +178,6 @@ void RemoteSimNode::LogGraspEvents() {
       }
       grasped_[i] = a.grasped;
     }
-    last_grip_wrench_[i] = a.grip_wrench_W;
-    last_grip_[i] = a.grip;
   }
   slips_seen_ = slips;
 }

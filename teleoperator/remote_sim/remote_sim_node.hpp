@@ -61,8 +61,6 @@ class RemoteSimNode {
   int64_t steps_ = 0;
   // Grasp events are logged (who holds what, and why a grasp ended).
   int grasped_[2] = {-1, -1};
-  Wrench last_grip_wrench_[2] = {Wrench::Zero(), Wrench::Zero()};
-  double last_grip_[2] = {0, 0};
   int64_t slips_seen_ = 0;
   const std::string status_ok_ = "", status_estop_ = "e-stop latched",
                     status_arm_stale_ = "arm commands stale: arms stopped and holding",

@@ -328,3 +328,4 @@ TEST(RemoteSim, FixedSeedRunsAreBitwiseRepeatable) {
 
 }  // namespace
 }  // namespace tp::remote
+

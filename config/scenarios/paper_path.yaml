@@ -1,0 +1,31 @@
+# The evaluation path of the paper (Sec. 5, Fig. 13), laid out in the 5 m x 5 m room (W origin at
+# the room centre, x east, y north): from the start S straight walking, arcs of different
+# curvature, a zig-zag with abrupt changes of the walking direction, and a full circle on which the
+# carried object stays turned towards the end point E at the circle's centre, so the operator walks
+# sideways; the path ends at E. Fig. 13 itself gives no dimensions: these are ours, chosen so that
+# the presets give distances and times like the paper's (21.2 m / 74 s unexperienced,
+# 16.0 m / 81 s experienced) and the platform, about 0.9 m in front of the operator, stays inside
+# the room.
+name: paper_path
+description: "Fig. 13: straight, arcs, zig-zag, circle facing E"
+start: {xy: [-1.75, -1.8], heading_deg: 90}     # S, facing north
+points:
+  # End point, centre of the circle: where the segments below put it. The zig-zag advances
+  # 6 x 0.5 m x cos 45 deg = 2.12132 m, so the centre is at y = 1.25 - 2.12132 - 0.5 + 1.0.
+  E: [0.7, -0.37132034355964]
+segments:
+  - {type: line, length_m: 2.6}                 # straight walking
+  - {type: arc, radius_m: 0.9, angle_deg: -90}  # wide right turn, now facing east
+  - {type: line, length_m: 0.6}
+  - {type: arc, radius_m: 0.45, angle_deg: -90} # tight right turn, now facing south
+  - {type: zigzag, legs: 6, leg_length_m: 0.5, angle_deg: 45}   # abrupt changes of direction
+  - {type: arc, radius_m: 0.5, angle_deg: 90}   # left turn, now facing east again
+  - {type: circle, radius_m: 1.0, angle_deg: 360, face: E}      # sideways, object towards E
+  - {type: line_to, point: E}                   # into the end point
+timing:
+  settle_s: 3.0          # stand at S while arms and platform settle
+  grip_at_s: 1.0         # close the grip trigger
+  grip_ramp_s: 0.3
+  end_hold_s: 2.0
+  release_at_end: true
+style: unexperienced

@@ -1,0 +1,79 @@
+// tp-master-sim: the operator side's physical world (operator, ViSHaRD7 arms, wheel modules,
+// tracker) in real time at 1 kHz.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <optional>
+
+#include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
+#include "common/tracking/udp.hpp"
+#include "master/master_sim/master_sim.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tp-master-sim: simulated operator, haptic arms, wheel modules and DTrack tracker"};
+  tp::CommonOptions options;
+  tp::AddCommonOptions(app, &options);
+  std::string config_path = "config/master_sim.yaml";
+  std::string scenario_path;
+  std::string style;
+  std::optional<int> dtrack_port;
+  std::optional<uint32_t> seed;
+  bool exit_when_done = false;
+  app.add_option("--config", config_path, "simulation configuration (YAML)");
+  app.add_option("--scenario", scenario_path, "scenario file (config/scenarios/*.yaml)")->required();
+  app.add_option("--style", style, "walking style preset (overrides config and scenario)")
+      ->check(CLI::IsMember({"nominal", "unexperienced", "experienced"}));
+  app.add_option("--dtrack-port", dtrack_port, "UDP port of tp-tracking (overrides tracker.port)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--seed", seed, "random seed (overrides seed)");
+  app.add_flag("--exit-when-done", exit_when_done, "exit once the scenario is over");
+  return tp::RunMain(app, argc, argv, &options, [&] {
+    const tp::Scenario scenario = tp::LoadScenarioFile(scenario_path);
+    const tp::ConfigNode root = tp::ConfigNode::LoadFile(config_path);
+    tp::MasterSimConfig config = tp::LoadMasterSimConfig(root, scenario, style);
+    if (dtrack_port) config.tracker.port = *dtrack_port;
+    if (seed) config.seed = *seed;
+
+    auto bus = tp::MakeLcmBus(options.lcm_url);
+    tp::UdpSender dtrack(config.tracker.host, config.tracker.port, config.tracker.multicast_ttl);
+    const double midnight = std::fmod(static_cast<double>(tp::NowUtime()) * 1e-6, 86400.0);
+    tp::MasterSim sim(*bus, config, scenario, midnight,
+                      [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); });
+    tp::BusThread bus_thread(*bus);
+    spdlog::info("tp-master-sim: scenario '{}' ({:.2f} m walked path, style {}), DTrack to {}:{}, "
+                 "{} Hz on {}",
+                 scenario.name, sim.operator_model().plan().length(), config.style,
+                 config.tracker.host, config.tracker.port, config.rate_hz, bus->url());
+
+    tp::LoopConfig loop_config;
+    loop_config.period_s = 1.0 / config.rate_hz;
+    loop_config.rt_priority = options.rt_priority;
+    tp::PeriodicLoop loop(loop_config);
+    const double dt = loop_config.period_s;
+    double t0 = tp::MonotonicSeconds();
+    int64_t steps = 0, behind = 0;
+    bool announced_done = false;
+    loop.Run([&](const tp::LoopTick& tick) {
+      // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond
+      // max_catch_up_steps (the simulation then runs late, and says so).
+      int64_t due = static_cast<int64_t>(std::floor((tick.now_s - t0) / dt)) + 1 - steps;
+      if (due > config.max_catch_up_steps) {
+        behind += due - config.max_catch_up_steps;
+        t0 += (due - config.max_catch_up_steps) * dt;
+        due = config.max_catch_up_steps;
+      }
+      for (int64_t i = 0; i < due; ++i) sim.Step(dt);
+      steps += std::max<int64_t>(due, 0);
+      sim.Heartbeat(tick.now_s, &loop, behind);
+      if (sim.finished() && !announced_done) {
+        announced_done = true;
+        spdlog::info("tp-master-sim: scenario done at t = {:.2f} s, {:.2f} m walked",
+                     sim.time(), sim.operator_model().walker().distance());
+        if (exit_when_done) return false;
+      }
+      return true;
+    });
+    return 0;
+  });
+}
