@@ -56,9 +56,11 @@ set(CMAKE_INSTALL_RPATH "${TP_LCM_LIBDIR}")
 enable_testing()
 include(GoogleTest)
 
-# tp_add_gtest(NAME SOURCES... LIBS ...): one gtest executable, tests discovered into ctest.
+# tp_add_gtest(NAME SOURCES... LIBS ... [TIMEOUT s] [LABELS ...] [SERIAL]): one gtest executable,
+# tests discovered into ctest. SERIAL: multi-process tests that need the machine to themselves
+# (timing-sensitive loops); ctest runs them alone.
 function(tp_add_gtest name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   # tp_test_main sets PATH (build/bin, .venv/bin), PYTHONPATH, CLASSPATH, TP_ROOT, TP_BUILD.
   target_link_libraries(${name} PRIVATE ${T_LIBS} tp_test_main)
@@ -66,8 +68,12 @@ function(tp_add_gtest name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
+  set(_serial FALSE)
+  if(T_SERIAL)
+    set(_serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" RUN_SERIAL ${_serial})
 endfunction()
 
 add_subdirectory(lcmtypes)

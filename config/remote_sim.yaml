@@ -18,7 +18,9 @@ grasp:
   release_grip: 0.4                 # and lets go when grip < this
   contact_tolerance_m: 0.005        # hand surface within this of an object counts as touching
   max_force_n: 300                  # grip force of one hand beyond which the object slips out
-  bandwidth_hz: 15                  # grip natural frequency for the held object (spring-damper)
+  bandwidth_hz: 5                   # grip natural frequency for the held object (spring-damper);
+                                    # stiffer grips destabilise the bilateral loop (teleop_arm.yaml)
+  rotation_bandwidth_hz: 3          # ... for its orientation (a palm grip is soft in rotation)
   damping_ratio: 0.7
   max_torque_nm: 30                 # grip torque beyond which the object slips out
 wrist_sensor:                       # Gaussian noise on the simulated wrist force/torque sensor

@@ -26,6 +26,8 @@ timing:
   settle_s: 3.0          # stand at S while arms and platform settle
   grip_at_s: 1.0         # close the grip trigger
   grip_ramp_s: 0.3
+  lift_m: 0.1            # then lift the box 10 cm off the table, over lift_s
+  lift_s: 0.8
   end_hold_s: 2.0
-  release_at_end: true
+  release_at_end: false  # the box is still held at E (a drop anywhere is a failure)
 style: unexperienced

@@ -1,11 +1,12 @@
-# Test scenario: a short straight, a 90 degree left arc, and a quarter circle walked sideways while
+# Test scenario: a short straight, a 90 degree right arc, and a quarter circle walked sideways while
 # the object faces the circle's centre.
 name: short_turn
-description: "straight, left arc, sideways quarter circle"
-start: {xy: [-0.8, -1.0], heading_deg: 0}
+description: "straight, right arc, sideways quarter circle"
+start: {xy: [-1.75, -1.8], heading_deg: 90}   # S of paper_path: the box is on the table in front
 segments:
   - {type: line, length_m: 0.6}
-  - {type: arc, radius_m: 0.6, angle_deg: 90}
+  - {type: arc, radius_m: 0.6, angle_deg: -90}   # right, towards the room centre
   - {type: circle, radius_m: 0.8, angle_deg: 90}   # faces its centre
-timing: {settle_s: 2.0, grip_at_s: 0.5, grip_ramp_s: 0.3, end_hold_s: 2.0, release_at_end: true}
+timing: {settle_s: 2.0, grip_at_s: 0.5, grip_ramp_s: 0.3, lift_m: 0.1, lift_s: 0.5, end_hold_s: 2.0,
+         release_at_end: false}   # lift the box 10 cm and carry it to the end
 style: nominal

@@ -38,5 +38,5 @@ processes:
     start_delay_s: 0.3
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}"]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done]
     stop_stack_on_exit: true

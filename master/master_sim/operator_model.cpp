@@ -93,6 +93,7 @@ OperatorConfig LoadOperatorConfig(const ConfigNode& n, const std::string& style_
   c.wrist_stiffness_Nm_rad = n.Get("wrist_stiffness_Nm_rad", c.wrist_stiffness_Nm_rad, Range{0, 1e3});
   c.wrist_damping_Nms_rad = n.Get("wrist_damping_Nms_rad", c.wrist_damping_Nms_rad, Range{0, 1e2});
   c.wrist_torque_max_Nm = n.Get("wrist_torque_max_Nm", c.wrist_torque_max_Nm, Range{0, 50});
+  c.squeeze_m = n.Get("squeeze_m", c.squeeze_m, Range{0.0, 0.2});
   c.wait_error_start_m = n.Get("wait_error_start_m", c.wait_error_start_m, Range{0.005, 2});
   c.wait_error_stop_m = n.Get("wait_error_stop_m", c.wait_error_stop_m, Range{0.01, 3});
   if (c.wait_error_stop_m <= c.wait_error_start_m) {
@@ -191,6 +192,10 @@ void OperatorModel::Step(double dt, const HandleState& left, const HandleState& 
     grip_ = tm.grip_ramp_s > 0 ? std::min(1.0, (t_ - tm.grip_at_s) / tm.grip_ramp_s) : 1.0;
   }
 
+  // Lift: once the grip is closed the hands rise by lift_m (smoothly, over lift_s).
+  const double u = std::clamp((t_ - tm.grip_at_s - tm.grip_ramp_s) / tm.lift_s, 0.0, 1.0);
+  const double lift = release ? 0.0 : tm.lift_m * u * u * (3.0 - 2.0 * u);
+
   const Eigen::Isometry3d X = X_WO();
   const Eigen::Matrix3d& R_WO = X.linear();
   const HandleState* handles[2] = {&left, &right};
@@ -202,7 +207,9 @@ void OperatorModel::Step(double dt, const HandleState& left, const HandleState& 
   const Eigen::Vector3d v_O = v_WO();
   double worst = 0;
   for (int i = 0; i < 2; ++i) {
-    const Eigen::Vector3d& hold = i == 0 ? config_.p_OLh_O : config_.p_ORh_O;
+    // Left hand at +y_O, right at -y_O: squeezing moves each towards the other.
+    const Eigen::Vector3d hold = (i == 0 ? config_.p_OLh_O : config_.p_ORh_O) +
+                                 Eigen::Vector3d(0, (i == 0 ? -1.0 : 1.0) * config_.squeeze_m * grip_, lift);
     const Eigen::Vector3d& shoulder = i == 0 ? config_.p_OSl_O : config_.p_OSr_O;
     const Eigen::Vector3d target_O = ClampToArmWorkspace(config_.reach, shoulder, hold);
     p_des_W_[i] = X * target_O;

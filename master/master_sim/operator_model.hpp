@@ -47,6 +47,9 @@ struct OperatorConfig {
   double wrist_stiffness_Nm_rad = 6.0;
   double wrist_damping_Nms_rad = 0.2;
   double wrist_torque_max_Nm = 3.0;
+  double squeeze_m = 0.03;                       // with the grip closed the hands aim this much
+                                                 // closer together (along y_O): the operator
+                                                 // presses a carried object between the handles
   double wait_error_start_m = 0.08;              // hand-handle distance at which walking slows
   double wait_error_stop_m = 0.20;               // ... and at which it stops
   WalkStyle style;                               // preset plus overrides
@@ -54,7 +57,7 @@ struct OperatorConfig {
 
 // Reads the `operator` section; `style_name` picks the preset that `operator.style` overrides
 // (keys: torso_height_m, p_OSl_O, p_OSr_O, p_OHd_O, p_OLh_O, p_ORh_O, reach.{reach_max_m,
-// reach_min_m, behind_m}, hand_*, wrist_*, wait_error_*, style.<WalkStyle members>).
+// reach_min_m, behind_m}, hand_*, wrist_*, squeeze_m, wait_error_*, style.<WalkStyle members>).
 OperatorConfig LoadOperatorConfig(const ConfigNode& node, const std::string& style_name);
 
 // Spring-damper of one hand on its handle: f = K (p_des - p) + D (v_des - v), the same for the

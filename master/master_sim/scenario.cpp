@@ -96,6 +96,8 @@ Scenario LoadScenario(const ConfigNode& root) {
   sc.timing.settle_s = t.Get("settle_s", sc.timing.settle_s, Range{0, 600});
   sc.timing.grip_at_s = t.Get("grip_at_s", sc.timing.grip_at_s, Range{0, 600});
   sc.timing.grip_ramp_s = t.Get("grip_ramp_s", sc.timing.grip_ramp_s, Range{0, 10});
+  sc.timing.lift_m = t.Get("lift_m", sc.timing.lift_m, Range{-0.3, 0.3});
+  sc.timing.lift_s = t.Get("lift_s", sc.timing.lift_s, Range{0.01, 10});
   sc.timing.end_hold_s = t.Get("end_hold_s", sc.timing.end_hold_s, Range{0, 600});
   sc.timing.release_at_end = t.Get("release_at_end", sc.timing.release_at_end);
   sc.style = root.GetChoice("style", sc.style, {"unexperienced", "experienced", "nominal"});

@@ -48,6 +48,8 @@ struct ScenarioTiming {
   double settle_s = 2.0;       // stand still at S before walking (arms and platform settle)
   double grip_at_s = 1.0;      // the grip trigger closes at this time
   double grip_ramp_s = 0.3;    // ... over this long
+  double lift_m = 0.0;         // once the grip is closed the hands rise this much (lift the object)
+  double lift_s = 0.5;         // ... over this long
   double end_hold_s = 2.0;     // stand still at the end
   bool release_at_end = true;  // open the grip during the end hold
 };

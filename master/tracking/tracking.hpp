@@ -123,7 +123,8 @@ class TrackingReceiver {
   // nullptr if no body has this role.
   const Estimate* Find(TrackedRole role) const;
   double Age(const Estimate& e, double now_s) const;
-  bool Stale(const Estimate& e, double now_s) const { return Age(e, now_s) > config_.stale_limit_s; }
+  // Never seen is stale (nothing to report yet), as is a body not seen within stale_limit_s.
+  bool Stale(const Estimate& e, double now_s) const { return !e.seen || Age(e, now_s) > config_.stale_limit_s; }
 
  private:
   void Apply(const dtrack::Body& body, int index, double sample_time_s, double now_s);

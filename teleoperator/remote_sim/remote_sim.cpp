@@ -90,6 +90,8 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
   c.grasp_contact_tolerance_m =
       grasp.Get("contact_tolerance_m", c.grasp_contact_tolerance_m, Range{0.0, 0.05});
   c.grasp_bandwidth_hz = grasp.Get("bandwidth_hz", c.grasp_bandwidth_hz, Range{0.5, 0.1 / c.time_step_s});
+  c.grasp_rotation_bandwidth_hz = grasp.Get("rotation_bandwidth_hz", c.grasp_rotation_bandwidth_hz,
+                                            Range{0.1, 0.1 / c.time_step_s});
   c.grasp_damping_ratio = grasp.Get("damping_ratio", c.grasp_damping_ratio, Range{0.0, 2.0});
   c.grasp_max_force_n = grasp.Get("max_force_n", c.grasp_max_force_n, Range{1.0, 1e5});
   c.grasp_max_torque_nm = grasp.Get("max_torque_nm", c.grasp_max_torque_nm, Range{0.1, 1e4});
@@ -239,8 +241,9 @@ void RemoteSim::Impl::BuildEnvironment() {
     const double w = 2 * M_PI * cfg.grasp_bandwidth_hz, zeta = cfg.grasp_damping_ratio;
     d.k = o.mass_kg * w * w;
     d.d = 2 * zeta * o.mass_kg * w;
-    d.k_rot = I.minCoeff() * w * w;
-    d.d_rot = 2 * zeta * I.minCoeff() * w;
+    const double w_rot = 2 * M_PI * cfg.grasp_rotation_bandwidth_hz;
+    d.k_rot = I.minCoeff() * w_rot * w_rot;
+    d.d_rot = 2 * zeta * I.minCoeff() * w_rot;
     world->addRigidBody(d.body.get(), kEnvironmentGroup, kAllGroups);
     shapes.push_back(std::move(hull));
     objects.push_back(ObjectSimState{o.name, o.X_WO});

@@ -56,6 +56,8 @@ struct RemoteSimConfig {
   double engage_grip = 0.5, release_grip = 0.4;
   double grasp_contact_tolerance_m = 0.005;  // hand surface within this of the object counts as touching
   double grasp_bandwidth_hz = 15.0;          // natural frequency of the grip for the held object
+  double grasp_rotation_bandwidth_hz = 3.0;  // ... for its orientation (a palm grip is soft in
+                                             // rotation; two stiff grips would fight each other)
   double grasp_damping_ratio = 0.7;
   double grasp_max_force_n = 300.0;          // grip force beyond which the object slips out
   double grasp_max_torque_nm = 30.0;         // grip torque beyond which the object slips out

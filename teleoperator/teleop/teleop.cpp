@@ -58,6 +58,7 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
   c.wrench_torque_max_nm =
       root.Get<double>("wrench_torque_max_nm", c.wrench_torque_max_nm, Range{0, 500});
   c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
+  c.force_feedback_gain = root.Get<double>("force_feedback_gain", c.force_feedback_gain, Range{0.0, 1.0});
   root.CheckAllKeysUsed();
   return c;
 }
@@ -227,7 +228,8 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     have_wrench_ = false;
     wrench_filtered_.setZero();
   }
-  Eigen::Vector3d f = wrench_filtered_.head<3>(), t = wrench_filtered_.tail<3>();
+  Eigen::Vector3d f = c_.force_feedback_gain * wrench_filtered_.head<3>();
+  Eigen::Vector3d t = c_.force_feedback_gain * wrench_filtered_.tail<3>();
   if (f.norm() > c_.wrench_force_max_n) {
     f *= c_.wrench_force_max_n / f.norm();
     flags_ |= kArmWrenchLimited;

@@ -57,6 +57,10 @@ struct TeleopArmConfig {
   double wrench_force_max_n = 400;  // fed-back force bound (norm) [N]
   double wrench_torque_max_nm = 40; // fed-back torque bound (norm) [N m]
   double velocity_scale = 1.0;      // fraction of the joint speed/acceleration limits used (0, 1]
+  // Scale of the fed-back wrench (force feedback gain, 0..1]. The operator's admittance with its
+  // damping b against an environment of stiffness K through the loop delay T stays passive for
+  // roughly K * gain < 2 b / T; a gain below 1 trades transparency for that margin.
+  double force_feedback_gain = 0.5;
 };
 
 struct TeleopBaseConfig {

@@ -162,9 +162,11 @@ int main(int argc, char** argv) {
     WriteFile(json_path, report.Dump() + "\n");
     spdlog::info("wrote {}", json_path);
     if (!json_only) {
+      std::vector<Session> active;
+      for (const Session& s : sessions) active.push_back(ActivePart(s));
       std::vector<RunInput> pictures;
       for (size_t i = 0; i < sessions.size(); ++i)
-        pictures.push_back(RunInput{&sessions[i], &metrics[i], scenarios[i] ? &*scenarios[i] : nullptr});
+        pictures.push_back(RunInput{&active[i], &metrics[i], scenarios[i] ? &*scenarios[i] : nullptr});
       for (const auto& f : WritePictures(pictures, config, dir)) spdlog::info("wrote {}", f);
     }
     std::cout << (json_only ? report.Dump() + "\n" : FormatSummary(report));

@@ -64,7 +64,53 @@ std::string DetectStrategy(const Session& s) {
   return "mixed";
 }
 
-RunMetrics ComputeRun(const Session& s, const ReportConfig& c, const ScenarioPath* scenario) {
+namespace {
+
+// The part of a session in which the operator drives the system: from the first moment both haptic
+// arms follow the operator (no hold flag) on. Before it the stack is starting (estimates jump to
+// their first values, arms tare their sensors); those samples would distort every metric.
+double ActiveStart(const Session& s) {
+  double start = -INFINITY;
+  for (int arm : {kLeft, kRight}) {
+    double first = INFINITY;
+    for (const auto& x : s.handle[arm]) {
+      if ((x.flags & haptic_state_t::FLAG_HOLDING) == 0) {
+        first = x.t;
+        break;
+      }
+    }
+    if (!s.handle[arm].empty()) start = std::max(start, first);
+  }
+  return std::isfinite(start) ? start : -INFINITY;
+}
+
+template <class T>
+std::vector<T> From(const std::vector<T>& v, double t0) {
+  std::vector<T> out;
+  for (const T& x : v)
+    if (x.t >= t0) out.push_back(x);
+  return out;
+}
+
+}  // namespace
+
+Session ActivePart(const Session& session) {
+  const double t0 = ActiveStart(session);
+  Session s = session;
+  s.torso = From(session.torso, t0);
+  s.platform = From(session.platform, t0);
+  s.remote = From(session.remote, t0);
+  for (int arm : {kLeft, kRight}) {
+    s.handle[arm].clear();
+    for (const auto& x : session.handle[arm])  // held arms are not under the operator's control
+      if (x.t >= t0 && (x.flags & haptic_state_t::FLAG_HOLDING) == 0) s.handle[arm].push_back(x);
+  }
+  s.target = From(session.target, t0);
+  return s;
+}
+
+RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const ScenarioPath* scenario) {
+  const Session s = ActivePart(session);  // everything below looks at the active part only
   RunMetrics r;
   r.strategy = DetectStrategy(s);
   r.scenario = scenario ? scenario->name : s.manifest_scenario;

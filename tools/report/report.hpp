@@ -69,6 +69,12 @@ struct RunMetrics {
 std::string DetectStrategy(const Session& s);
 
 // Evaluates one session. `scenario` may be null (no goal unless config.box_goal is set).
+// The part of a session in which the operator drives the system: from the first moment both haptic
+// arms follow the operator on; handle samples while an arm holds are left out. Metrics and pictures
+// use it, so start-up (estimates jumping to their first values, sensor taring) distorts neither.
+Session ActivePart(const Session& s);
+
+// Metrics of one run (of its ActivePart).
 RunMetrics ComputeRun(const Session& s, const ReportConfig& config, const ScenarioPath* scenario);
 
 Json ToJson(const RunMetrics& run);

@@ -6,6 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "master/master_sim/scenario.hpp"
+
 namespace tp::report {
 
 namespace {
@@ -40,6 +42,12 @@ ScenarioPath LoadScenarioPath(const std::string& file) {
   }
   if (!root.IsMap()) throw std::runtime_error("scenario '" + file + "': expected a YAML map");
   if (root["name"] && root["name"].IsScalar()) s.name = root["name"].Scalar();
+  if (root["segments"]) {  // a tp-master-sim scenario: the nominal path it walks
+    const Scenario sc = LoadScenarioFile(file);  // throws ConfigError naming file and key
+    s.path = ScenarioPolyline(sc, 0.02);
+    if (!s.path.empty()) s.goal = s.path.back();
+    return s;
+  }
   for (const char* key : {"path", "waypoints"}) {
     const YAML::Node list = root[key];
     if (!list) continue;

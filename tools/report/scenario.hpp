@@ -16,7 +16,8 @@ struct ScenarioPath {
   std::string note;                      // why no path could be read ("" when it could)
 };
 
-// Reads `path` (or `waypoints`): a list of [x, y] pairs or {x, y} maps in W [m]; and `goal` (or
+// A tp-master-sim scenario (with `segments`) gives its nominal path (tp::ScenarioPolyline) and its
+// end as the goal. Otherwise reads `path` (or `waypoints`): a list of [x, y] pairs or {x, y} maps in W [m]; and `goal` (or
 // `box_goal`, `end`) as [x, y]. Without a goal key, the last path point is the goal. Other keys are
 // left to their owner. Throws std::runtime_error on unreadable YAML or malformed points.
 ScenarioPath LoadScenarioPath(const std::string& file);

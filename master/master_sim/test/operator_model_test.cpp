@@ -73,7 +73,8 @@ struct Rig {
   OperatorModel op;
   HandleState h[2];
   explicit Rig(const std::string& scenario, OperatorConfig c = {})
-      : op(c, LoadScenarioFile(ScenarioFile(scenario)), 1) {
+      : Rig(LoadScenarioFile(ScenarioFile(scenario)), c) {}
+  explicit Rig(const Scenario& scenario, OperatorConfig c = {}) : op(c, scenario, 1) {
     for (int s = 0; s < 2; ++s) h[s].p_WE = op.p_des_W(s);
   }
   void Step(bool follow, bool stop = false) {
@@ -83,8 +84,16 @@ struct Rig {
   }
 };
 
+// short_straight with the grip released at the end and no lift.
+Scenario ReleasingShortStraight() {
+  Scenario sc = LoadScenarioFile(ScenarioFile("short_straight"));
+  sc.timing.release_at_end = true;
+  sc.timing.lift_m = 0.0;
+  return sc;
+}
+
 TEST(OperatorModel, GoesThroughItsPhasesAndWorksTheGrip) {
-  Rig rig("short_straight");  // settle 2 s, grip at 0.5 s over 0.3 s, end hold 2 s, release
+  Rig rig(ReleasingShortStraight());  // settle 2 s, grip at 0.5 s over 0.3 s, end hold 2 s, release
   EXPECT_EQ(rig.op.phase(), OperatorModel::Phase::kSettling);
   for (int i = 0; i < 500; ++i) rig.Step(true);
   EXPECT_EQ(rig.op.grip(), 0.0);
@@ -123,6 +132,37 @@ TEST(OperatorModel, WaitsForHandlesThatDoNotFollow) {
   EXPECT_EQ(rig.op.phase(), OperatorModel::Phase::kWalking);
   EXPECT_NEAR(rig.op.wrench(0).f_W.norm(), std::min(c.hand_force_max_N, c.hand_stiffness_N_m * lag), 0.5);
   EXPECT_GT(rig.op.wrench(0).f_W.x(), 0.0);  // pulls the handle forward (+x_W)
+}
+
+TEST(OperatorModel, SqueezesTheHandlesTogetherWhileGripping) {
+  OperatorConfig c;
+  Rig rig(ReleasingShortStraight(), c);  // grip closes at 0.5 s over 0.3 s; walking starts at 2 s
+  for (int i = 0; i < 1000; ++i) rig.Step(false);  // handles stay where the hands took them
+  ASSERT_EQ(rig.op.grip(), 1.0);
+  const Eigen::Matrix3d R_OW = rig.op.X_WO().linear().transpose();
+  const Eigen::Vector3d f_left_O = R_OW * rig.op.wrench(0).f_W;
+  const Eigen::Vector3d f_right_O = R_OW * rig.op.wrench(1).f_W;
+  // The hand springs pull each handle squeeze_m towards the other (left hand at +y_O).
+  EXPECT_NEAR(f_left_O.y(), -c.hand_stiffness_N_m * c.squeeze_m, 1e-6);
+  EXPECT_NEAR(f_right_O.y(), c.hand_stiffness_N_m * c.squeeze_m, 1e-6);
+  EXPECT_NEAR(f_left_O.x(), 0.0, 1e-6);
+  EXPECT_NEAR(f_left_O.z(), 0.0, 1e-6);
+}
+
+TEST(OperatorModel, LiftsTheHandsOnceTheGripIsClosed) {
+  OperatorConfig c;
+  c.squeeze_m = 0.0;
+  Scenario sc = LoadScenarioFile(ScenarioFile("short_straight"));
+  sc.timing.lift_m = 0.1;
+  sc.timing.lift_s = 0.5;
+  Rig rig(sc, c);
+  for (int i = 0; i < 800; ++i) rig.Step(false);  // grip closed at 0.8 s: no lift yet
+  EXPECT_NEAR(rig.op.wrench(0).f_W.z(), 0.0, 1e-6);
+  for (int i = 0; i < 250; ++i) rig.Step(false);  // half way through the lift: smoothstep(0.5) = 0.5
+  EXPECT_NEAR(rig.op.wrench(0).f_W.z(), c.hand_stiffness_N_m * 0.05, 1e-6);
+  for (int i = 0; i < 500; ++i) rig.Step(false);
+  EXPECT_NEAR(rig.op.wrench(0).f_W.z(), c.hand_stiffness_N_m * 0.1, 1e-6);
+  EXPECT_NEAR(rig.op.wrench(1).f_W.z(), c.hand_stiffness_N_m * 0.1, 1e-6);
 }
 
 TEST(OperatorModel, StopStandsStillWhileHolding) {

@@ -40,7 +40,8 @@ TEST(Scenario, LineEndsItsLengthAheadOfTheStart) {
   const Scenario sc = LoadScenarioFile(ConfigDir() + "short_straight.yaml");
   const auto samples = SamplePath(sc, 0.01);
   EXPECT_NEAR(PathLength(samples), 1.2, 1e-9);
-  EXPECT_TRUE(samples.back().p.isApprox(sc.start + Eigen::Vector2d(1.2, 0), 1e-12));
+  const Eigen::Vector2d ahead(std::cos(sc.start_heading), std::sin(sc.start_heading));
+  EXPECT_LT((samples.back().p - (sc.start + 1.2 * ahead)).norm(), 1e-12);
 }
 
 TEST(Scenario, ArcsEndWhereCircleGeometryPutsThem) {

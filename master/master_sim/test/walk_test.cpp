@@ -84,7 +84,8 @@ TEST(WalkPlan, NominalStyleFollowsThePath) {
   const Scenario sc = LoadScenarioFile(ScenarioFile("short_straight"));
   const WalkPlan plan(sc, WalkStylePreset("nominal"), 1);
   EXPECT_NEAR(plan.length(), 1.2, 1e-6);
-  EXPECT_TRUE(plan.points().back().p.isApprox(sc.start + Eigen::Vector2d(1.2, 0), 1e-9));
+  const Eigen::Vector2d ahead(std::cos(sc.start_heading), std::sin(sc.start_heading));
+  EXPECT_LT((plan.points().back().p - (sc.start + 1.2 * ahead)).norm(), 1e-9);
   const Walked w = Walk(plan);
   EXPECT_NEAR(w.distance, 1.2, 1e-6);
   // Accelerate to 0.3 m/s at 0.4 m/s^2 and back: 1.2 / 0.3 + 0.3 / 0.4 = 4.75 s.

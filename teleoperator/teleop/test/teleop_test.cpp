@@ -200,6 +200,7 @@ TEST(TeleopArm, InvalidHandleStatesAreRejectedAndNeverCommanded) {
 TEST(TeleopArm, WrenchIsRotatedIntoWFilteredAndBounded) {
   TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
   cfg.site = SiteOffset{0, 0, M_PI / 2};
+  cfg.force_feedback_gain = 1.0;  // the gain is checked below
   ArmRig rig(cfg);
   rig.SetHandle(rig.HandleFor(rig.q_robot));
   rig.remote.wrench_left[0] = 10.0;  // hand pushes along x_W'
@@ -220,6 +221,13 @@ TEST(TeleopArm, WrenchIsRotatedIntoWFilteredAndBounded) {
   for (int i = 0; i < 500; ++i) rig.Cycle();
   EXPECT_NEAR(std::hypot(rig.wrench.force[0], rig.wrench.force[1]), cfg.wrench_force_max_n, 1e-6);
   EXPECT_TRUE(rig.node->flags() & kArmWrenchLimited);
+  // The feedback gain scales the rendered wrench.
+  cfg.force_feedback_gain = 0.25;
+  ArmRig scaled(cfg);
+  scaled.SetHandle(scaled.HandleFor(scaled.q_robot));
+  scaled.remote.wrench_left[2] = 40.0;
+  for (int i = 0; i < 10; ++i) scaled.Cycle();
+  EXPECT_NEAR(scaled.wrench.force[2], 10.0, 1e-9);
   // The remote side goes silent: feedback invalid and zero.
   for (int i = 0; i < 60; ++i) rig.Cycle(true, false);
   EXPECT_FALSE(rig.wrench.valid);

@@ -242,11 +242,23 @@ TEST(ScenarioPath, ReadsPairsOrMapsAndFallsBackToTheLastPointAsGoal) {
   EXPECT_EQ(*a.goal, Eigen::Vector2d(2, 0));
   EXPECT_TRUE(a.note.empty());
 
-  std::ofstream(dir / "b.yaml") << "segments: []\ngoal: [1, 1]\n";
+  std::ofstream(dir / "b.yaml") << "goal: [1, 1]\n";
   const ScenarioPath b = LoadScenarioPath((dir / "b.yaml").string());
   EXPECT_TRUE(b.path.empty());
   EXPECT_FALSE(b.note.empty());
   EXPECT_EQ(*b.goal, Eigen::Vector2d(1, 1));
+
+  // A tp-master-sim scenario: its nominal path, ending at the goal.
+  std::ofstream(dir / "d.yaml") << "name: d\nstart: {xy: [0, 0], heading_deg: 90}\n"
+                                   "segments:\n  - {type: line, length_m: 1.0}\n";
+  const ScenarioPath d = LoadScenarioPath((dir / "d.yaml").string());
+  ASSERT_GE(d.path.size(), 2u);
+  EXPECT_LT((d.path.front() - Eigen::Vector2d(0, 0)).norm(), 1e-9);
+  EXPECT_LT((d.path.back() - Eigen::Vector2d(0, 1)).norm(), 1e-9);
+  ASSERT_TRUE(d.goal);
+  EXPECT_LT((*d.goal - Eigen::Vector2d(0, 1)).norm(), 1e-9);
+  std::ofstream(dir / "e.yaml") << "name: e\nsegments:\n  - {type: lime, length_m: 1.0}\n";
+  EXPECT_THROW(LoadScenarioPath((dir / "e.yaml").string()), std::runtime_error);
 
   std::ofstream(dir / "c.yaml") << "path:\n  - [0, oops]\n";
   EXPECT_THROW(LoadScenarioPath((dir / "c.yaml").string()), std::runtime_error);
