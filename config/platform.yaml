@@ -39,8 +39,8 @@ arm_workspace:               # semicircle around each shoulder, in front of the 
   inner_half_angle_deg: 80   # inner region: +-this much from the forward direction
 
 controller:
-  gain_translation: 1.5      # [1/s]
-  gain_rotation: 1.5         # [1/s]
+  gain_translation: 3.0      # [1/s]; a P controller lags a walking operator by v / gain (0.1 m at 0.3 m/s)
+  gain_rotation: 3.0         # [1/s]
   deadband_translation: 0.01 # [m]
   deadband_rotation_deg: 1.0
   min_speed: 0.005           # smaller P outputs count as zero: no re-steering to creep [m/s]
@@ -55,10 +55,11 @@ kinematics:
   kappa: 0                   # kappa_G of eq. (11) [1/m]; 0: 1 / largest wheel radius
 
 steering:
-  rate_limit: 1.5            # commanded steering rate while moving [rad/s] (<= wheels.steer_rate_max)
+  rate_limit: 2.8            # commanded steering rate while moving [rad/s] (<= wheels.steer_rate_max)
   sphere_rate_max: 4.0       # motion of the wheel configuration on the unit sphere [rad/s]
-  align_full_error: 0.05     # steering error below which the wheels drive at full speed [rad]
-  align_stop_error: 0.25     # steering error at which they stop and wait [rad]
+  align_full_error: 0.1      # steering error below which the wheels drive at full speed [rad]
+  align_stop_error: 0.5      # steering error at which they stop and wait [rad]
+  park_after_s: 0.5          # at rest this long: wheels to the x_P translation (0 or pi; 0: off)
 
 odometry:
   tracking_time_constant_s: 0.3  # complementary filter towards TRACKING_PLATFORM [s]

@@ -7,8 +7,8 @@
 namespace tp {
 
 struct ControllerConfig {
-  double gain_translation = 1.5;     // [1/s]
-  double gain_rotation = 1.5;        // [1/s]
+  double gain_translation = 3.0;     // [1/s]
+  double gain_rotation = 3.0;        // [1/s]
   double deadband_translation = 0.01;  // [m]
   double deadband_rotation = 0.0175;   // [rad] (1 deg)
   double min_speed = 0.005;          // P outputs with |(xdot, ydot, psidot / kappa)| below this

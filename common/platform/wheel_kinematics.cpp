@@ -160,7 +160,10 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   std::array<bool, kPlatformWheels> valid{};
   if (std::abs(omega_) < c_.rest_speed) {
     u_ = ud;  // at rest: turn the wheels on the spot (the alignment gate below holds the speed)
+    rest_s_ = mag > 1e-9 ? 0.0 : rest_s_ + dt;
+    if (c_.park_after_s > 0 && rest_s_ >= c_.park_after_s) u_ = Eigen::Vector3d(1, 0, 0);
   } else {
+    rest_s_ = 0;
     const double cos_a = std::clamp(u_.dot(ud), -1.0, 1.0);
     const double a = std::atan2(u_.cross(ud).norm(), cos_a);  // well conditioned near 0
     if (a < 1e-9) {

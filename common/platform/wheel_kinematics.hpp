@@ -54,11 +54,16 @@ bool InstantaneousCentre(const Eigen::Vector3d& v, Eigen::Vector2d* c);
 double DefaultKappa(const WheelGeometry& g);
 
 struct SteeringConfig {
-  double rate_limit = 1.5;         // commanded steering rate of any wheel while moving [rad/s]
+  double rate_limit = 2.8;         // commanded steering rate of any wheel while moving [rad/s]
   double sphere_rate_max = 4.0;    // bound on the configuration's motion on the sphere [rad/s]
-  double align_full_error = 0.05;  // measured-vs-commanded steering error for full speed [rad]
-  double align_stop_error = 0.25;  // error at which the wheels stop driving [rad]
+  double align_full_error = 0.1;   // measured-vs-commanded steering error for full speed [rad]
+  double align_stop_error = 0.5;   // error at which the wheels stop driving [rad]
   double rest_speed = 0.01;        // |omega| below which the platform counts as resting [m/s]
+  // After resting this long with nothing asked of it, the platform parks its wheels in the
+  // translation configuration along x_P (steering angle 0 or pi), from which it follows an
+  // operator walking towards or away from it at once (driving backwards needs no steering).
+  // 0: the wheels stay where the last motion left them.
+  double park_after_s = 0.5;
 };
 
 struct WheelCommand {
@@ -75,7 +80,8 @@ struct WheelCommand {
 //    moves towards the desired one along a great circle, by at most sphere_rate_max dt and so
 //    that no wheel's steering angle changes faster than rate_limit; when the desired direction
 //    is more than 90 deg away the platform drives it backwards (omega < 0) instead of steering;
-//  - at rest the configuration jumps to the desired one and the wheels turn on the spot;
+//  - at rest the configuration jumps to the desired one and the wheels turn on the spot; after
+//    park_after_s at rest with nothing asked, it goes to the x_P translation (parking);
 //  - the speed is the desired speed projected on u, scaled down while any wheel's measured angle
 //    lags its command (full speed below align_full_error, zero above align_stop_error), and so
 //    that no wheel exceeds geometry.speed_max.
@@ -101,6 +107,7 @@ class SteeringCoordinator {
   SteeringConfig c_;
   Eigen::Vector3d u_{1, 0, 0};
   double omega_ = 0;
+  double rest_s_ = 0;   // time at rest with nothing asked [s]
   WheelArray angle_{};  // previous commanded angles
 };
 

@@ -20,6 +20,10 @@ void AddCommonOptions(CLI::App& app, CommonOptions* o) {
   app.add_option("--lcm-url", o->lcm_url, "LCM URL (default: $TP_LCM_URL or udpm://239.255.76.67:7667?ttl=0)");
   app.add_option("--log-level", o->log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--max-overruns", o->max_overruns,
+                 "consecutive missed deadlines that make the control loop fault (default 10; a "
+                 "simulation on a shared machine without real-time scheduling may need more)")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
 }
@@ -50,6 +54,7 @@ LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
   config.period_s = 1.0 / rate_hz;
   config.rt_priority = options.rt_priority;
   config.lock_memory = options.rt_priority > 0;
+  config.max_consecutive_overruns = options.max_overruns;
   PeriodicLoop loop(config);
   LoopStats stats;
   const int64_t stats_every = std::max<int64_t>(1, static_cast<int64_t>(rate_hz / 20));

@@ -14,6 +14,7 @@ struct CommonOptions {
   std::string lcm_url;        // --lcm-url, default DefaultLcmUrl()
   std::string log_level = "info";  // --log-level trace|debug|info|warn|error
   int rt_priority = 0;        // --rt-priority (0: no SCHED_FIFO)
+  int max_overruns = 10;      // --max-overruns: consecutive missed deadlines that make a loop fault
 };
 
 // Adds --version, --lcm-url, --log-level, --rt-priority to `app`.

@@ -7,36 +7,39 @@ vars:
   SCENARIO: "${CONFIG}/scenarios/paper_path.yaml"
   STRATEGY: "manipulability"
   SPEED: "1.0"
+  # Consecutive missed 1 kHz deadlines that make a loop fault. Real hardware: 10 (the default). The
+  # simulations share this machine with the controllers and are not real-time: allow stalls of 0.2 s.
+  MAX_OVERRUNS: "200"
 processes:
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
     group: teleoperator
-    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml"]
+    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --max-overruns, "${MAX_OVERRUNS}"]
     start_delay_s: 0.5
   - name: teleop-base
     group: teleoperator
-    command: [tp-teleop-base, --config, "${CONFIG}/teleop_base.yaml"]
+    command: [tp-teleop-base, --config, "${CONFIG}/teleop_base.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   - name: teleop-arm-left
     group: teleoperator
-    command: [tp-teleop-arm, --side, left, --config, "${CONFIG}/teleop_arm.yaml"]
+    command: [tp-teleop-arm, --side, left, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   - name: teleop-arm-right
     group: teleoperator
-    command: [tp-teleop-arm, --side, right, --config, "${CONFIG}/teleop_arm.yaml"]
+    command: [tp-teleop-arm, --side, right, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   # --- operator site: controllers before the simulated world, which ends the run at the scenario end
   - name: tracking
     group: master
-    command: [tp-tracking, --config, "${CONFIG}/tracking.yaml"]
+    command: [tp-tracking, --config, "${CONFIG}/tracking.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   - name: haptic-arm-left
     group: master
-    command: [tp-haptic-arm, --side, left, --config, "${CONFIG}/haptic_arm.yaml"]
+    command: [tp-haptic-arm, --side, left, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   - name: haptic-arm-right
     group: master
-    command: [tp-haptic-arm, --side, right, --config, "${CONFIG}/haptic_arm.yaml"]
+    command: [tp-haptic-arm, --side, right, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
   - name: platform
     group: master
-    command: [tp-platform, --config, "${CONFIG}/platform.yaml", --strategy, "${STRATEGY}"]
+    command: [tp-platform, --config, "${CONFIG}/platform.yaml", --strategy, "${STRATEGY}", --max-overruns, "${MAX_OVERRUNS}"]
     start_delay_s: 0.3
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-overruns, "${MAX_OVERRUNS}"]
     stop_stack_on_exit: true

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     tp::LoopConfig loop_config;
     loop_config.period_s = config.period_s;
     loop_config.rt_priority = common.rt_priority;
+    loop_config.max_consecutive_overruns = common.max_overruns;
     loop_config.lock_memory = common.rt_priority > 0;
     tp::PeriodicLoop loop(loop_config);
     spdlog::info("{}: r_opt = {:.4f} m, sigma_max = {:.3f} m/s, base at ({:.3f}, {:.3f}, {:.3f}) in P, "

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
     tp::LoopConfig loop_config;
     loop_config.period_s = 1.0 / config.rate_hz;
     loop_config.rt_priority = options.rt_priority;
+    loop_config.max_consecutive_overruns = options.max_overruns;
     tp::PeriodicLoop loop(loop_config);
     const double dt = loop_config.period_s;
     double t0 = tp::MonotonicSeconds();

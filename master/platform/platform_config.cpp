@@ -82,6 +82,7 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   s.sphere_rate_max = st.Get("sphere_rate_max", s.sphere_rate_max, Range{0.05, 50});
   s.align_full_error = st.Get("align_full_error", s.align_full_error, Range{0.001, 1});
   s.align_stop_error = st.Get("align_stop_error", s.align_stop_error, Range{0.002, 1.5});
+  s.park_after_s = st.Get("park_after_s", s.park_after_s, Range{0.0, 60.0});
   if (s.rate_limit > c.geometry.steer_rate_max) {
     st.Fail("rate_limit", "exceeds the wheels' steer_rate_max (wheels.steer_rate_max)");
   }

@@ -19,7 +19,7 @@ struct PlatformNodeConfig {
   // A stop latched because a module went silent clears by itself once every module has answered
   // again for this long and nothing is faulted (0: only a TP_ESTOP reset clears it). Faults a
   // module reports always need the reset.
-  double stale_recovery_s = 0.0;
+  double stale_recovery_s = 0.5;
   PlatformCycleConfig cycle;
   double fallback_d_P = 0.4, fallback_n_P = 0.2;  // until both arms report their bases
   FusionConfig fusion;

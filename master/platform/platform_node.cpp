@@ -13,6 +13,7 @@ namespace {
 const std::string kStatusRunning;
 const std::string kStatusEstop = "e-stop engaged: controlled stop until reset";
 const std::string kStatusOverrun = "loop overrun fault: stopped";
+const std::string kStatusArmHolding = "a haptic arm holds its handle: stopped";
 const std::string kStatusWaitWheels = "waiting for the wheel modules to report";
 const std::string kStatusWaitHandles = "waiting for both HAPTIC_<S>_STATE";
 const std::string kStatusHandlesStale = "handle states stale: stopped";
@@ -243,8 +244,13 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     in.p_PSr = to_P(m.p_WSr);
     in.forward = WrapAngle(m.yaw - estimator_.psi());
   }
+  // An arm that holds (fault, e-stop, stale sensor, taring) keeps its handle still on the platform:
+  // following it would chase the platform's own motion. The platform stops until both follow.
+  const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP} |
+                            int32_t{haptic_state_t::FLAG_DEVICE_FAULT};
+  const bool arm_holding = handles_fresh && ((ml.flags | mr.flags) & hold_bits) != 0;
   const bool estop = estop_.engaged();
-  const bool stop = estop || stats.overrun_fault || !handles_fresh || !wheels_ready_ ||
+  const bool stop = estop || stats.overrun_fault || !handles_fresh || arm_holding || !wheels_ready_ ||
                     wheel_latched_ || fault_now;
   in.stop = stop;
   in.measured_angle = angle;
@@ -258,7 +264,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   if (estop) flags |= platform_state_t::FLAG_ESTOP;
   if (!all_fresh) flags |= platform_state_t::FLAG_WHEEL_STALE;
   if (any_fatal) flags |= platform_state_t::FLAG_WHEEL_FAULT;
-  if (!handles_fresh) flags |= platform_state_t::FLAG_HANDLES_STALE;
+  if (!handles_fresh || arm_holding) flags |= platform_state_t::FLAG_HANDLES_STALE;
   if (!fused) flags |= platform_state_t::FLAG_TRACKING_STALE;
   if (out.wheels.steering_wait) flags |= platform_state_t::FLAG_STEERING_WAIT;
   if (out.velocity_limited || out.wheels.speed_limited) flags |= platform_state_t::FLAG_VEL_LIMIT;
@@ -319,6 +325,9 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   } else if (!handles_fresh) {
     hb_state_ = heartbeat_t::SAFE_STOP;
     status_ = &kStatusHandlesStale;
+  } else if (arm_holding) {
+    hb_state_ = heartbeat_t::SAFE_STOP;
+    status_ = &kStatusArmHolding;
   } else {
     hb_state_ = heartbeat_t::RUNNING;
     status_ = &kStatusRunning;

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
       tp::LoopConfig lc;
       lc.period_s = config.time_step_s / speed;
       lc.rt_priority = options.rt_priority;
+      lc.max_consecutive_overruns = options.max_overruns;
       lc.lock_memory = options.rt_priority > 0;
       tp::PeriodicLoop loop(lc);
       loop.Run([&](const tp::LoopTick& tick) {

@@ -24,15 +24,15 @@
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "master/haptic_arm/haptic_arm_config.hpp"
-#include "test/tools/process.hpp"
+#include "common/testing/process.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/wrench_t.hpp"
 
 namespace tp {
 namespace {
 
-using testing::Child;
-using testing::WaitFor;
+using testutil::Child;
+using testutil::WaitFor;
 using S = haptic_state_t;
 
 constexpr const char* kUrl = "udpm://239.255.76.67:7720?ttl=0";
@@ -142,7 +142,7 @@ TEST_F(HapticArmProcess, ConstantOperatorForceMovesTheHandleAsTheAdmittanceModel
   const HapticArmConfig cfg = LoadHapticArmConfig(ConfigNode::LoadFile(config_), "left");
   // Running (tare done) and no stale input.
   ASSERT_TRUE(WaitFor([&] { return LatestHas(0, int32_t{S::FLAG_HOLDING} | S::FLAG_SENSOR_STALE | S::FLAG_PLATFORM_STALE); }, 15))
-      << Latest() << "\n" << testing::ReadFile(Env("TP_BUILD") + "/test/haptic_arm.err");
+      << Latest() << "\n" << testutil::ReadFile(Env("TP_BUILD") + "/test/haptic_arm.err");
   const size_t start = Count();
 
   // 5 N along W's x (the platform is yawed by 0.3 rad, so N is not W), resent at 100 Hz.
@@ -236,15 +236,15 @@ TEST_F(HapticArmProcess, ConstantOperatorForceMovesTheHandleAsTheAdmittanceModel
 TEST(HapticArmProcessCli, HelpVersionAndBadConfig) {
   int rc = -1;
   const std::string dir = Env("TP_BUILD") + "/test";
-  const std::string help = testing::RunAndCapture({"tp-haptic-arm", "--help"}, dir + "/haptic_arm_help.out", 10, &rc);
+  const std::string help = testutil::RunAndCapture({"tp-haptic-arm", "--help"}, dir + "/haptic_arm_help.out", 10, &rc);
   EXPECT_EQ(rc, 0);
   EXPECT_NE(help.find("--side"), std::string::npos);
   EXPECT_NE(help.find("--config"), std::string::npos);
   const std::string version =
-      testing::RunAndCapture({"tp-haptic-arm", "--version"}, dir + "/haptic_arm_version.out", 10, &rc);
+      testutil::RunAndCapture({"tp-haptic-arm", "--version"}, dir + "/haptic_arm_version.out", 10, &rc);
   EXPECT_EQ(rc, 0);
   EXPECT_NE(version.find("tp-haptic-arm"), std::string::npos);
-  testing::RunAndCapture({"tp-haptic-arm", "--side", "left", "--config", dir + "/no_such.yaml"},
+  testutil::RunAndCapture({"tp-haptic-arm", "--side", "left", "--config", dir + "/no_such.yaml"},
                          dir + "/haptic_arm_bad.out", 10, &rc);
   EXPECT_EQ(rc, 1);
 }

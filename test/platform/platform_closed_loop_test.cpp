@@ -50,6 +50,7 @@ struct Rig {
     if (publish_handles) {
       haptic_state_t l = arms.State(haptic_state_t::LEFT, sim.x(), sim.y(), sim.psi());
       haptic_state_t r = arms.State(haptic_state_t::RIGHT, sim.x(), sim.y(), sim.psi());
+      l.flags |= left_flags;
       left.Publish(l);
       right.Publish(r);
     }
@@ -96,6 +97,7 @@ struct Rig {
   FakeArms arms;
   LoopStats stats;
   bool publish_handles = true, publish_tracking = true;
+  int32_t left_flags = 0;  // added to the left arm's state flags
   Vector2d handle_velocity = Vector2d::Zero();  // the operator walking [m/s in W]
   double t = 100.0;
 };
@@ -173,7 +175,7 @@ void DriveFast(Rig* rig) {
 }
 
 TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
-  Rig rig;
+  Rig rig(LoadPlatformNodeConfig(ConfigNode::LoadString("can: {stale_recovery_s: 0}")));  // latch only
   DriveFast(&rig);
   rig.sim.SetModuleSilent(1, true);
   double prev = rig.node.state().cmd_vx;
@@ -277,6 +279,23 @@ TEST(PlatformClosedLoop, StaleHandleStatesStopThePlatformAndFreshOnesResume) {
   rig.Run(1.0);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
   EXPECT_GT(rig.sim.x(), x_stopped + 0.1);  // 0.29 m to go at the restart
+}
+
+TEST(PlatformClosedLoop, AnArmThatHoldsStopsThePlatformAndItResumesWhenTheArmFollowsAgain) {
+  // A holding arm keeps its handle still on the platform; following it would chase the platform's
+  // own motion (seen in the loopback when an arm's loop faulted: the platform drove in circles).
+  Rig rig;
+  DriveFast(&rig);
+  rig.left_flags = haptic_state_t::FLAG_HOLDING;
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::SAFE_STOP);
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_HANDLES_STALE);
+  EXPECT_LT(rig.Speed(), 1e-3);
+  const double x_stopped = rig.sim.x();
+  rig.left_flags = 0;
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  EXPECT_GT(rig.sim.x(), x_stopped + 0.1);
 }
 
 TEST(PlatformClosedLoop, RejectsAndCountsInvalidInputs) {

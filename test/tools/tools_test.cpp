@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "common/lcmreflect/value.hpp"
-#include "test/tools/process.hpp"
+#include "common/testing/process.hpp"
 #include "test/tools/test_messages.hpp"
 #include "tools/log/log_io.hpp"
 #include "tools/log/session.hpp"
@@ -23,10 +23,10 @@ namespace tp {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::Child;
-using testing::ReadFile;
-using testing::RunAndCapture;
-using testing::WaitFor;
+using testutil::Child;
+using testutil::ReadFile;
+using testutil::RunAndCapture;
+using testutil::WaitFor;
 
 std::string Url(int port) { return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0"; }
 std::string Build() { return std::getenv("TP_BUILD"); }

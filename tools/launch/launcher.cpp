@@ -256,15 +256,18 @@ void Launcher::Reap() {
                                   ? "exited with code " + std::to_string(WEXITSTATUS(status))
                                   : std::string("killed by signal ") + strsignal(WTERMSIG(status));
       if (stop_) break;
-      if (c->spec.stop_stack_on_exit) {
+      const bool want = c->spec.restart == RestartPolicy::kAlways ||
+                        (c->spec.restart == RestartPolicy::kOnFailure && failed);
+      const bool restart = want && c->restarts < c->spec.max_restarts;
+      // A process that ends the stack does so when it finishes (or fails for good); a crash it
+      // may be restarted from is restarted like any other.
+      if (c->spec.stop_stack_on_exit && (!failed || !restart)) {
         spdlog::info("[{}] {}; stopping the stack", c->spec.name, how);
         if (failed) exit_code_ = 1;
         stop_ = true;
         break;
       }
-      const bool want = c->spec.restart == RestartPolicy::kAlways ||
-                        (c->spec.restart == RestartPolicy::kOnFailure && failed);
-      if (want && c->restarts < c->spec.max_restarts) {
+      if (restart) {
         const double now = MonotonicSeconds();
         if (now - c->started_at > 10.0) c->backoff_s = c->spec.backoff_initial_s;  // ran stably
         c->restart_at = now + c->backoff_s;

@@ -23,7 +23,8 @@ struct ProcessSpec {
   double backoff_max_s = 5.0;
   double start_delay_s = 0.0;         // wait after starting this process before the next one
   double stop_timeout_s = 3.0;        // SIGTERM -> SIGKILL grace time
-  bool stop_stack_on_exit = false;    // when this process exits by itself, stop the whole stack
+  bool stop_stack_on_exit = false;    // when this process finishes (or fails without a restart left),
+                                      // stop the whole stack; a crash is restarted per `restart`
 };
 
 struct StackSpec {

@@ -101,6 +101,27 @@ TEST(SteeringCoordinator, PureRotationGivesTangentialSteeringAngles) {
   }
 }
 
+TEST(SteeringCoordinator, ParksTheWheelsAlongXAfterResting) {
+  const WheelGeometry g = Geometry();
+  SteeringConfig c;
+  c.park_after_s = 0.5;
+  SteeringCoordinator sc(g, DefaultKappa(g), c);
+  Settle(&sc, Vector3d(0, 0, 0.8));  // a rotation leaves the wheels tangential
+  // Braking to rest: the wheels stay tangential while the platform stops, then rest.
+  WheelCommand cmd = Settle(&sc, Vector3d::Zero(), 100);  // 0.4 s at 4 ms: not parked yet
+  EXPECT_GT(std::abs(std::sin(cmd.angle[0])), 0.3);
+  cmd = Settle(&sc, Vector3d::Zero(), 400);
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    EXPECT_NEAR(std::sin(cmd.angle[i]), 0.0, 1e-9) << "wheel " << i;  // 0 or pi: along x_P
+    EXPECT_EQ(cmd.speed[i], 0.0);
+  }
+  // Asked to translate along x_P now, it drives at once (no steering wait).
+  WheelArray measured = cmd.angle;
+  const WheelCommand go = sc.Update(Vector3d(-0.2, 0, 0), measured, 0.004);
+  EXPECT_FALSE(go.steering_wait);
+  EXPECT_NEAR(go.v_cmd.x(), -0.2, 1e-9);
+}
+
 TEST(SteeringCoordinator, WheelSetpointsMapBackToTheCommandedVelocity) {
   const WheelGeometry g = Geometry();
   std::mt19937 rng(8);

@@ -30,6 +30,12 @@ TEST(LoadPlatformNodeConfig, DefaultsEqualTheShippedFile) {
   EXPECT_EQ(a.status_timeout_s, b.status_timeout_s);
   EXPECT_EQ(a.cycle.controller.speed_max, b.cycle.controller.speed_max);
   EXPECT_EQ(a.cycle.steering.rate_limit, b.cycle.steering.rate_limit);
+  EXPECT_EQ(a.cycle.steering.align_full_error, b.cycle.steering.align_full_error);
+  EXPECT_EQ(a.cycle.steering.align_stop_error, b.cycle.steering.align_stop_error);
+  EXPECT_EQ(a.cycle.steering.park_after_s, b.cycle.steering.park_after_s);
+  EXPECT_EQ(a.cycle.controller.gain_translation, b.cycle.controller.gain_translation);
+  EXPECT_EQ(a.cycle.controller.gain_rotation, b.cycle.controller.gain_rotation);
+  EXPECT_EQ(a.stale_recovery_s, b.stale_recovery_s);
   EXPECT_EQ(a.cycle.arm_workspace.inner_radius_max, b.cycle.arm_workspace.inner_radius_max);
   EXPECT_EQ(a.fusion.time_constant_s, b.fusion.time_constant_s);
   EXPECT_NEAR(a.fusion.reset_angle, b.fusion.reset_angle, 0.03);  // 0.5 rad vs 30 deg

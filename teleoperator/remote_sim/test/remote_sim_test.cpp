@@ -196,6 +196,34 @@ TEST(RemoteSim, BothHandsHoldTheLiftedBoxWithItsWeightSharedEqually) {
   EXPECT_NEAR(wl[1] + wr[1], 0.0, 0.5);                // squeeze forces cancel
 }
 
+TEST(RemoteSim, BothHandsCarryTheBox3mAt0p3mpsWithoutDroppingIt) {
+  Grasped g = GraspAndLift("carry", 0.10);
+  RemoteSim& sim = *g.sim;
+  ASSERT_EQ(sim.arm(Side::kLeft).grasped, g.box);
+  ASSERT_EQ(sim.arm(Side::kRight).grasped, g.box);
+  // The hands hold still in the base frame while the base drives 3 m at 0.3 m/s backwards, away
+  // from the table (plus its acceleration and braking at the limits).
+  Vector3d p_BH[2];
+  for (Side s : kSides) p_BH[Index(s)] = testing::BasePose(sim).inverse() * sim.arm(s).X_WH.translation();
+  const Vector3d box0 = sim.objects()[g.box].X_WO.translation();
+  const double x0 = sim.base().x;
+  double lowest = INFINITY;
+  for (int i = 0; i < 14000; ++i) {
+    const double travelled = x0 - sim.base().x;
+    sim.CommandBase(PlanarVelocity{travelled < 3.0 - 0.045 ? -0.3 : 0.0, 0.0, 0.0});  // 0.3^2 / (2 a)
+    for (Side s : kSides)
+      sim.CommandArm(s, HandCommand(sim, s, testing::BasePose(sim) * p_BH[Index(s)], 1.0));
+    sim.Step();
+    lowest = std::min(lowest, sim.objects()[g.box].X_WO.translation().z());
+  }
+  const Vector3d box1 = sim.objects()[g.box].X_WO.translation();
+  EXPECT_NEAR(box0.x() - box1.x(), 3.0, 0.05);
+  EXPECT_EQ(sim.arm(Side::kLeft).grasped, g.box);
+  EXPECT_EQ(sim.arm(Side::kRight).grasped, g.box);
+  EXPECT_EQ(sim.slip_events(), 0);
+  EXPECT_GT(lowest, box0.z() - 0.02);  // carried level: it never sagged more than 2 cm
+}
+
 TEST(RemoteSim, OpeningAndWithdrawingTheHandsDropsTheBoxBackOnTheTable) {
   Grasped g = GraspAndLift("drop", 0.05);
   RemoteSim& sim = *g.sim;

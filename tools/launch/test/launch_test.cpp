@@ -189,6 +189,24 @@ processes:
   EXPECT_TRUE(WaitFor([&] { return !Alive(Pids("pids")[0]); }, 2.0));
 }
 
+TEST_F(LaunchTest, ACrashedStopStackProcessIsRestartedAndEndsTheStackWhenItFinishes) {
+  // First run crashes (no marker yet), the restart finishes cleanly and ends the stack.
+  const auto stack = Write("s.yaml", R"(
+processes:
+  - name: server
+    command: [sh, -c, "exec sleep 1000"]
+  - name: scenario
+    command: [sh, -c, "echo run >> )" + D() + R"(/runs; if [ -f )" + D() + R"(/crashed ]; then exit 0; fi; touch )" + D() + R"(/crashed; kill -9 $$"]
+    stop_stack_on_exit: true
+)");
+  Launch(stack);
+  EXPECT_EQ(WaitExit(), 0);
+  std::ifstream runs(D() + "/runs");
+  std::stringstream text;
+  text << runs.rdbuf();
+  EXPECT_EQ(text.str(), "run\nrun\n");
+}
+
 TEST_F(LaunchTest, GroupsSelectTheHalfOfTheStackToStart) {
   const auto stack = Write("s.yaml", R"(
 processes:

@@ -18,7 +18,7 @@
 
 extern char** environ;
 
-namespace tp::testing {
+namespace tp::testutil {
 
 inline std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -104,4 +104,4 @@ inline std::string RunAndCapture(const std::vector<std::string>& argv, const std
   return c.Output();
 }
 
-}  // namespace tp::testing
+}  // namespace tp::testutil
