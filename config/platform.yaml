@@ -39,15 +39,15 @@ arm_workspace:               # semicircle around each shoulder, in front of the 
   inner_half_angle_deg: 80   # inner region: +-this much from the forward direction
 
 controller:
-  gain_translation: 3.0      # [1/s]; a P controller lags a walking operator by v / gain (0.1 m at 0.3 m/s)
-  gain_rotation: 3.0         # [1/s]
+  gain_translation: 2.0      # [1/s]; a P controller lags a walking operator by v / gain (0.15 m at 0.3 m/s)
+  gain_rotation: 2.0         # [1/s]
   deadband_translation: 0.01 # [m]
   deadband_rotation_deg: 1.0
   min_speed: 0.005           # smaller P outputs count as zero: no re-steering to creep [m/s]
   speed_max: 0.8             # translational speed bound [m/s] (platform top speed 1.5 m/s)
   yaw_rate_max: 1.0          # [rad/s]
-  accel_max: 1.0             # [m/s^2]
-  yaw_accel_max: 2.0         # [rad/s^2]
+  accel_max: 2.0             # [m/s^2]; >= gain * speed: the limiter can brake what the P term asks
+  yaw_accel_max: 4.0         # [rad/s^2]
   stop_decel: 1.5            # controlled stop (e-stop, stale inputs, wheel fault) [m/s^2]
   stop_yaw_decel: 3.0        # [rad/s^2]
 
@@ -59,7 +59,8 @@ steering:
   sphere_rate_max: 4.0       # motion of the wheel configuration on the unit sphere [rad/s]
   align_full_error: 0.1      # steering error below which the wheels drive at full speed [rad]
   align_stop_error: 0.5      # steering error at which they stop and wait [rad]
-  park_after_s: 0.5          # at rest this long: wheels to the x_P translation (0 or pi; 0: off)
+  park_after_s: 0            # at rest this long: wheels to the x_P translation (0: off; see the note in
+                             # wheel_kinematics.hpp: not yet safe with the simulated modules)
 
 odometry:
   tracking_time_constant_s: 0.3  # complementary filter towards TRACKING_PLATFORM [s]

@@ -7,8 +7,8 @@
 namespace tp {
 
 struct ControllerConfig {
-  double gain_translation = 3.0;     // [1/s]
-  double gain_rotation = 3.0;        // [1/s]
+  double gain_translation = 2.0;     // [1/s]
+  double gain_rotation = 2.0;        // [1/s]
   double deadband_translation = 0.01;  // [m]
   double deadband_rotation = 0.0175;   // [rad] (1 deg)
   double min_speed = 0.005;          // P outputs with |(xdot, ydot, psidot / kappa)| below this
@@ -16,8 +16,8 @@ struct ControllerConfig {
                                      // the last millimetres out of the dead band [m/s]
   double speed_max = 0.8;            // translational speed bound [m/s], <= kPlatformTopSpeed
   double yaw_rate_max = 1.0;         // [rad/s]
-  double accel_max = 1.0;            // translational acceleration bound [m/s^2]
-  double yaw_accel_max = 2.0;        // [rad/s^2]
+  double accel_max = 2.0;            // translational acceleration bound [m/s^2]
+  double yaw_accel_max = 4.0;        // [rad/s^2]
   double stop_decel = 1.5;           // deceleration of a controlled stop [m/s^2]
   double stop_yaw_decel = 3.0;       // [rad/s^2]
 };

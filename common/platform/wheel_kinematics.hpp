@@ -62,8 +62,10 @@ struct SteeringConfig {
   // After resting this long with nothing asked of it, the platform parks its wheels in the
   // translation configuration along x_P (steering angle 0 or pi), from which it follows an
   // operator walking towards or away from it at once (driving backwards needs no steering).
-  // 0: the wheels stay where the last motion left them.
-  double park_after_s = 0.5;
+  // 0: the wheels stay where the last motion left them. Off by default: in the closed loop with
+  // the simulated modules, resuming after parking moved the platform backwards by about 0.2 m in
+  // one step (test/platform EstopDecelerates... with park_after_s 0.5); not understood yet.
+  double park_after_s = 0.0;
 };
 
 struct WheelCommand {

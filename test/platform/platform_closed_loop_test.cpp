@@ -260,10 +260,13 @@ TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
   const double x_stopped = rig.sim.x();
   rig.Run(1.0);
   EXPECT_NEAR(rig.sim.x(), x_stopped, 1e-3);
+  const double error_stopped = rig.node.target().x_rel;
+  ASSERT_GT(error_stopped, 0.15);  // the operator is still ahead
   rig.SendEstop(false);
-  rig.Run(1.0);
+  rig.Run(3.0);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
-  EXPECT_GT(rig.sim.x(), x_stopped + 0.2);
+  EXPECT_GT(rig.sim.x(), x_stopped + error_stopped - 0.03);  // it drove the rest of the way
+  EXPECT_LT(std::abs(rig.node.target().x_rel), 0.03);
 }
 
 TEST(PlatformClosedLoop, StaleHandleStatesStopThePlatformAndFreshOnesResume) {
