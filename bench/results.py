@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Merges the parts bench/run.sh wrote (Google Benchmark JSON, tp-bench-messaging and tp-bench-loop
-JSON) into one results JSON with the machine description, and prints a table of medians and ratios.
+JSON, tp-bench-e2e JSON) into one results JSON with the machine description, and prints a table of medians and ratios.
 Usage: results.py --parts DIR --out FILE [--mode full|quick|smoke] [--repetitions N] [--root DIR]"""
 import argparse
 import datetime
@@ -97,6 +97,34 @@ def codec_summary(medians):
     return rows
 
 
+def controllers_summary(doc):
+    """Per benchmark of bench_controllers: median real and cpu time [ns], and the physics
+    real-time factor (median over repetitions of the counter)."""
+    rows = {}
+    for b in doc.get("benchmarks", []):
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        if b.get("error_occurred"):
+            continue
+        unit = b.get("time_unit", "ns")
+        row = {"real_ns": to_ns(b["real_time"], unit), "cpu_ns": to_ns(b["cpu_time"], unit)}
+        if "real_time_factor" in b:
+            row["real_time_factor"] = b["real_time_factor"]
+        rows[b.get("run_name", b["name"])] = row
+    return rows
+
+
+def e2e_summary(doc):
+    """p50/p99 [us] of the end-to-end measures and of each hop (both hop methods)."""
+    def pick(entry):
+        s = entry["latency_us"]
+        return {"p50": s["p50"], "p99": s["p99"], "max": s["max"], "count": s["count"],
+                "unmatched": entry["unmatched"]}
+    out = {k: pick(doc[k]) for k in ("forward", "return", "round_trip", "wrench_to_rendered")}
+    out["hops"] = {h: {m: pick(x[m]) for m in x} for h, x in doc["hops"].items()}
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--parts", required=True)
@@ -120,6 +148,9 @@ def main():
              if (d := load_json(p, notes)) is not None]
     loops.sort(key=lambda d: order.index(d["label"]) if d["label"] in order else len(order))
 
+    e2e_path = os.path.join(a.parts, "e2e.json")
+    e2e = load_json(e2e_path, notes) if os.path.exists(e2e_path) else None
+
     m = machine(a.parts, a.root)
     result = {
         "schema": 1,
@@ -130,12 +161,17 @@ def main():
         "google_benchmark": gbench,
         "messaging": messaging,
         "loop": loops,
+        "e2e": e2e,
         "notes": notes,
         "summary": {},
     }
     medians = {name: gbench_medians(doc) for name, doc in gbench.items()}
     if "bench_codec" in medians:
         result["summary"]["codec"] = codec_summary(medians["bench_codec"])
+    if "bench_controllers" in gbench:
+        result["summary"]["controllers"] = controllers_summary(gbench["bench_controllers"])
+    if e2e is not None:
+        result["summary"]["e2e"] = e2e_summary(e2e)
     result["summary"]["messaging"] = [
         {"rt_priority_requested": d["rt_priority_requested"],
          "realtime_granted": d["realtime_granted"], "ratios": d["ratios"]} for d in messaging]
@@ -150,7 +186,7 @@ def main():
       f"load average {m['loadavg_start']} -> {m['loadavg_end']}, SCHED_FIFO "
       f"{'allowed' if m['sched_fifo_allowed'] else 'not allowed'}")
     for name, med in medians.items():
-        if name == "bench_codec":
+        if name in ("bench_codec", "bench_controllers"):
             continue
         p(f"\n-- {name}: median of {a.repetitions} repetitions")
         p(f"{'benchmark':<52} {'real':>12} {'cpu':>12}")
@@ -164,6 +200,13 @@ def main():
         for msg, r in sorted(result["summary"]["codec"].items()):
             p(f"{msg:<22}" + "".join(f"{fmt(r.get(c, {}).get('cpu_ns'), 1):>16}" for c in cols)
               + f"{fmt(r.get('pubsub_over_raw_cpu'), 2):>8}")
+    if "controllers" in result["summary"]:
+        p(f"\n-- bench_controllers: median of {a.repetitions} repetitions, one cycle [us] "
+          "(physics: 1 ms simulated per step; real-time factor = 1 ms / wall time)")
+        p(f"{'benchmark':<36}{'real':>10}{'cpu':>10}{'RTF':>8}")
+        for bname, r in result["summary"]["controllers"].items():
+            p(f"{bname:<36}{fmt(r['real_ns'] / 1e3, 3):>10}{fmt(r['cpu_ns'] / 1e3, 3):>10}"
+              f"{fmt(r.get('real_time_factor'), 2):>8}")
     for d in messaging:
         g = d["realtime_granted"]
         p(f"\n-- messaging: one-way latency [us] at {fmt(d['rate_hz'], 0)} Hz, {d['duration_s']} s "
@@ -206,6 +249,20 @@ def main():
                   f"{fmt(x['window_jitter_p99_us']['p50']):>12}"
                   f"{fmt(x['window_jitter_p99_us']['max']):>12}"
                   f"{fmt(x['window_period_max_us']['max']):>10}{x['overruns']:>9}")
+    if e2e is not None:
+        x = result["summary"]["e2e"]
+        p(f"\n-- end to end ({e2e['side']} arm, loopback stack, {e2e['duration_s']} s): receive "
+          "times at one subscriber [us]")
+        p(f"{'measure':<36}{'p50':>9}{'p99':>9}{'max':>10}{'count':>8}{'unmatched':>10}")
+        rows = [(k, x[k]) for k in ("forward", "return", "round_trip", "wrench_to_rendered")]
+        rows += [(f"{h} ({'next' if mth == 'next_output' else 'latest'})", v)
+                 for h, hop in x["hops"].items() for mth, v in hop.items()]
+        for k, v in rows:
+            p(f"{k:<36}{fmt(v['p50']):>9}{fmt(v['p99']):>9}{fmt(v['max']):>10}{v['count']:>8}"
+              f"{v['unmatched']:>10}")
+        for c in e2e["commands"]:
+            if not c["alive_at_end"]:
+                p(f"  warning: '{c['command']}' exited before the end of the end-to-end run")
     for n in notes:
         p(f"note: {n}")
     p(f"\nresults: {a.out}")

@@ -44,9 +44,9 @@ while [ $# -gt 0 ]; do
 done
 
 case "$MODE" in
-  full)  : "${REPS:=5}"; MIN_TIME="";     MSG_S=10;  MSG_BLOCK=1;   LOOP_S=60;  WARM=1;   SETTLE=5 ;;
-  quick) : "${REPS:=3}"; MIN_TIME=0.05;   MSG_S=2;   MSG_BLOCK=0.5; LOOP_S=10;  WARM=1;   SETTLE=5 ;;
-  smoke) : "${REPS:=2}"; MIN_TIME=0.001;  MSG_S=0.1; MSG_BLOCK=0.05; LOOP_S=0.3; WARM=0.1; SETTLE=0.2 ;;
+  full)  : "${REPS:=5}"; MIN_TIME="";     MSG_S=10;  MSG_BLOCK=1;   LOOP_S=60;  WARM=1;   SETTLE=5;   E2E_S=60 ;;
+  quick) : "${REPS:=3}"; MIN_TIME=0.05;   MSG_S=2;   MSG_BLOCK=0.5; LOOP_S=10;  WARM=1;   SETTLE=5;   E2E_S=10 ;;
+  smoke) : "${REPS:=2}"; MIN_TIME=0.001;  MSG_S=0.1; MSG_BLOCK=0.05; LOOP_S=0.3; WARM=0.1; SETTLE=0.2; E2E_S=0.3 ;;
 esac
 OUT="${OUT:-$BUILD/bench/results.json}"
 PARTS="$(dirname "$OUT")/parts"
@@ -86,7 +86,7 @@ for dir in "$BUILD/bin" "$BUILD/bench"; do
   done
 done
 [ "$found" = 1 ] || note "no Google Benchmark binaries (bench_*) in $BUILD/bin or $BUILD/bench"
-for expected in bench_codec bench_haptic_arm bench_platform bench_physics; do
+for expected in bench_codec bench_controllers; do
   [[ "$expected" =~ $BIN_REGEX ]] || continue
   [ -x "$BUILD/bin/$expected" ] || [ -x "$BUILD/bench/$expected" ] || note "skipped $expected: not built"
 done
@@ -150,6 +150,19 @@ if command -v tp-bench-loop >/dev/null; then
   fi
 else
   note "skipped loop: tp-bench-loop not built"
+fi
+
+# ---- End to end: the haptic round trip of the loopback stack, the operator standing still
+E2E_SCENARIO="$ROOT/bench/e2e/stand_still_long.yaml"
+if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != smoke ]; then
+  echo "bench: end to end, loopback stack (${E2E_S} s)" >&2
+  stack="TP_LCM_URL='$STACK_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
+  tp-bench-e2e --spawn "$stack" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$STACK_URL" \
+    --out "$PARTS/e2e.json" || note "end to end failed"
+elif [ "$MODE" = smoke ]; then
+  note "skipped end to end (--smoke)"
+else
+  note "skipped end to end: tp-bench-e2e or the loopback stack not built"
 fi
 
 cut -d' ' -f1-3 /proc/loadavg >"$PARTS/loadavg_end.txt"

@@ -71,6 +71,8 @@ class RunSmokeTest(unittest.TestCase):
 
     def test_notes_what_it_skipped_and_prints_the_table(self):
         self.assertTrue(any("loopback-stack" in n for n in self.doc["notes"]))
+        self.assertTrue(any("end to end" in n for n in self.doc["notes"]))
+        self.assertIsNone(self.doc["e2e"])
         self.assertIn("bench_codec", self.stdout)
         self.assertIn("tp/lcm p50", self.stdout)
         self.assertIn("busy-fifo", self.stdout)

@@ -1,0 +1,230 @@
+// bench_controllers: one cycle of each controller with realistic inputs, and one physics step of
+// the remote simulation with the shipped configuration (config/*.yaml below $TP_ROOT).
+//   HapticArmCycle      HapticArmController::Update (admittance, eq. 1, + inverse function,
+//                       eq. 4-10) on recorded closed-loop sensor readings of the ArmSim mechanics
+//   Vishard7InverseKinematics   the paper's inverse function alone, targets on a circle
+//   PlatformCycle/<strategy>    PlatformCycle::Update: eq. 17-22 + P-controller + eq. 11
+//   RemoteArmInverseKinematics  remote::ArmInverseKinematics, hand targets on a circle
+//   RemoteSimStep       RemoteSim::Step (1 ms of Bullet physics), counter real_time_factor
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "common/geometry/geometry.hpp"
+#include "common/kinematics/vishard7.hpp"
+#include "master/arm_sim/arm_sim.hpp"
+#include "master/haptic_arm/controller.hpp"
+#include "master/platform/platform_config.hpp"
+#include "teleoperator/remote_model/arm_kinematics.hpp"
+#include "teleoperator/remote_sim/remote_sim.hpp"
+
+namespace tp {
+namespace {
+
+std::string ConfigPath(const std::string& name) {
+  const char* root = std::getenv("TP_ROOT");
+  return std::string(root && *root ? root : TP_SOURCE_DIR) + "/config/" + name;
+}
+
+// Targets on a 5 cm circle (n points) around p, for the inverse-function benchmarks.
+std::vector<Eigen::Vector3d> Circle(const Eigen::Vector3d& p, int n) {
+  std::vector<Eigen::Vector3d> out;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    out.push_back(p + 0.05 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.5 * std::sin(2 * a)));
+  }
+  return out;
+}
+
+// ---- Haptic arm: closed loop with the ArmSim mechanics (as master/haptic_arm/test/rig.hpp) while
+// the operator pushes with a 2 s period sinusoid of 10 N; the sensor readings of one period are
+// recorded once the controller runs, then replayed to the controller cycle after cycle.
+void HapticArmCycle(benchmark::State& state) {
+  const HapticArmConfig cfg =
+      LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left");
+  HapticArmController ctl(cfg);
+  ArmSim sim(ArmSimConfig{}, cfg.model, 7);
+  platform_state_t platform{};
+  platform.x = 1.0;
+  platform.y = -0.5;
+  platform.psi = 0.5;
+  wrench_t feedback{};
+  feedback.force[0] = 2.0;
+  feedback.torque[2] = 0.1;
+  feedback.valid = true;
+  const double dt = cfg.period_s;
+  const Eigen::Matrix3d R_NW =
+      (PlanarPose(platform.x, platform.y, platform.psi) * cfg.mounting.X_PN()).linear().transpose();
+  haptic_sensor_t sensor{};
+  ControllerInput in;
+  in.dt_s = dt;
+  in.sensor = &sensor;
+  in.sensor_age_s = 0;
+  in.platform = &platform;
+  in.platform_age_s = 0;
+  in.feedback = &feedback;
+  in.feedback_age_s = 0;
+  ControllerOutput out;
+  const int warm = static_cast<int>((cfg.sensor.tare_duration_s + 0.5) / dt);
+  const int period = static_cast<int>(2.0 / dt);
+  std::vector<haptic_sensor_t> recorded;
+  for (int k = 0; k < warm + period; ++k) {
+    sim.FillSensor(&sensor);
+    if (k >= warm) recorded.push_back(sensor);
+    ctl.Update(in, &out);
+    sim.ApplyCommand(out.command);
+    const double f = k < warm ? 0.0 : 10.0 * std::sin(2 * M_PI * (k - warm) * dt / 2.0);
+    sim.Step(dt, R_NW * Eigen::Vector3d(f, 0.5 * f, 0), Eigen::Vector3d::Zero());
+  }
+  if (ctl.mode() != ArmMode::kRunning) {
+    state.SkipWithError("haptic arm controller is not running after the tare");
+    return;
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    sensor = recorded[i];
+    i = i + 1 == recorded.size() ? 0 : i + 1;
+    ctl.Update(in, &out);
+    benchmark::DoNotOptimize(out.command.q_ref[0]);
+  }
+  state.counters["running"] = ctl.mode() == ArmMode::kRunning ? 1 : 0;
+}
+BENCHMARK(HapticArmCycle);
+
+void Vishard7InverseKinematics(benchmark::State& state) {
+  const HapticArmConfig cfg =
+      LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left");
+  const Vishard7Model& m = cfg.model;
+  Vector7d q = HomeConfiguration(m);
+  const Eigen::Isometry3d X_NE = ForwardKinematics(m, q);
+  const auto targets = Circle(X_NE.translation(), 1000);
+  const Eigen::Matrix3d R = X_NE.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  size_t i = 0;
+  for (auto _ : state) {
+    const IkResult r = InverseKinematics(m, targets[i], R, q);
+    q = r.q;
+    i = i + 1 == targets.size() ? 0 : i + 1;
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(Vishard7InverseKinematics);
+
+// A generic damped least squares inverse kinematics of the same arm (the alternative to the paper's
+// inverse function): Newton steps dq = J^T (J J^T + lambda^2 I)^-1 e on the 6-D pose error, from
+// the previous solution, until |e| < 1e-9 or 50 iterations. Same targets as above, so the ratio of
+// the two is the price of not using the closed form. Counters: iterations per solve, final error.
+void Vishard7DampedLeastSquares(benchmark::State& state) {
+  const HapticArmConfig cfg =
+      LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left");
+  const Vishard7Model& m = cfg.model;
+  Vector7d q = HomeConfiguration(m);
+  const Eigen::Isometry3d X_NE = ForwardKinematics(m, q);
+  const auto targets = Circle(X_NE.translation(), 1000);
+  const Eigen::Matrix3d R = X_NE.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  constexpr double kLambda = 1e-3;
+  size_t i = 0;
+  int64_t iterations = 0, solves = 0;
+  double worst = 0;
+  for (auto _ : state) {
+    double err = 0;
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Isometry3d X = ForwardKinematics(m, q);
+      Eigen::Matrix<double, 6, 1> e;
+      e.head<3>() = targets[i] - X.translation();
+      const Eigen::AngleAxisd aa(R * X.linear().transpose());
+      e.tail<3>() = aa.angle() * aa.axis();
+      err = e.norm();
+      if (err < 1e-9) break;
+      const Matrix67d J = GeometricJacobian(m, q);
+      const Eigen::Matrix<double, 6, 6> A =
+          J * J.transpose() + kLambda * kLambda * Eigen::Matrix<double, 6, 6>::Identity();
+      q += J.transpose() * A.ldlt().solve(e);
+      ++iterations;
+    }
+    worst = std::max(worst, err);
+    ++solves;
+    i = i + 1 == targets.size() ? 0 : i + 1;
+    benchmark::DoNotOptimize(q);
+  }
+  state.counters["iterations_per_solve"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["worst_error"] = worst;
+}
+BENCHMARK(Vishard7DampedLeastSquares);
+
+// ---- Platform: the operator's hands sway 10 cm about a point 20 cm ahead of the optimum, so the
+// platform drives (not in the dead band); shoulders known for the arm-workspace strategy.
+void PlatformCycleUpdate(benchmark::State& state, Strategy strategy) {
+  PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::LoadFile(ConfigPath("platform.yaml")));
+  cfg.cycle.strategy = strategy;
+  PlatformCycle cycle(cfg.geometry, cfg.cycle);
+  CycleInput in;
+  in.handles_valid = true;
+  in.mounting = SymmetricMounting(0.5, 0.15);
+  in.r_opt = 0.42;
+  in.operator_valid = true;
+  in.p_PSl = Eigen::Vector2d(1.0, -0.2);
+  in.p_PSr = Eigen::Vector2d(1.0, 0.2);
+  in.dt = 1.0 / cfg.rate_hz;
+  int k = 0;
+  for (auto _ : state) {
+    const double s = 0.1 * std::sin(2 * M_PI * (k++ % 1000) / 1000.0);
+    in.p_PL = Eigen::Vector2d(0.85 + s, -0.25 + 0.5 * s);
+    in.p_PR = Eigen::Vector2d(0.85 + s, 0.25 + 0.5 * s);
+    const CycleOutput out = cycle.Update(in);
+    in.measured_angle = out.wheels.angle;
+    benchmark::DoNotOptimize(out.wheels.v_cmd);
+  }
+}
+BENCHMARK_CAPTURE(PlatformCycleUpdate, manipulability, Strategy::kManipulability)
+    ->Name("PlatformCycle/manipulability");
+BENCHMARK_CAPTURE(PlatformCycleUpdate, arm_workspace, Strategy::kArmWorkspace)
+    ->Name("PlatformCycle/arm_workspace");
+
+void RemoteArmInverseKinematics(benchmark::State& state) {
+  const remote::RemoteSimConfig cfg = remote::LoadRemoteSimConfig(ConfigPath("remote_sim.yaml"));
+  const remote::ArmKinematics& k = cfg.robot.kinematics(remote::Side::kLeft);
+  Eigen::Isometry3d X_AH = Eigen::Isometry3d::Identity();
+  X_AH.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const auto targets = Circle(cfg.robot.home_p_AH_left, 1000);
+  remote::ArmVector q = remote::ArmVector::Zero();
+  size_t i = 0;
+  for (auto _ : state) {
+    X_AH.translation() = targets[i];
+    q = remote::ArmInverseKinematics(k, X_AH, q).q;
+    i = i + 1 == targets.size() ? 0 : i + 1;
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(RemoteArmInverseKinematics);
+
+// ---- One physics step: shipped config and scene, the robot standing at its start, both hands
+// open (holding nothing) and commanded to stay where they are. Counter real_time_factor =
+// simulated time / wall time (>= 1: faster than real time).
+void RemoteSimStep(benchmark::State& state) {
+  const remote::RemoteSimConfig cfg = remote::LoadRemoteSimConfig(ConfigPath("remote_sim.yaml"));
+  remote::RemoteSim sim(cfg);
+  for (remote::Side s : remote::kSides) {
+    remote::ArmCommand c;
+    c.q = sim.arm(s).q;
+    sim.CommandArm(s, c);
+  }
+  for (int k = 0; k < 200; ++k) sim.Step();  // contacts settle, solver arrays at their size
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) sim.Step();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double simulated_s = static_cast<double>(state.iterations()) * cfg.time_step_s;
+  state.counters["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+  state.counters["time_step_s"] = cfg.time_step_s;
+  state.counters["grasped"] =
+      (sim.arm(remote::Side::kLeft).grasped >= 0) + (sim.arm(remote::Side::kRight).grasped >= 0);
+}
+BENCHMARK(RemoteSimStep)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace tp
+
+BENCHMARK_MAIN();
