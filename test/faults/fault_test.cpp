@@ -310,8 +310,15 @@ TEST_F(StackTest, FloodsOfHostileAndUnrelatedTrafficAreRejectedAndNothingUnsafeI
   Subscriber<remote_arm_command_t> cmd(*bus_, "REMOTE_LEFT_ARM_COMMAND");
   cmd.OnMessage([&](const Sample<remote_arm_command_t>& s) {
     ++commands;
+    if (s.msg.q[1] == 50.0) return;  // the test's own hostile command
     for (int j = 0; j < 7; ++j)
       if (!std::isfinite(s.msg.q[j]) || !std::isfinite(s.msg.qd[j]) || std::abs(s.msg.qd[j]) > 20) ++bad_commands;
+  });
+  std::atomic<double> q2_max{0};  // the remote left arm's joint 2 (limits +-170 deg)
+  Subscriber<remote_state_t> robot(*bus_, "REMOTE_STATE");
+  robot.OnMessage([&](const Sample<remote_state_t>& s) {
+    if (s.msg.base_x > 1e3) return;  // the test's own hostile state
+    q2_max = std::max(q2_max.load(), std::abs(s.msg.q_left[1]));
   });
   std::mutex m;
   std::map<std::string, heartbeat_t> beats;
@@ -341,7 +348,8 @@ TEST_F(StackTest, FloodsOfHostileAndUnrelatedTrafficAreRejectedAndNothingUnsafeI
   std::vector<uint8_t> buf;
   while (MonotonicSeconds() < t_end) {
     for (const char* ch : {"HAPTIC_LEFT_STATE", "REMOTE_STATE", "PLATFORM_STATE", "REMOTE_LEFT_WRENCH",
-                           "HAPTIC_LEFT_SENSOR", "TP_ESTOP", "CAN_PLATFORM_RX"}) {
+                           "HAPTIC_LEFT_SENSOR", "TP_ESTOP", "CAN_PLATFORM_RX", "REMOTE_LEFT_ARM_COMMAND",
+                           "REMOTE_BASE_COMMAND"}) {
       buf.resize(1 + byte(rng) * 4);
       for (auto& b : buf) b = static_cast<uint8_t>(byte(rng));
       bus_->Publish(ch, buf.data(), static_cast<int>(buf.size()));
@@ -354,9 +362,19 @@ TEST_F(StackTest, FloodsOfHostileAndUnrelatedTrafficAreRejectedAndNothingUnsafeI
     buf.resize(absurd.getEncodedSize());
     absurd.encode(buf.data(), 0, static_cast<int>(buf.size()));
     bus_->Publish("REMOTE_STATE", buf.data(), static_cast<int>(buf.size()));
+    // A well-formed arm command that would throw the arm: joint 2 at 50 rad (far outside its
+    // limits) at an absurd speed. The robot must reject it.
+    remote_arm_command_t wild{};
+    wild.seq = sent;
+    wild.q[1] = 50.0;
+    wild.qd[1] = 1e3;
+    wild.enable = true;
+    buf.resize(wild.getEncodedSize());
+    wild.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    bus_->Publish("REMOTE_LEFT_ARM_COMMAND", buf.data(), static_cast<int>(buf.size()));
     buf.assign(1400, 0x55);
     for (int k = 0; k < 5; ++k) bus_->Publish("UNRELATED_BULK", buf.data(), static_cast<int>(buf.size()));
-    sent += 7;
+    sent += 8;
     // About 900 hostile messages/s on our channels and 500 unrelated 1.4 kB ones (0.7 MB/s): every
     // process of the stack receives all of them (one multicast group).
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -365,6 +383,7 @@ TEST_F(StackTest, FloodsOfHostileAndUnrelatedTrafficAreRejectedAndNothingUnsafeI
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(bad_commands.load(), 0) << "a non-finite or absurd command was sent";
   EXPECT_GT(commands.load(), 1500);  // the arm controller kept publishing (1 kHz nominal)
+  EXPECT_LT(q2_max.load(), 170.0 * M_PI / 180 + 0.01) << "the robot followed a hostile command";
   std::cout << "[ measured ] flood of " << sent << " hostile/unrelated messages in 3 s\n";
   for (const char* p : {"tp-teleop-arm-left", "tp-haptic-arm-left", "tp-platform", "tp-remote-sim"}) {
     SCOPED_TRACE(p);
