@@ -38,7 +38,7 @@ operator:                      # the simulated human (frames: O torso, x forward
   wrist_stiffness_Nm_rad: 6
   wrist_damping_Nms_rad: 0.2
   wrist_torque_max_Nm: 3
-  squeeze_m: 0.03             # gripping, the hands aim this much closer together: they press the box
+  squeeze_m: 0.015            # gripping, the hands aim this much closer together: they press the box
   wait_error_start_m: 0.08     # the operator slows down when a handle lags this far ...
   wait_error_stop_m: 0.20      # ... and waits when it lags this far
   style: {}                    # overrides of the style preset (speed_mps, corner_cut_m, ...)

@@ -8,5 +8,5 @@ wrench_cutoff_hz: 40            # low-pass of the fed-back wrist wrench
 wrench_force_max_n: 400         # bound of the fed-back force (the haptic arm bounds it again)
 wrench_torque_max_nm: 40
 velocity_scale: 1.0             # fraction of the remote joint speed/acceleration limits used
-force_feedback_gain: 0.5        # scale of the fed-back wrench: the bilateral loop stays stable against
+force_feedback_gain: 0.25       # scale of the fed-back wrench: the bilateral loop stays stable against
                                 # stiff contacts when K * gain < 2 b / T (haptic damping b, loop delay T)

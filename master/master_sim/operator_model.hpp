@@ -47,7 +47,7 @@ struct OperatorConfig {
   double wrist_stiffness_Nm_rad = 6.0;
   double wrist_damping_Nms_rad = 0.2;
   double wrist_torque_max_Nm = 3.0;
-  double squeeze_m = 0.03;                       // with the grip closed the hands aim this much
+  double squeeze_m = 0.015;                      // with the grip closed the hands aim this much
                                                  // closer together (along y_O): the operator
                                                  // presses a carried object between the handles
   double wait_error_start_m = 0.08;              // hand-handle distance at which walking slows

@@ -60,7 +60,7 @@ struct TeleopArmConfig {
   // Scale of the fed-back wrench (force feedback gain, 0..1]. The operator's admittance with its
   // damping b against an environment of stiffness K through the loop delay T stays passive for
   // roughly K * gain < 2 b / T; a gain below 1 trades transparency for that margin.
-  double force_feedback_gain = 0.5;
+  double force_feedback_gain = 0.25;
 };
 
 struct TeleopBaseConfig {
