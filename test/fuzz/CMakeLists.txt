@@ -20,3 +20,7 @@ endfunction()
 
 tp_add_fuzzer(lcm_decode SOURCES fuzz_lcm_decode.cpp LIBS tp::lcmtypes)
 tp_add_fuzzer(config SOURCES fuzz_config.cpp LIBS tp::runtime)
+tp_add_fuzzer(dtrack SOURCES fuzz_dtrack.cpp LIBS tp::dtrack)
+tp_add_fuzzer(can SOURCES fuzz_can.cpp LIBS tp::can)
+tp_add_fuzzer(bridge_datagram SOURCES fuzz_bridge_datagram.cpp LIBS tp::bridge)
+tp_add_fuzzer(lcmreflect SOURCES fuzz_lcmreflect.cpp LIBS tp::lcmreflect)
