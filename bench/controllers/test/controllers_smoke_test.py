@@ -7,7 +7,8 @@ import sys
 import unittest
 
 PROGRAM = None
-EXPECTED = {"HapticArmCycle", "Vishard7InverseKinematics", "PlatformCycle/manipulability",
+EXPECTED = {"HapticArmCycle", "Vishard7InverseKinematics", "Vishard7DampedLeastSquares",
+            "PlatformCycle/manipulability",
             "PlatformCycle/arm_workspace", "RemoteArmInverseKinematics", "RemoteSimStep"}
 
 
