@@ -259,7 +259,7 @@ TEST_F(StacksTest, AcrossNetworksThroughTheBridgesTheShortScenarioCarriesTheBox)
   std::printf("[ measured ] bridge round trip %.2f ms\n", Get(r, "bridge tp-bridge-master", "rtt_ms"));
 }
 
-TEST_F(StacksTest, AcrossNetworksWith50msEachWayAndTheLongLinkGainTheLoopStaysStable) {
+TEST_F(StacksTest, AcrossNetworksWith50msEachWayAndTheLongLinkGainTheBoxIsCarried) {
   const DelayedRun d = RunWith50msEachWay(0.1);
   ASSERT_FALSE(HasFailure());
   ExpectBoxCarried(d.run);
