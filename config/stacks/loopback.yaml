@@ -10,6 +10,9 @@ vars:
   # Consecutive missed 1 kHz deadlines that make a loop fault. Real hardware: 10 (the default). The
   # simulations share this machine with the controllers and are not real-time: allow stalls of 0.2 s.
   MAX_OVERRUNS: "200"
+  # The operator simulation gives up after this many seconds (a scenario that cannot be finished,
+  # e.g. the operator waiting for handles held back by a dropped box, must not run forever).
+  MAX_DURATION: "300"
 processes:
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
@@ -41,5 +44,5 @@ processes:
     start_delay_s: 0.3
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}"]
     stop_stack_on_exit: true

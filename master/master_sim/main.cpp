@@ -28,6 +28,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 65535));
   app.add_option("--seed", seed, "random seed (overrides seed)");
   app.add_flag("--exit-when-done", exit_when_done, "exit once the scenario is over");
+  double max_duration_s = 0;
+  app.add_option("--max-duration", max_duration_s,
+                 "give up (exit) when the scenario is not over after this many simulated seconds "
+                 "(0: never)")
+      ->check(CLI::Range(0.0, 1e6));
   return tp::RunMain(app, argc, argv, &options, [&] {
     const tp::Scenario scenario = tp::LoadScenarioFile(scenario_path);
     const tp::ConfigNode root = tp::ConfigNode::LoadFile(config_path);
@@ -67,6 +72,14 @@ int main(int argc, char** argv) {
       for (int64_t i = 0; i < due; ++i) sim.Step(dt);
       steps += std::max<int64_t>(due, 0);
       sim.Heartbeat(tick.now_s, &loop, behind);
+      if (max_duration_s > 0 && sim.time() > max_duration_s) {
+        // The operator could not finish (e.g. waits for handles held back by a dropped object):
+        // end the run instead of waiting forever; the session's report tells what happened.
+        spdlog::warn("tp-master-sim: scenario not finished after {:.0f} s ({:.2f} of {:.2f} m walked): "
+                     "giving up", max_duration_s, sim.operator_model().walker().distance(),
+                     sim.operator_model().plan().length());
+        return false;
+      }
       if (sim.finished() && !announced_done) {
         announced_done = true;
         spdlog::info("tp-master-sim: scenario done at t = {:.2f} s, {:.2f} m walked",
