@@ -95,14 +95,28 @@ void HapticArmCycle(benchmark::State& state) {
 }
 BENCHMARK(HapticArmCycle);
 
+// The inverse kinematics problem both solvers below get: the shipped left arm, hand targets on a
+// circle around the home pose with a fixed orientation, starting from the home configuration.
+struct Vishard7IkProblem {
+  Vishard7IkProblem()
+      : model(LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left").model),
+        q0(HomeConfiguration(model)) {
+    const Eigen::Isometry3d X_NE = ForwardKinematics(model, q0);
+    targets = Circle(X_NE.translation(), 1000);
+    R = X_NE.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  }
+  Vishard7Model model;
+  Vector7d q0;
+  std::vector<Eigen::Vector3d> targets;
+  Eigen::Matrix3d R;
+};
+
 void Vishard7InverseKinematics(benchmark::State& state) {
-  const HapticArmConfig cfg =
-      LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left");
-  const Vishard7Model& m = cfg.model;
-  Vector7d q = HomeConfiguration(m);
-  const Eigen::Isometry3d X_NE = ForwardKinematics(m, q);
-  const auto targets = Circle(X_NE.translation(), 1000);
-  const Eigen::Matrix3d R = X_NE.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  const Vishard7IkProblem p;
+  const Vishard7Model& m = p.model;
+  const auto& targets = p.targets;
+  const Eigen::Matrix3d& R = p.R;
+  Vector7d q = p.q0;
   size_t i = 0;
   for (auto _ : state) {
     const IkResult r = InverseKinematics(m, targets[i], R, q);
@@ -118,13 +132,11 @@ BENCHMARK(Vishard7InverseKinematics);
 // the previous solution, until |e| < 1e-9 or 50 iterations. Same targets as above, so the ratio of
 // the two is the price of not using the closed form. Counters: iterations per solve, final error.
 void Vishard7DampedLeastSquares(benchmark::State& state) {
-  const HapticArmConfig cfg =
-      LoadHapticArmConfig(ConfigNode::LoadFile(ConfigPath("haptic_arm.yaml")), "left");
-  const Vishard7Model& m = cfg.model;
-  Vector7d q = HomeConfiguration(m);
-  const Eigen::Isometry3d X_NE = ForwardKinematics(m, q);
-  const auto targets = Circle(X_NE.translation(), 1000);
-  const Eigen::Matrix3d R = X_NE.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  const Vishard7IkProblem p;
+  const Vishard7Model& m = p.model;
+  const auto& targets = p.targets;
+  const Eigen::Matrix3d& R = p.R;
+  Vector7d q = p.q0;
   constexpr double kLambda = 1e-3;
   size_t i = 0;
   int64_t iterations = 0, solves = 0;

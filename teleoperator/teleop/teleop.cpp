@@ -29,13 +29,6 @@ remote::RemoteRobotModel LoadRobot(const ConfigNode& root) {
       remote::ResolveConfigPath(root, root.Require<std::string>("robot_file")));
 }
 
-template <class T>
-bool AllFiniteArray(const T& a) {
-  for (double v : a)
-    if (!std::isfinite(v)) return false;
-  return true;
-}
-
 // Planar pose (x, y, psi) of W'-frame quantities from a W-frame pose through the site offset.
 Eigen::Vector3d MapPlanar(const SiteOffset& s, double x, double y, double psi) {
   const double c = std::cos(s.psi), sn = std::sin(s.psi);
@@ -90,7 +83,7 @@ TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root) {
 
 std::string ValidateHapticState(const haptic_state_t& m) {
   if (m.side != haptic_state_t::LEFT && m.side != haptic_state_t::RIGHT) return "side not 0 or 1";
-  if (!AllFiniteArray(m.p_WE_W) || !AllFiniteArray(m.quat_WE) || !std::isfinite(m.grip))
+  if (!AllFinite(m.p_WE_W) || !AllFinite(m.quat_WE) || !std::isfinite(m.grip))
     return "non-finite handle pose or grip";
   for (double v : m.p_WE_W)
     if (std::abs(v) > 1e3) return "handle position implausible (> 1 km)";
@@ -113,9 +106,9 @@ std::string ValidatePlatformState(const platform_state_t& m) {
 std::string ValidateRemoteState(const remote_state_t& m) {
   for (double v : {m.base_x, m.base_y, m.base_psi, m.base_vx, m.base_vy, m.base_psi_dot})
     if (!std::isfinite(v)) return "non-finite base state";
-  if (!AllFiniteArray(m.q_left) || !AllFiniteArray(m.q_right) || !AllFiniteArray(m.qd_left) ||
-      !AllFiniteArray(m.qd_right) || !AllFiniteArray(m.wrench_left) ||
-      !AllFiniteArray(m.wrench_right))
+  if (!AllFinite(m.q_left) || !AllFinite(m.q_right) || !AllFinite(m.qd_left) ||
+      !AllFinite(m.qd_right) || !AllFinite(m.wrench_left) ||
+      !AllFinite(m.wrench_right))
     return "non-finite joint state or wrench";
   return "";
 }
