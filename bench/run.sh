@@ -120,7 +120,9 @@ if command -v tp-bench-loop >/dev/null; then
   # The haptic arm on its own, and the whole loopback stack, when they are built.
   HAPTIC_CONFIG="$ROOT/config/haptic_arm.yaml"
   if command -v tp-haptic-arm >/dev/null && [ -f "$HAPTIC_CONFIG" ] && [ "$MODE" != smoke ]; then
-    arm="tp-haptic-arm --side left --config $HAPTIC_CONFIG --lcm-url '$STACK_URL'"
+    # Alone there is no sensor to clock it: the arm runs on its own 1 kHz timer here (loop.clock).
+    sed 's/^\(  clock:\) *sensor/\1 timer/' "$HAPTIC_CONFIG" >"$PARTS/haptic_arm_timer.yaml"
+    arm="tp-haptic-arm --side left --config $PARTS/haptic_arm_timer.yaml --lcm-url '$STACK_URL'"
     loop_run haptic-arm-alone "$STACK_URL" --no-self --heartbeat haptic-arm \
       --spawn "exec $arm" --settle "$SETTLE"
     loop_run haptic-arm-alone-fifo "$STACK_URL" --no-self --heartbeat haptic-arm \

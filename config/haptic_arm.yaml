@@ -87,6 +87,8 @@ device: sim                 # HAPTIC_<S>_SENSOR / HAPTIC_<S>_COMMAND over LCM
 
 loop:
   period_s: 0.001
+  clock: sensor             # sensor: a cycle starts as each HAPTIC_<S>_SENSOR arrives (device-clocked,
+                            # no waiting for a timer slot); timer: the loop's own 1 kHz clock
   heartbeat_hz: 10
   rate_limit_margin: 1.2    # q_ref moves at most 1.2 x qd_max x dt per cycle
 

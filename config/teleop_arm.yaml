@@ -2,6 +2,8 @@
 robot_file: remote_robot.yaml   # the remote robot model (shared with tp-remote-sim); relative to this file
 site_offset: {x_m: 0, y_m: 0, yaw_deg: 0}   # X_W'W: where the operator room W lies in the remote world W'
 rate_hz: 1000
+clock: input                    # input: a cycle starts as a handle state or remote state arrives (the
+                                # round trip waits for no timer slot here); timer: cycles at rate_hz
 handle_stale_s: 0.02            # HAPTIC_<S>_STATE older than this: the remote arm holds
 remote_stale_s: 0.05            # REMOTE_STATE older than this: hold, feedback marked invalid
 wrench_cutoff_hz: 40            # low-pass of the fed-back wrist wrench

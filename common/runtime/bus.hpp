@@ -21,6 +21,9 @@ class Bus {
   // Subscribes to channels matching a POSIX extended regex (LCM semantics: whole-name match).
   // Returns an id for Unsubscribe. Handlers run on the thread that calls Handle().
   virtual int Subscribe(const std::string& channel_regex, RawHandler handler) = 0;
+  // Once Unsubscribe returns, the handler is not running on any other thread and never runs
+  // again: it waits for a dispatch in progress, so whatever the handler captured may be
+  // destroyed right after. (A handler must not unsubscribe itself.)
   virtual void Unsubscribe(int id) = 0;
   // Dispatches pending messages, waiting at most timeout_ms for the first one.
   // Returns the number of messages dispatched (0 on timeout), -1 on a transport error.
@@ -58,6 +61,7 @@ class MemoryBus final : public Bus {
  private:
   std::shared_ptr<Medium> medium_;
   int endpoint_;
+  std::recursive_mutex dispatch_mutex_;  // held while this endpoint's handlers run
 };
 
 // Runs bus.Handle() on its own thread until destroyed or Stop() is called.

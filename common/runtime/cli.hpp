@@ -27,9 +27,11 @@ int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* options,
 
 // Runs a process' control loop at rate_hz until a stop signal (SIGINT/SIGTERM): SCHED_FIFO and
 // locked memory when options.rt_priority > 0; `cycle` gets the tick and loop statistics refreshed
-// at 20 Hz (for the heartbeat). Returns the final statistics.
+// at 20 Hz (for the heartbeat). With a trigger the loop is input-clocked (LoopConfig::trigger).
+// Returns the final statistics.
 LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
-                         const std::function<void(const LoopTick&, const LoopStats&)>& cycle);
+                         const std::function<void(const LoopTick&, const LoopStats&)>& cycle,
+                         LoopTrigger* trigger = nullptr);
 
 // Project version string.
 const char* Version();

@@ -21,6 +21,7 @@ class LcmBus final : public Bus {
     }
   }
   ~LcmBus() override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [id, sub] : subs_) lcm_.unsubscribe(sub.subscription);
     subs_.clear();
@@ -29,6 +30,7 @@ class LcmBus final : public Bus {
     return lcm_.publish(channel, data, static_cast<unsigned>(size)) == 0;
   }
   int Subscribe(const std::string& regex, RawHandler handler) override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
     std::lock_guard<std::mutex> lock(mutex_);
     const int id = next_id_++;
     auto& entry = subs_[id];
@@ -43,7 +45,10 @@ class LcmBus final : public Bus {
     entry.subscription->setQueueCapacity(1000);
     return id;
   }
+  // Waits for a dispatch in progress on the bus thread: once this returns, the handler is not
+  // running and never runs again (the handler's captures may be destroyed right after).
   void Unsubscribe(int id) override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = subs_.find(id);
     if (it == subs_.end()) return;
@@ -59,6 +64,7 @@ class LcmBus final : public Bus {
     int n = 0;
     // Drain everything already queued without blocking again.
     do {
+      std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
       if (lcm_.handle() != 0) return n > 0 ? n : -1;
       ++n;
       pfd.revents = 0;
@@ -83,6 +89,8 @@ class LcmBus final : public Bus {
   std::string url_;
   lcm::LCM lcm_;
   std::mutex mutex_;
+  // Held while handlers run (recursive: a handler may subscribe or unsubscribe others).
+  std::recursive_mutex dispatch_mutex_;
   std::map<int, Entry> subs_;
   int next_id_ = 1;
 };

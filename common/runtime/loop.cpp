@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <spdlog/spdlog.h>
 
@@ -72,6 +73,24 @@ double Percentile(const double* values, size_t n, double p, double* scratch) {
                                        (p > 0 ? 1 : 0));
   std::nth_element(scratch, scratch + k, scratch + n);
   return scratch[k];
+}
+
+void LoopTrigger::Notify() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_ = true;
+  }
+  cv_.notify_one();
+}
+
+bool LoopTrigger::WaitUntil(double deadline_s) {
+  // std::chrono::steady_clock is CLOCK_MONOTONIC, the clock of MonotonicSeconds().
+  const auto deadline = std::chrono::steady_clock::time_point(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(deadline_s)));
+  std::unique_lock<std::mutex> lock(mutex_);
+  const bool notified = cv_.wait_until(lock, deadline, [this] { return pending_; });
+  pending_ = false;
+  return notified;
 }
 
 PeriodicLoop::PeriodicLoop(LoopConfig config) : config_(config) {
@@ -140,6 +159,17 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
     last_wake = wake;
     if (!body(tick)) break;
     const double done = MonotonicSeconds();
+    if (config_.trigger != nullptr) {
+      // Input-clocked: an overrun is a cycle that computed for longer than a period.
+      Record(tick.dt_s, done - wake, done - wake > period);
+      ++tick.cycle;
+      const timespec earliest = ToTimespec(wake + period / 8);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &earliest, nullptr) == EINTR) {
+        if (StopRequested()) break;
+      }
+      config_.trigger->WaitUntil(wake + 2 * period);
+      continue;
+    }
     deadline += period;
     const bool overrun = done > deadline;
     Record(tick.dt_s, done - wake, overrun);

@@ -2,12 +2,29 @@
 // Periodic real-time loop: absolute deadlines on CLOCK_MONOTONIC, optional SCHED_FIFO + mlockall,
 // statistics of period, jitter, compute time and overruns.
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
 namespace tp {
+
+// Wakes an input-clocked loop (see LoopConfig::trigger): Notify() is called on the bus thread as
+// an input message arrives, the loop's next cycle starts right then instead of at a timer slot.
+class LoopTrigger {
+ public:
+  void Notify();
+  // Waits until Notify() was called since the last wait, or until the monotonic time deadline_s.
+  // Returns true when notified.
+  bool WaitUntil(double deadline_s);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool pending_ = false;
+};
 
 struct LoopConfig {
   double period_s = 0.001;        // > 0
@@ -15,6 +32,12 @@ struct LoopConfig {
   bool lock_memory = false;       // mlockall(MCL_CURRENT | MCL_FUTURE)
   int max_consecutive_overruns = 10;  // more than this many missed deadlines in a row is a fault
   int stats_window = 2000;        // cycles kept for percentiles
+  // Input-clocked loop (like a robot whose controller is clocked by the device, libfranka-style):
+  // when set, a cycle starts as soon as the trigger fires (an input arrived), but never sooner than
+  // period_s / 8 after the previous one (a flood cannot spin the loop), and at the latest 2 *
+  // period_s after it (a silent input still gets cycles: staleness is detected and acted on).
+  // The period statistics then describe the input's arrival intervals. Not owned.
+  LoopTrigger* trigger = nullptr;
 };
 
 struct LoopStats {

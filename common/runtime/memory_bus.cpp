@@ -66,6 +66,7 @@ int MemoryBus::Subscribe(const std::string& channel_regex, RawHandler handler) {
 }
 
 void MemoryBus::Unsubscribe(int id) {
+  std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);  // waits for a running handler
   std::lock_guard<std::mutex> lock(medium_->mutex);
   medium_->subs.erase(id);
 }
@@ -85,16 +86,24 @@ int MemoryBus::Handle(int timeout_ms) {
   }
   int n = 0;
   for (auto& m : batch) {
-    std::vector<std::shared_ptr<RawHandler>> handlers;
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
+    std::vector<std::pair<int, std::shared_ptr<RawHandler>>> handlers;
     {
       std::lock_guard<std::mutex> lock(medium_->mutex);
       for (auto& [id, sub] : medium_->subs) {
         if (sub.endpoint == endpoint_ && std::regex_match(m.channel, sub.regex)) {
-          handlers.push_back(sub.handler);
+          handlers.emplace_back(id, sub.handler);
         }
       }
     }
-    for (auto& h : handlers) (*h)(m.channel, m.data.data(), static_cast<int>(m.data.size()), m.time_s);
+    for (auto& [id, h] : handlers) {
+      {
+        // A handler earlier in this message may have unsubscribed this one.
+        std::lock_guard<std::mutex> lock(medium_->mutex);
+        if (medium_->subs.count(id) == 0) continue;
+      }
+      (*h)(m.channel, m.data.data(), static_cast<int>(m.data.size()), m.time_s);
+    }
     ++n;
   }
   return n;

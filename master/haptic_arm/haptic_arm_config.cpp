@@ -78,6 +78,7 @@ HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& s
   c.device = root.GetChoice("device", c.device, {"sim"});
   const ConfigNode l = root.Child("loop");
   c.period_s = l.Get("period_s", c.period_s, {1e-4, 0.01});
+  c.clock = l.GetChoice("clock", c.clock, {"timer", "sensor"});
   c.heartbeat_hz = l.Get("heartbeat_hz", c.heartbeat_hz, {1.0, 100.0});
   c.rate_limit_margin = l.Get("rate_limit_margin", c.rate_limit_margin, {1.0, 5.0});
   if (c.timeouts.sensor_s < 2 * c.period_s) {

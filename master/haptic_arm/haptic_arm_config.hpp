@@ -66,6 +66,9 @@ struct HapticArmConfig {
   MountingConfig mounting;          // of this side
   std::string device = "sim";       // device implementation: "sim"
   double period_s = 0.001;          // control period (1 kHz)
+  // "timer": cycles on the loop's own clock; "sensor": a cycle starts as each HAPTIC_<S>_SENSOR
+  // arrives (clocked by the device, like libfranka), at most 2 periods apart.
+  std::string clock = "sensor";
   double heartbeat_hz = 10.0;
   double rate_limit_margin = 1.2;   // q_ref may change by at most margin * qd_max * dt per cycle
 

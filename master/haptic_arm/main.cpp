@@ -30,11 +30,17 @@ int main(int argc, char** argv) {
     loop_config.rt_priority = common.rt_priority;
     loop_config.max_consecutive_overruns = common.max_overruns;
     loop_config.lock_memory = common.rt_priority > 0;
+    tp::LoopTrigger sensor_arrived;  // subscribed after the device: its sample is stored first
+    if (config.clock == "sensor") {
+      bus->Subscribe(tp::channels::HapticSensor(config.SideUpper()),
+                     [&](const std::string&, const void*, int, double) { sensor_arrived.Notify(); });
+      loop_config.trigger = &sensor_arrived;
+    }
     tp::PeriodicLoop loop(loop_config);
     spdlog::info("{}: r_opt = {:.4f} m, sigma_max = {:.3f} m/s, base at ({:.3f}, {:.3f}, {:.3f}) in P, "
-                 "on {}", node.ProcessName(), config.optimum.r_opt, config.optimum.sigma,
+                 "on {}, clocked by the {}", node.ProcessName(), config.optimum.r_opt, config.optimum.sigma,
                  config.mounting.p_PN_P.x(), config.mounting.p_PN_P.y(), config.mounting.p_PN_P.z(),
-                 bus->url());
+                 bus->url(), config.clock);
     loop.Run([&](const tp::LoopTick& tick) { return node.Cycle(tick.now_s, tick.dt_s, &loop); });
     node.Shutdown();
     spdlog::info("{}: stopped, arm held", node.ProcessName());

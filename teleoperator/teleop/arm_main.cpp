@@ -26,10 +26,18 @@ int main(int argc, char** argv) {
     const tp::remote::Side side = tp::remote::ParseSide(side_name);
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
     tp::teleop::TeleopArmNode node(*bus, config, side);
+    // Input-clocked: subscribed after the node, so its subscribers have stored the sample when
+    // the loop wakes (LCM calls a channel's handlers in subscription order).
+    tp::LoopTrigger input_arrived;
+    if (config.clock == "input") {
+      bus->Subscribe(tp::channels::HapticState(tp::remote::ChannelSide(side)) + "|" + tp::channels::kRemoteState,
+                     [&](const std::string&, const void*, int, double) { input_arrived.Notify(); });
+    }
     tp::BusThread bus_thread(*bus);
-    tp::RunControlLoop(options, config.rate_hz, [&](const tp::LoopTick& tick, const tp::LoopStats& stats) {
-      node.Step(tick.now_s, tick.dt_s, stats);
-    });
+    tp::RunControlLoop(
+        options, config.rate_hz,
+        [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
+        config.clock == "input" ? &input_arrived : nullptr);
     node.SendHold();
     spdlog::info("tp-teleop-arm-{}: stopped, remote arm told to hold", side_name);
     return 0;

@@ -44,6 +44,7 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
   c.robot = LoadRobot(root);
   c.site = LoadSite(root);
   c.rate_hz = root.Get<double>("rate_hz", c.rate_hz, Range{10, 10000});
+  c.clock = root.GetChoice("clock", c.clock, {"timer", "input"});
   c.handle_stale_s = root.Get<double>("handle_stale_s", c.handle_stale_s, Range{1e-3, 10});
   c.remote_stale_s = root.Get<double>("remote_stale_s", c.remote_stale_s, Range{1e-3, 10});
   c.wrench_cutoff_hz = root.Get<double>("wrench_cutoff_hz", c.wrench_cutoff_hz, Range{0, 1000});
@@ -202,7 +203,15 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   cmd_.grip = have_handle ? std::clamp(handle_.msg.grip, 0.0, 1.0) : cmd_.grip;
   cmd_.enable = follow;
   // Nothing is commanded before the robot's configuration is known (references would be zeros).
-  if (have_remote) cmd_pub_.Publish(cmd_);
+  const double slot = 1.0 / c_.rate_hz;
+  const bool timer = c_.clock == "timer";
+  const bool cmd_due = timer || (have_handle && handle_.receive_time_s != sent_handle_t_) ||
+                       now_s - sent_cmd_s_ >= 0.99 * slot;
+  if (have_remote && cmd_due) {
+    cmd_pub_.Publish(cmd_);
+    sent_handle_t_ = handle_.receive_time_s;
+    sent_cmd_s_ = now_s;
+  }
 
   // Feedback: the wrench the remote hand exerts on its environment, in W.
   if (remote_fresh) {
@@ -236,7 +245,11 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     wrench_.torque[i] = t[i];
   }
   wrench_.valid = remote_fresh;
-  wrench_pub_.Publish(wrench_);
+  if (timer || (have_remote && remote_.receive_time_s != sent_remote_t_) || now_s - sent_wrench_s_ >= 0.99 * slot) {
+    wrench_pub_.Publish(wrench_);
+    sent_remote_t_ = remote_.receive_time_s;
+    sent_wrench_s_ = now_s;
+  }
 
   const int8_t state = estop      ? heartbeat_t::ESTOPPED
                        : follow   ? heartbeat_t::RUNNING

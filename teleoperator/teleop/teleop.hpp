@@ -21,6 +21,7 @@
 // platform_stale_s, remote state older than remote_stale_s), a latched e-stop, or a handle in its
 // hold state send enable = false: the robot decelerates at its limits and holds with power kept. On
 // resume the references restart from the measured configuration (no jump).
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -51,6 +52,10 @@ struct TeleopArmConfig {
   remote::RemoteRobotModel robot;
   SiteOffset site;
   double rate_hz = 1000.0;
+  // "timer": cycles at rate_hz; "input": a cycle starts as a handle state or a remote state
+  // arrives (the command goes out when a handle state was new, the wrench when a remote state
+  // was), at most 2 / rate_hz apart.
+  std::string clock = "input";
   double handle_stale_s = 0.02;     // HAPTIC_<S>_STATE older than this: hold
   double remote_stale_s = 0.05;     // REMOTE_STATE older than this: hold, feedback invalid
   double wrench_cutoff_hz = 40.0;   // first-order low-pass on the fed-back wrist wrench
@@ -97,7 +102,9 @@ enum TeleopArmFlag : int32_t {
 class TeleopArmNode {
  public:
   TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side);
-  // One cycle at monotonic time now_s with step dt_s.
+  // One cycle at monotonic time now_s with step dt_s. With clock "input" the command is
+  // published when the handle state is new (or a period passed without one) and the wrench when
+  // the remote state is new (likewise); with "timer" both every cycle.
   void Step(double now_s, double dt_s, const LoopStats& stats = {});
   // Sends enable = false once (on shutdown).
   void SendHold();
@@ -126,6 +133,8 @@ class TeleopArmNode {
   Eigen::Matrix<double, 6, 1> wrench_filtered_ = Eigen::Matrix<double, 6, 1>::Zero();
   bool engaged_ = false;   // references are following the handle
   bool have_wrench_ = false;
+  // Input-clocked: what was last sent, so each output goes out once per new input of its own.
+  double sent_handle_t_ = NAN, sent_remote_t_ = NAN, sent_cmd_s_ = -INFINITY, sent_wrench_s_ = -INFINITY;
   int32_t flags_ = 0;
   std::string status_;
 };

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <memory>
 #include <thread>
 
 #include "common/runtime/bus.hpp"
@@ -172,6 +174,49 @@ TEST(LcmBus, FailsWithAClearMessageOnAnUnusableUrl) {
     EXPECT_NE(what.find("udpm://256.1.1.1:7667"), std::string::npos) << what;
     EXPECT_NE(what.find("ip route add"), std::string::npos) << what;
   }
+}
+
+// Destroying a subscriber while the bus thread runs its callback must wait for the callback:
+// what the callback touches may be destroyed right after (the fault test's segfault in CI).
+void UnsubscribeWaitsForTheRunningCallback(Bus& bus, const std::string& channel) {
+  std::atomic<bool> entered{false}, finished{false};
+  std::atomic<int> calls_after{0};
+  std::atomic<bool> unsubscribed{false};
+  auto sub = std::make_unique<Subscriber<wrench_t>>(bus, channel);
+  sub->OnMessage([&](const Sample<wrench_t>&) {
+    if (unsubscribed) ++calls_after;
+    if (entered.exchange(true)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    finished = true;
+  });
+  BusThread thread(bus);
+  Publisher<wrench_t> pub(bus, channel);
+  const double deadline = MonotonicSeconds() + 5.0;
+  while (!entered && MonotonicSeconds() < deadline) {
+    auto w = MakeWrench(1);
+    pub.Publish(w);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(entered.load());
+  sub.reset();  // the callback is sleeping on the bus thread now
+  EXPECT_TRUE(finished.load()) << "Unsubscribe returned while the callback was still running";
+  unsubscribed = true;
+  for (int i = 0; i < 20; ++i) {
+    auto w = MakeWrench(2);
+    pub.Publish(w);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(calls_after.load(), 0);
+}
+
+TEST(MemoryBus, UnsubscribeWaitsForTheRunningCallback) {
+  MemoryBus bus;
+  UnsubscribeWaitsForTheRunningCallback(bus, "W");
+}
+
+TEST(LcmBus, UnsubscribeWaitsForTheRunningCallback) {
+  auto bus = MakeLcmBus("udpm://239.255.76.67:7712?ttl=0");
+  UnsubscribeWaitsForTheRunningCallback(*bus, "TP_TEST_UNSUB");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 #include <vector>
 
@@ -69,6 +70,60 @@ TEST(PeriodicLoop, JitterStatisticsReflectTheMeasuredPeriods) {
   EXPECT_GE(s.period_p99_s, s.period_p50_s);
   EXPECT_GE(s.period_max_s, s.period_p999_s);
   EXPECT_GE(s.jitter_max_s, s.jitter_p99_s);
+}
+
+TEST(LoopTrigger, ANotificationBeforeTheWaitIsNotLostAndTheDeadlineEndsAnEmptyWait) {
+  LoopTrigger trigger;
+  EXPECT_FALSE(trigger.WaitUntil(MonotonicSeconds() - 1.0));  // nothing pending, deadline passed
+  trigger.Notify();
+  EXPECT_TRUE(trigger.WaitUntil(MonotonicSeconds() + 60.0));  // pending: returns at once
+  EXPECT_FALSE(trigger.WaitUntil(MonotonicSeconds() + 0.01)); // consumed by the previous wait
+}
+
+// Input-clocked: one cycle per input, not per timer slot. The period (1 s) is so long that the
+// 2-period timeout never fires while the inputs come every ~0.15 s.
+TEST(PeriodicLoop, AnInputClockedLoopRunsOneCyclePerInput) {
+  LoopTrigger trigger;
+  PeriodicLoop loop({.period_s = 1.0, .trigger = &trigger});
+  std::atomic<int> cycles{0};
+  std::thread inputs([&] {
+    for (int i = 1; i <= 5; ++i) {
+      while (cycles.load() < i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(150));  // past the period / 8 gap
+      trigger.Notify();
+    }
+    while (cycles.load() < 6) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    loop.Stop();
+    trigger.Notify();
+  });
+  loop.Run([&](const LoopTick&) {
+    ++cycles;
+    return true;
+  });
+  inputs.join();
+  EXPECT_EQ(cycles.load(), 6);  // the first cycle, then one per input
+  EXPECT_EQ(loop.Stats().overruns, 0);
+}
+
+// A flood of inputs cannot spin the loop: cycles stay at least period / 8 apart.
+TEST(PeriodicLoop, AFloodOfInputsIsRateLimited) {
+  LoopTrigger trigger;
+  PeriodicLoop loop({.period_s = 0.8, .trigger = &trigger});
+  std::vector<double> starts;
+  std::atomic<bool> done{false};
+  std::thread flood([&] {
+    const double end = MonotonicSeconds() + 0.5;
+    while (MonotonicSeconds() < end) trigger.Notify();
+    loop.Stop();
+    done = true;
+  });
+  loop.Run([&](const LoopTick& t) {
+    starts.push_back(t.now_s);
+    return !done.load();
+  });
+  flood.join();
+  ASSERT_GE(starts.size(), 2u);
+  for (size_t i = 1; i < starts.size(); ++i) EXPECT_GE(starts[i] - starts[i - 1], 0.1 - 1e-4);
 }
 
 }  // namespace

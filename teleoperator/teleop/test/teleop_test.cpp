@@ -197,6 +197,45 @@ TEST(TeleopArm, InvalidHandleStatesAreRejectedAndNeverCommanded) {
   EXPECT_FALSE(rig.command.enable);
 }
 
+// Input-clocked (clock: input): each output goes out once per new input of its own, so a cycle
+// woken by a remote state sends the wrench now without a second copy of the command.
+TEST(TeleopArm, InputClockedCyclesPublishEachOutputOncePerNewInput) {
+  ArmRig rig;
+  ASSERT_EQ(rig.cfg.clock, "input");
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  rig.Cycle();
+  const int64_t cmds = rig.bus.count("REMOTE_LEFT_ARM_COMMAND"), wrenches = rig.bus.count("REMOTE_LEFT_WRENCH");
+  ASSERT_GT(cmds, 0);
+  ASSERT_GT(wrenches, 0);
+  // A remote state arrives 0.3 ms later: the wrench goes out, the command does not.
+  rig.remote.seq = ++rig.seq;
+  rig.bus.Deliver("REMOTE_STATE", rig.remote, rig.now + 0.0003);
+  rig.node->Step(rig.now + 0.0003, 0.0003);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_ARM_COMMAND"), cmds);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_WRENCH"), wrenches + 1);
+  // Then a handle state: the command goes out, the wrench does not.
+  rig.handle.seq = ++rig.seq;
+  rig.bus.Deliver("HAPTIC_LEFT_STATE", rig.handle, rig.now + 0.0005);
+  rig.node->Step(rig.now + 0.0005, 0.0002);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_ARM_COMMAND"), cmds + 1);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_WRENCH"), wrenches + 1);
+  // Nothing new for a whole period (the 2-period timeout cycle): both go out again, so a silent
+  // input still produces outputs that carry the hold.
+  rig.node->Step(rig.now + 0.0016, 0.0011);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_ARM_COMMAND"), cmds + 2);
+  EXPECT_EQ(rig.bus.count("REMOTE_LEFT_WRENCH"), wrenches + 2);
+
+  // With clock: timer both go out every cycle.
+  TeleopArmConfig timer = rig.cfg;
+  timer.clock = "timer";
+  ArmRig t(timer);
+  t.SetHandle(t.HandleFor(t.q_robot));
+  t.Cycle();
+  const int64_t c0 = t.bus.count("REMOTE_LEFT_ARM_COMMAND");
+  t.node->Step(t.now + 0.0003, 0.0003);
+  EXPECT_EQ(t.bus.count("REMOTE_LEFT_ARM_COMMAND"), c0 + 1);
+}
+
 TEST(TeleopArm, WrenchIsRotatedIntoWFilteredAndBounded) {
   TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
   cfg.site = SiteOffset{0, 0, M_PI / 2};
