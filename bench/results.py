@@ -148,8 +148,12 @@ def main():
              if (d := load_json(p, notes)) is not None]
     loops.sort(key=lambda d: order.index(d["label"]) if d["label"] in order else len(order))
 
-    e2e_path = os.path.join(a.parts, "e2e.json")
-    e2e = load_json(e2e_path, notes) if os.path.exists(e2e_path) else None
+    # e2e.json: the stack at normal scheduling; e2e_fifo.json: every loop at SCHED_FIFO.
+    e2e_runs = {}
+    for key in ("e2e", "e2e_fifo"):
+        path = os.path.join(a.parts, key + ".json")
+        if os.path.exists(path) and (doc := load_json(path, notes)) is not None:
+            e2e_runs[key] = doc
 
     m = machine(a.parts, a.root)
     result = {
@@ -161,7 +165,8 @@ def main():
         "google_benchmark": gbench,
         "messaging": messaging,
         "loop": loops,
-        "e2e": e2e,
+        "e2e": e2e_runs.get("e2e"),
+        "e2e_fifo": e2e_runs.get("e2e_fifo"),
         "notes": notes,
         "summary": {},
     }
@@ -170,8 +175,8 @@ def main():
         result["summary"]["codec"] = codec_summary(medians["bench_codec"])
     if "bench_controllers" in gbench:
         result["summary"]["controllers"] = controllers_summary(gbench["bench_controllers"])
-    if e2e is not None:
-        result["summary"]["e2e"] = e2e_summary(e2e)
+    for key, doc in e2e_runs.items():
+        result["summary"][key] = e2e_summary(doc)
     result["summary"]["messaging"] = [
         {"rt_priority_requested": d["rt_priority_requested"],
          "realtime_granted": d["realtime_granted"], "ratios": d["ratios"]} for d in messaging]
@@ -249,10 +254,11 @@ def main():
                   f"{fmt(x['window_jitter_p99_us']['p50']):>12}"
                   f"{fmt(x['window_jitter_p99_us']['max']):>12}"
                   f"{fmt(x['window_period_max_us']['max']):>10}{x['overruns']:>9}")
-    if e2e is not None:
-        x = result["summary"]["e2e"]
-        p(f"\n-- end to end ({e2e['side']} arm, loopback stack, {e2e['duration_s']} s): receive "
-          "times at one subscriber [us]")
+    for key, e2e in e2e_runs.items():
+        x = result["summary"][key]
+        sched = "SCHED_FIFO" if key == "e2e_fifo" else "normal scheduling"
+        p(f"\n-- end to end ({e2e['side']} arm, loopback stack at {sched}, {e2e['duration_s']} s): "
+          "receive times at one subscriber [us]")
         p(f"{'measure':<36}{'p50':>9}{'p99':>9}{'max':>10}{'count':>8}{'unmatched':>10}")
         rows = [(k, x[k]) for k in ("forward", "return", "round_trip", "wrench_to_rendered")]
         rows += [(f"{h} ({'next' if mth == 'next_output' else 'latest'})", v)

@@ -161,6 +161,9 @@ if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != s
   stack="TP_LCM_URL='$STACK_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$STACK_URL" \
     --out "$PARTS/e2e.json" || note "end to end failed"
+  echo "bench: end to end, loopback stack at SCHED_FIFO $RT_PRIORITY (${E2E_S} s)" >&2
+  tp-bench-e2e --spawn "$stack --var RT_PRIORITY=$RT_PRIORITY" --settle "$((SETTLE + 2))" --duration "$E2E_S" \
+    --lcm-url "$STACK_URL" --out "$PARTS/e2e_fifo.json" || note "end to end (SCHED_FIFO) failed"
 elif [ "$MODE" = smoke ]; then
   note "skipped end to end (--smoke)"
 else

@@ -1,5 +1,7 @@
 #include "common/runtime/bus.hpp"
 
+#include "common/runtime/loop.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <thread>
@@ -16,8 +18,9 @@ struct BusThread::Impl {
   Bus& bus;
   std::atomic<bool> stop{false};
   std::thread thread;
-  explicit Impl(Bus& b) : bus(b) {
-    thread = std::thread([this] {
+  Impl(Bus& b, int rt_priority) : bus(b) {
+    thread = std::thread([this, rt_priority] {
+      if (rt_priority > 0) TryEnableRealtime(rt_priority, false);
       while (!stop.load()) {
         if (bus.Handle(50) < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
@@ -25,7 +28,7 @@ struct BusThread::Impl {
   }
 };
 
-BusThread::BusThread(Bus& bus) : impl_(std::make_unique<Impl>(bus)) {}
+BusThread::BusThread(Bus& bus, int rt_priority) : impl_(std::make_unique<Impl>(bus, rt_priority)) {}
 BusThread::~BusThread() { Stop(); }
 void BusThread::Stop() {
   if (!impl_) return;

@@ -64,10 +64,13 @@ class MemoryBus final : public Bus {
   std::recursive_mutex dispatch_mutex_;  // held while this endpoint's handlers run
 };
 
-// Runs bus.Handle() on its own thread until destroyed or Stop() is called.
+// Runs bus.Handle() on its own thread until destroyed or Stop() is called. With rt_priority > 0
+// the thread asks for SCHED_FIFO at that priority: a real-time control loop whose inputs arrive
+// through a normal-priority thread waits for that thread under load (what --rt-priority gives the
+// loop, the bus thread needs too).
 class BusThread {
  public:
-  explicit BusThread(Bus& bus);
+  explicit BusThread(Bus& bus, int rt_priority = 0);
   ~BusThread();
   BusThread(const BusThread&) = delete;
   BusThread& operator=(const BusThread&) = delete;

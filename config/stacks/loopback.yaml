@@ -13,36 +13,39 @@ vars:
   # The operator simulation gives up after this many seconds (a scenario that cannot be finished,
   # e.g. the operator waiting for handles held back by a dropped box, must not run forever).
   MAX_DURATION: "300"
+  # SCHED_FIFO priority of every control loop and its bus thread (0: normal scheduling). On the real
+  # system, on a PREEMPT_RT kernel: e.g. 80 (needs root, CAP_SYS_NICE or `ulimit -r`).
+  RT_PRIORITY: "0"
 processes:
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
     group: teleoperator
-    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     start_delay_s: 0.5
   - name: teleop-base
     group: teleoperator
-    command: [tp-teleop-base, --config, "${CONFIG}/teleop_base.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-teleop-base, --config, "${CONFIG}/teleop_base.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: teleop-arm-left
     group: teleoperator
-    command: [tp-teleop-arm, --side, left, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-teleop-arm, --side, left, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: teleop-arm-right
     group: teleoperator
-    command: [tp-teleop-arm, --side, right, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-teleop-arm, --side, right, --config, "${CONFIG}/teleop_arm.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   # --- operator site: controllers before the simulated world, which ends the run at the scenario end
   - name: tracking
     group: master
-    command: [tp-tracking, --config, "${CONFIG}/tracking.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-tracking, --config, "${CONFIG}/tracking.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: haptic-arm-left
     group: master
-    command: [tp-haptic-arm, --side, left, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-haptic-arm, --side, left, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: haptic-arm-right
     group: master
-    command: [tp-haptic-arm, --side, right, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-haptic-arm, --side, right, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: platform
     group: master
-    command: [tp-platform, --config, "${CONFIG}/platform.yaml", --strategy, "${STRATEGY}", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-platform, --config, "${CONFIG}/platform.yaml", --strategy, "${STRATEGY}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     start_delay_s: 0.3
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}"]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     stop_stack_on_exit: true

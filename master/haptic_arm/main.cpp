@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     root.CheckAllKeysUsed();
     auto bus = tp::MakeLcmBus(common.lcm_url);
     tp::HapticArmNode node(*bus, config, tp::MakeHapticDevice(*bus, config));
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, common.rt_priority);
     tp::LoopConfig loop_config;
     loop_config.period_s = config.period_s;
     loop_config.rt_priority = common.rt_priority;

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     const double midnight = std::fmod(static_cast<double>(tp::NowUtime()) * 1e-6, 86400.0);
     tp::MasterSim sim(*bus, config, scenario, midnight,
                       [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); });
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-master-sim: scenario '{}' ({:.2f} m walked path, style {}), DTrack to {}:{}, "
                  "{} Hz on {}",
                  scenario.name, sim.operator_model().plan().length(), config.style,

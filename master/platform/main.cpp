@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<tp::CanBus> can =
         tp::MakeControllerCanBus(config.can_backend, config.can_interface, *bus);
     tp::PlatformNode node(*bus, *can, config);
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-platform: {} Hz, CAN {}, strategy {}", config.rate_hz, can->name(),
                  config.cycle.strategy == tp::Strategy::kArmWorkspace ? "arm_workspace"
                                                                        : "manipulability");

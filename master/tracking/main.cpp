@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     tp::UdpReceiver socket(config.bind_address, config.port, config.multicast_group,
                            config.multicast_interface);
     tp::TrackingNode node(*bus, config, tp::MonotonicSeconds());
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-tracking: DTrack on {}:{}{}, {} bodies, output {} Hz on {}",
                  config.multicast_group.empty() ? config.bind_address : config.multicast_group,
                  socket.port(), config.multicast_group.empty() ? "" : " (multicast)",

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
     tp::remote::RemoteSimNode node(*bus, config);
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-remote-sim: scene '{}' ({} objects), {} ms steps, speed {}",
                  config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
     auto done = [&] { return duration > 0 && node.sim().time() >= duration - 1e-9; };

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
       bus->Subscribe(tp::channels::HapticState(tp::remote::ChannelSide(side)) + "|" + tp::channels::kRemoteState,
                      [&](const std::string&, const void*, int, double) { input_arrived.Notify(); });
     }
-    tp::BusThread bus_thread(*bus);
+    tp::BusThread bus_thread(*bus, options.rt_priority);
     tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },

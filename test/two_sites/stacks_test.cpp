@@ -31,6 +31,10 @@ constexpr int kBridgePort = 7826;
 
 // The magnitude of one arm's fed-back force (REMOTE_<S>_WRENCH, as tp-log export wrote it) while
 // the box is held, in three equal parts of time: mean and standard deviation of each.
+// Spread (sd) of the fed-back force that separates a held box's wobble from the grip loop's limit
+// cycle (docs/two_sites.md: 0.1-8 N stable, 35-45 N oscillating).
+constexpr double kOscillatingSdN = 10.0;
+
 struct ForceThirds {
   double held_s = 0;
   double mean[3] = {0, 0, 0}, sd[3] = {0, 0, 0};
@@ -263,15 +267,16 @@ TEST_F(StacksTest, AcrossNetworksWith50msEachWayAndTheLongLinkGainTheBoxIsCarrie
   const DelayedRun d = RunWith50msEachWay(0.1);
   ASSERT_FALSE(HasFailure());
   ExpectBoxCarried(d.run);
-  // No growing oscillation: the spread of the fed-back force at the end of the carry is not
-  // larger than at its start (or 2 N: the wobble of a well-held box while walking).
-  // Stability is measured and printed, not asserted: with the long-link gain the spread of the
-  // fed-back force stayed at or below its start in 4 of 5 quiet runs, but grew to 6-8 N in a run
-  // under load (CI, 2026-12-15). The box must still be held all the way.
+  // No growing oscillation. An unstable grip loop does not grow without bound: it grows into a
+  // limit cycle of 35-45 N spread (the grip saturates; the test below, gain 0.5, sees it), so the
+  // assertion is that the last third of the carry is nowhere near that: under kOscillatingSdN,
+  // the same line the oscillating case must cross. Quiet runs stay at or below their start
+  // (0.1-3.4 N); one run under load (CI, 2026-12-15) reached 6-8 N without a limit cycle.
   for (const ForceThirds& f : d.forces) {
     EXPECT_GT(f.held_s, 2.0);
     std::printf("[ measured ] 50 ms each way, gain 0.1: force sd first/last third %.2f / %.2f N (%s)\n",
-                f.sd[0], f.sd[2], f.sd[2] <= std::max(f.sd[0], 2.0) ? "not growing" : "GROWING");
+                f.sd[0], f.sd[2], f.sd[2] <= std::max(f.sd[0], 2.0) ? "not growing" : "grew, below the limit cycle");
+    EXPECT_LT(f.sd[2], kOscillatingSdN) << "the grip loop oscillates across the 50 ms link";
   }
 }
 
@@ -282,7 +287,7 @@ TEST_F(StacksTest, AcrossNetworksWith50msEachWayTooMuchFeedbackGainOscillates) {
   ASSERT_FALSE(HasFailure());
   double worst = 0;
   for (const ForceThirds& f : d.forces) worst = std::max(worst, f.sd[2]);
-  EXPECT_GT(worst, 5 * 2.0) << "expected a sustained oscillation of the fed-back force";
+  EXPECT_GT(worst, kOscillatingSdN) << "expected a sustained oscillation of the fed-back force";
 }
 
 }  // namespace
