@@ -158,32 +158,47 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
 
   WheelArray angle{}, sign{};
   std::array<bool, kPlatformWheels> valid{};
-  if (std::abs(omega_) < c_.rest_speed) {
-    u_ = ud;  // at rest: turn the wheels on the spot (the alignment gate below holds the speed)
-    rest_s_ = mag > 1e-9 ? 0.0 : rest_s_ + dt;
-    if (c_.park_after_s > 0 && rest_s_ >= c_.park_after_s) u_ = Eigen::Vector3d(1, 0, 0);
+  // At rest, too, the configuration moves towards the desired one at the steering rate the wheels
+  // can follow, and the platform drives the projection meanwhile. Jumping to the desired
+  // configuration and waiting for the wheels instead never moves when the demand keeps changing
+  // direction (the loopback: the target swinging with the operator's torso kept the wheels
+  // chasing for seconds while the operator waited for the handles).
+  const bool resting = std::abs(omega_) < c_.rest_speed;
+  rest_s_ = resting && mag <= 1e-9 ? rest_s_ + dt : 0.0;
+  bool stepped = false;
+  if (resting && c_.park_after_s > 0 && rest_s_ >= c_.park_after_s) {
+    u_ = Eigen::Vector3d(1, 0, 0);
+    stepped = true;
   } else {
-    rest_s_ = 0;
     const double cos_a = std::clamp(u_.dot(ud), -1.0, 1.0);
     const double a = std::atan2(u_.cross(ud).norm(), cos_a);  // well conditioned near 0
     if (a < 1e-9) {
       u_ = ud;
+      stepped = true;
     } else {
       const Eigen::Vector3d t = (ud - cos_a * u_).normalized();
       double step = std::min(a, c_.sphere_rate_max * dt);
       const double limit = c_.rate_limit * dt;
-      for (int k = 0; k < 12; ++k, step *= 0.5) {
+      for (int k = 0; k < 12 && !stepped; ++k, step *= 0.5) {
         const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * t;
         if (Angles(cand, &angle, &sign, &valid) <= limit) {
           u_ = cand.normalized();
-          break;
+          stepped = true;
         }
       }
     }
   }
+  // No rate-limited step possible (a wheel next to the instantaneous centre): at rest the wheels
+  // turn on the spot to the desired configuration (the alignment gate below holds the speed).
+  if (!stepped && resting) u_ = ud;
   Angles(u_, &angle, &sign, &valid);
 
   double omega = omega_target * std::max(0.0, u_.dot(ud));
+  if (!stepped && !resting) {
+    // Moving, and the way to the desired configuration passes a singular one: brake to rest (at
+    // the wheels' acceleration), where the wheels turn on the spot.
+    omega = std::copysign(std::min(std::abs(omega), std::max(0.0, std::abs(omega_) - g_.accel_max * dt)), omega);
+  }
   double err = 0;
   for (int i = 0; i < kPlatformWheels; ++i) {
     if (valid[i]) err = std::max(err, std::abs(measured_angle[i] - angle[i]));

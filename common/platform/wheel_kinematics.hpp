@@ -82,8 +82,11 @@ struct WheelCommand {
 //    moves towards the desired one along a great circle, by at most sphere_rate_max dt and so
 //    that no wheel's steering angle changes faster than rate_limit; when the desired direction
 //    is more than 90 deg away the platform drives it backwards (omega < 0) instead of steering;
-//  - at rest the configuration jumps to the desired one and the wheels turn on the spot; after
-//    park_after_s at rest with nothing asked, it goes to the x_P translation (parking);
+//  - at rest it moves the same way (so a demand that keeps changing direction still gets the
+//    platform going); only where no rate-limited step exists (a wheel next to the instantaneous
+//    centre) it jumps at rest and the wheels turn on the spot, and a moving platform brakes to
+//    rest (at accel_max) to get there; after park_after_s at rest with nothing asked, it goes to
+//    the x_P translation (parking);
 //  - the speed is the desired speed projected on u, scaled down while any wheel's measured angle
 //    lags its command (full speed below align_full_error, zero above align_stop_error), and so
 //    that no wheel exceeds geometry.speed_max.

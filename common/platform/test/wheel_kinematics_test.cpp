@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -223,26 +224,61 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
   EXPECT_GT(moving_cycles, 15000);
 }
 
-TEST(SteeringCoordinator, HoldsTheWheelsUntilTheyHaveTurned) {
+TEST(SteeringCoordinator, TurnsFromRestAtTheSteeringRateAndSlowsWhileTheWheelsLag) {
   const WheelGeometry g = Geometry();
   SteeringConfig c;
+  const double dt = 0.004;
   SteeringCoordinator sc(g, DefaultKappa(g), c);
   sc.Reset({0, 0, 0, 0});
-  // Sideways demand from straight wheels: the wheels must turn 90 deg first.
-  WheelCommand cmd = sc.Update(Vector3d(0, 0.5, 0), {0, 0, 0, 0}, 0.004);
-  EXPECT_TRUE(cmd.steering_wait);
-  for (double s : cmd.speed) EXPECT_EQ(s, 0.0);
-  // Half-way between the stop and full-speed errors: half speed.
+  // Sideways demand from straight wheels at rest: the command turns at the steering rate (not in
+  // one jump), and the platform drives only the part of the demand along the configuration so far.
+  const Vector3d v(0, 0.5, 0);
+  WheelCommand cmd = sc.Update(v, {0, 0, 0, 0}, dt);
+  for (int i = 0; i < kPlatformWheels; ++i) EXPECT_LE(std::abs(cmd.angle[i]), c.rate_limit * dt + 1e-12);
+  EXPECT_GE(cmd.v_cmd.dot(v), 0.0);
+  EXPECT_LT(cmd.v_cmd.norm(), 0.5 * std::sin(c.rate_limit * dt) + 1e-9);
+  // Ideal wheels: aligned after the 90 deg turn, then full speed. The steps on the sphere are
+  // halved until they respect the rate: between rate_limit / 2 and rate_limit.
+  int cycles = 1;
+  while (std::abs(cmd.v_cmd.y() - 0.5) > 1e-9 && cycles < 1000) {
+    cmd = sc.Update(v, cmd.angle, dt);
+    ++cycles;
+  }
+  EXPECT_GE(cycles * dt, 0.5 * M_PI / c.rate_limit - dt);
+  EXPECT_LE(cycles * dt, M_PI / c.rate_limit + dt);
+  // Wheels lagging their command half-way between the stop and full-speed errors: half speed.
   WheelArray measured{};
   for (int i = 0; i < kPlatformWheels; ++i) {
     measured[i] = cmd.angle[i] - std::copysign(0.5 * (c.align_full_error + c.align_stop_error), cmd.angle[i]);
   }
-  cmd = sc.Update(Vector3d(0, 0.5, 0), measured, 0.004);
+  cmd = sc.Update(v, measured, dt);
   EXPECT_TRUE(cmd.steering_wait);
   EXPECT_NEAR(cmd.v_cmd.norm(), 0.25, 1e-9);
-  cmd = sc.Update(Vector3d(0, 0.5, 0), cmd.angle, 0.004);
-  EXPECT_FALSE(cmd.steering_wait);
-  EXPECT_NEAR(cmd.v_cmd.y(), 0.5, 1e-9);
+  // Lagging beyond the stop error: held.
+  for (double& m : measured) m = 0;
+  cmd = sc.Update(v, measured, dt);
+  EXPECT_TRUE(cmd.steering_wait);
+  EXPECT_EQ(cmd.v_cmd, Vector3d::Zero());
+}
+
+// A demand that keeps changing its direction (the target swinging with the operator) while the
+// wheels steer at a finite rate: the platform still gets going. (Jumping to each new demand at rest
+// and waiting for the wheels to get there held it still for as long as the demand kept changing.)
+TEST(SteeringCoordinator, GetsGoingWhenTheDemandKeepsChangingDirection) {
+  const WheelGeometry g = Geometry();
+  SteeringCoordinator sc(g, DefaultKappa(g), SteeringConfig{});
+  const double dt = 0.004, wheel_rate = g.steer_rate_max;
+  WheelArray measured{};
+  double travelled = 0;
+  for (int k = 0; k < 500; ++k) {  // 2 s; the demand turns by 90 deg every 0.2 s
+    const double dir = (k / 50) % 2 ? 0.8 : 0.8 - M_PI / 2;
+    const WheelCommand cmd = sc.Update(Vector3d(0.3 * std::cos(dir), 0.3 * std::sin(dir), 0), measured, dt);
+    for (int i = 0; i < kPlatformWheels; ++i) {  // wheels turning at their top rate
+      measured[i] += std::clamp(cmd.angle[i] - measured[i], -wheel_rate * dt, wheel_rate * dt);
+    }
+    travelled += cmd.v_cmd.head<2>().norm() * dt;
+  }
+  EXPECT_GT(travelled, 0.3);  // of 0.6 m asked for (jumping and waiting: 0.17 m)
 }
 
 TEST(SteeringCoordinator, ScalesDownSoNoWheelExceedsItsSpeedLimit) {
