@@ -50,6 +50,10 @@ controller:
   yaw_accel_max: 4.0         # [rad/s^2]
   stop_decel: 1.5            # controlled stop (e-stop, stale inputs, wheel fault) [m/s^2]
   stop_yaw_decel: 3.0        # [rad/s^2]
+  feedforward: 1.0           # share of the optimal pose's own velocity (the handles carried along by
+                             # the operator's tracked torso) added to the P output; 0: the paper's
+                             # pure P controller
+  feedforward_time_constant_s: 0.1  # low-pass on that velocity [s]
 
 kinematics:
   kappa: 0                   # kappa_G of eq. (11) [1/m]; 0: 1 / largest wheel radius

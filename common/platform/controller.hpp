@@ -1,6 +1,8 @@
 #pragma once
 // Platform controller (section 4.4): a linear P-controller from the optimal relative pose to the
-// desired platform velocity, with a small dead band and velocity and acceleration limiters.
+// desired platform velocity, with a small dead band and velocity and acceleration limiters. Beyond
+// the paper, the optimal pose's own velocity (the operator walking) can be fed forward
+// (PlatformCycle), so the platform does not lag a walking operator by v / gain.
 // Velocities are (xdot, ydot, psidot) of P expressed in P [m/s, m/s, rad/s].
 #include <Eigen/Core>
 
@@ -20,6 +22,9 @@ struct ControllerConfig {
   double yaw_accel_max = 4.0;        // [rad/s^2]
   double stop_decel = 1.5;           // deceleration of a controlled stop [m/s^2]
   double stop_yaw_decel = 3.0;       // [rad/s^2]
+  double feedforward = 1.0;          // share of the optimal pose's velocity added to the P output
+                                     // (0: the paper's pure P-controller)
+  double feedforward_time_constant = 0.1;  // first-order low-pass on that velocity [s]
 };
 
 // P-controller with a continuous dead band: the translation error e (x, y) gives

@@ -81,6 +81,15 @@ OptimalPose OptimalRelativePose(const Eigen::Vector2d& p_PL, const Eigen::Vector
   return out;
 }
 
+Eigen::Vector3d OptimalPoseRate(const Eigen::Vector2d& p_PL, const Eigen::Vector2d& p_PR,
+                                const Eigen::Vector2d& v_PL, const Eigen::Vector2d& v_PR,
+                                const ArmMounting& mounting, double r_opt,
+                                const OptimisationConfig& config, double h) {
+  const OptimalPose a = OptimalRelativePose(p_PL - h * v_PL, p_PR - h * v_PR, mounting, r_opt, config);
+  const OptimalPose b = OptimalRelativePose(p_PL + h * v_PL, p_PR + h * v_PR, mounting, r_opt, config);
+  return Eigen::Vector3d(b.x - a.x, b.y - a.y, WrapAngle(b.psi - a.psi)) / (2 * h);
+}
+
 Eigen::Vector2d EffectiveHandle(const Eigen::Vector2d& p_PE, const Eigen::Vector2d& p_PS,
                                 double forward, const ArmWorkspaceConfig& c, bool* moved) {
   const Eigen::Vector2d rel = p_PE - p_PS;

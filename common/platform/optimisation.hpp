@@ -50,6 +50,15 @@ OptimalPose OptimalRelativePose(const Eigen::Vector2d& p_PL, const Eigen::Vector
                                 const ArmMounting& mounting, double r_opt,
                                 const OptimisationConfig& config);
 
+// Rate of change of the optimal relative pose (x, y, psi) of OptimalRelativePose, in the current P
+// held fixed, while the handles move over ground with v_PL, v_PR (velocities in W expressed in P):
+// the velocity of the optimal pose itself, which the platform has to match to stay on it. Central
+// differences over +-h [s] of handle motion. Never allocates or throws.
+Eigen::Vector3d OptimalPoseRate(const Eigen::Vector2d& p_PL, const Eigen::Vector2d& p_PR,
+                                const Eigen::Vector2d& v_PL, const Eigen::Vector2d& v_PR,
+                                const ArmMounting& mounting, double r_opt,
+                                const OptimisationConfig& config, double h = 0.002);
+
 // Human arm workspace (Fig. 10): a semicircle of `radius` in front of the shoulder. Its inner
 // region is the half annulus inner_radius_min <= rho <= inner_radius_max, |theta| <=
 // inner_half_angle, in polar coordinates (rho, theta) about the shoulder with theta measured from

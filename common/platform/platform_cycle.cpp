@@ -1,5 +1,7 @@
 #include "common/platform/platform_cycle.hpp"
 
+#include <algorithm>
+
 #include "tp/platform_target_t.hpp"
 
 namespace tp {
@@ -12,6 +14,7 @@ PlatformCycle::PlatformCycle(const WheelGeometry& geometry, const PlatformCycleC
 void PlatformCycle::Reset(const WheelArray& measured_angle) {
   steering_.Reset(measured_angle);
   v_prev_.setZero();
+  pose_rate_.setZero();
 }
 
 CycleOutput PlatformCycle::Update(const CycleInput& in) {
@@ -37,11 +40,25 @@ CycleOutput PlatformCycle::Update(const CycleInput& in) {
     bool deadband = false;
     v = PoseToVelocity(Eigen::Vector3d(out.target.x, out.target.y, out.target.psi), c_.controller,
                        &deadband);
+    // The optimal pose moves with the handles (the operator walking): a P-controller alone lags
+    // it by v / gain. Its velocity, from the handles' velocities over ground, is fed forward. In
+    // the arm-workspace strategy the effective handles move with the operator as the real ones do.
+    const Eigen::Vector3d rate =
+        in.handle_velocity_valid
+            ? OptimalPoseRate(out.p_PL_eff, out.p_PR_eff, in.v_PL, in.v_PR, in.mounting, in.r_opt,
+                              c_.optimisation)
+            : Eigen::Vector3d::Zero();
+    const double tau = c_.controller.feedforward_time_constant;
+    pose_rate_ += (tau > 0 ? std::min(1.0, in.dt / tau) : 1.0) * (rate - pose_rate_);
+    out.feedforward = c_.controller.feedforward * pose_rate_;
+    v += out.feedforward;
     if (Eigen::Vector3d(v.x(), v.y(), v.z() / kappa_).norm() < c_.controller.min_speed) {
       v.setZero();
       deadband = true;
     }
     if (deadband) out.target_flags |= platform_target_t::FLAG_DEADBAND;
+  } else {
+    pose_rate_.setZero();
   }
   if (in.stop) v.setZero();
   const ControllerConfig& k = c_.controller;

@@ -1,6 +1,7 @@
 #pragma once
 // One cycle of the platform control chain (section 4.4, Fig. 12): effective handle positions
-// (arm-workspace strategy) -> optimal relative pose (eq. 17-22) -> P-controller with dead band ->
+// (arm-workspace strategy) -> optimal relative pose (eq. 17-22) -> P-controller with dead band,
+// plus the optimal pose's own velocity fed forward (not in the paper; controller.feedforward) ->
 // velocity and acceleration limiters -> admissible wheel setpoints (eq. 11). Pure computation:
 // no I/O, no allocation, no exceptions.
 #include <Eigen/Core>
@@ -26,6 +27,9 @@ struct CycleInput {
   bool handles_valid = false;          // both handle states fresh
   Eigen::Vector2d p_PL = Eigen::Vector2d::Zero();  // handle positions in P [m]
   Eigen::Vector2d p_PR = Eigen::Vector2d::Zero();
+  bool handle_velocity_valid = false;  // v_PL, v_PR usable (the arms knew the platform's motion)
+  Eigen::Vector2d v_PL = Eigen::Vector2d::Zero();  // handle velocities over ground (in W), in P [m/s]
+  Eigen::Vector2d v_PR = Eigen::Vector2d::Zero();
   ArmMounting mounting;                // arm bases in P
   double r_opt = 0.42;                 // radius of best manipulability [m]
   bool operator_valid = false;         // shoulders known (tracking fresh)
@@ -44,6 +48,8 @@ struct CycleOutput {
   Eigen::Vector2d p_PR_eff = Eigen::Vector2d::Zero();
   Strategy strategy_used = Strategy::kManipulability;
   int32_t target_flags = 0;            // platform_target_t::FLAG_*
+  Eigen::Vector3d feedforward = Eigen::Vector3d::Zero();  // the optimal pose's filtered velocity
+                                                          // times controller.feedforward, in P
   Eigen::Vector3d v_des = Eigen::Vector3d::Zero();  // after the limiters, before steering
   WheelCommand wheels;                 // setpoints and the velocity they realise (v_cmd)
   bool velocity_limited = false;
@@ -64,6 +70,7 @@ class PlatformCycle {
   double kappa_;
   SteeringCoordinator steering_;
   Eigen::Vector3d v_prev_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pose_rate_ = Eigen::Vector3d::Zero();  // low-passed OptimalPoseRate
 };
 
 }  // namespace tp

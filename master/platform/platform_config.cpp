@@ -70,6 +70,9 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   k.yaw_accel_max = ctl.Get("yaw_accel_max", k.yaw_accel_max, Range{0.01, 20});
   k.stop_decel = ctl.Get("stop_decel", k.stop_decel, Range{0.1, 10});
   k.stop_yaw_decel = ctl.Get("stop_yaw_decel", k.stop_yaw_decel, Range{0.1, 20});
+  k.feedforward = ctl.Get("feedforward", k.feedforward, Range{0, 1});
+  k.feedforward_time_constant =
+      ctl.Get("feedforward_time_constant_s", k.feedforward_time_constant, Range{0, 2});
   if (k.speed_max > c.geometry.speed_max) {
     ctl.Fail("speed_max", "exceeds the wheels' speed_max (wheels.speed_max)");
   }

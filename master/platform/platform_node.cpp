@@ -18,6 +18,7 @@ const std::string kStatusWaitWheels = "waiting for the wheel modules to report";
 const std::string kStatusWaitHandles = "waiting for both HAPTIC_<S>_STATE";
 const std::string kStatusHandlesStale = "handle states stale: stopped";
 constexpr const char* kWheelNames[kPlatformWheels] = {"FL", "FR", "RL", "RR"};
+constexpr double kTorsoYawRateTimeConstantS = 0.05;  // as tp-tracking's velocity filter
 
 bool Within(const double* v, int n, double bound) {
   for (int i = 0; i < n; ++i)
@@ -43,6 +44,7 @@ std::string ValidateTrackingOperator(const tracking_operator_t& m) {
     return "positions not finite or beyond 100 m";
   }
   if (!std::isfinite(m.yaw)) return "yaw not finite";
+  if (!Within(m.v_WT, 3, 10)) return "v_WT not finite or beyond 10 m/s";
   if (!(m.age_s >= 0 && m.age_s < 1e6)) return "age_s negative or not finite";
   return "";
 }
@@ -243,6 +245,31 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     in.p_PSl = to_P(m.p_WSl);
     in.p_PSr = to_P(m.p_WSr);
     in.forward = WrapAngle(m.yaw - estimator_.psi());
+    // The feed-forward: the handles carried along by the operator's torso, a rigid motion measured
+    // by the tracker. (The arms' own v_WE_W would close a loop: a handle pushed along by the
+    // platform, at a wall or by the operator's arm, reports the platform's motion, and feeding that
+    // forward kept the platform drifting in the loopback.)
+    const double sample_s = now_s - age;
+    if (!in.operator_valid || torso_sample_prev_s_ < 0 || sample_s - torso_sample_prev_s_ > 0.2) {
+      torso_yaw_rate_ = 0;
+      torso_sample_prev_s_ = sample_s;
+      torso_yaw_prev_ = m.yaw;
+    } else if (sample_s - torso_sample_prev_s_ > 1e-3) {
+      const double h = sample_s - torso_sample_prev_s_;
+      const double raw = WrapAngle(m.yaw - torso_yaw_prev_) / h;
+      torso_yaw_rate_ += h / (kTorsoYawRateTimeConstantS + h) * (raw - torso_yaw_rate_);
+      torso_sample_prev_s_ = sample_s;
+      torso_yaw_prev_ = m.yaw;
+    }
+    const Eigen::Vector2d p_PT = to_P(m.p_WT);
+    const Eigen::Vector2d v_PT(c * m.v_WT[0] + s * m.v_WT[1], -s * m.v_WT[0] + c * m.v_WT[1]);
+    auto carried = [&](const Eigen::Vector2d& p) {
+      const Eigen::Vector2d r = p - p_PT;
+      return Eigen::Vector2d(v_PT + torso_yaw_rate_ * Eigen::Vector2d(-r.y(), r.x()));
+    };
+    in.v_PL = carried(in.p_PL);
+    in.v_PR = carried(in.p_PR);
+    in.handle_velocity_valid = handles_fresh && in.operator_valid;
   }
   // An arm that holds (fault, e-stop, stale sensor, taring) keeps its handle still on the platform:
   // following it would chase the platform's own motion. The platform stops until both follow.

@@ -112,6 +112,9 @@ class PlatformNode {
   uint8_t counter_ = 0;
   Sample<haptic_state_t> left_sample_{}, right_sample_{};
   Sample<tracking_operator_t> operator_sample_{};
+  // The operator's torso yaw rate, differentiated from successive tracked headings and low-passed
+  // (TRACKING_OPERATOR carries the torso velocity but not its yaw rate).
+  double torso_yaw_prev_ = 0, torso_sample_prev_s_ = -1, torso_yaw_rate_ = 0;
   Sample<tracking_platform_t> tracking_sample_{};
 
   platform_state_t state_{};

@@ -30,6 +30,7 @@ struct Rig {
         left(world, channels::HapticState("LEFT")),
         right(world, channels::HapticState("RIGHT")),
         tracking(world, channels::kTrackingPlatform),
+        op(world, channels::kTrackingOperator),
         estop(world, channels::kEstop),
         heartbeat(world, channels::kHeartbeat) {
     platform_test::OptimalHandlesInP(arms.mounting, arms.r_opt, 0.4, &arms.p_WL, &arms.p_WR);
@@ -53,6 +54,20 @@ struct Rig {
       l.flags |= left_flags;
       left.Publish(l);
       right.Publish(r);
+    }
+    if (publish_operator) {  // the torso 0.37 m behind the handle midpoint, facing the platform
+      tracking_operator_t o{};
+      const Vector2d p = 0.5 * (arms.p_WL + arms.p_WR) + Vector2d(0.37, 0.0);
+      o.p_WT[0] = p.x();
+      o.p_WT[1] = p.y();
+      o.yaw = M_PI;
+      o.v_WT[0] = handle_velocity.x();
+      o.v_WT[1] = handle_velocity.y();
+      for (int k = 0; k < 2; ++k) {
+        o.p_WSl[k] = p[k] + (k == 0 ? 0.0 : -0.19);
+        o.p_WSr[k] = p[k] + (k == 0 ? 0.0 : 0.19);
+      }
+      op.Publish(o);
     }
     if (publish_tracking) {
       tracking_platform_t t{};
@@ -92,11 +107,13 @@ struct Rig {
   PlatformSim sim;
   Publisher<haptic_state_t> left, right;
   Publisher<tracking_platform_t> tracking;
+  Publisher<tracking_operator_t> op;
   Publisher<estop_t> estop;
   Subscriber<heartbeat_t> heartbeat;
   FakeArms arms;
   LoopStats stats;
   bool publish_handles = true, publish_tracking = true;
+  bool publish_operator = false;  // TRACKING_OPERATOR: the torso behind the handles (feed-forward)
   int32_t left_flags = 0;  // added to the left arm's state flags
   Vector2d handle_velocity = Vector2d::Zero();  // the operator walking [m/s in W]
   double t = 100.0;
@@ -172,6 +189,28 @@ void DriveFast(Rig* rig) {
   ASSERT_NEAR(std::hypot(rig->node.state().cmd_vx, rig->node.state().cmd_vy),
               rig->cfg.cycle.controller.speed_max, 1e-9);
   rig->handle_velocity.setZero();  // the operator stops, about 0.6 m ahead of the optimum
+}
+
+// The operator walks towards the platform at 0.4 m/s (the paper's subjects: 0.2-0.29 m/s on
+// average): with his tracked walking speed fed forward the platform backs off with him and the
+// handles stay near r_opt; the paper's P-controller alone lags by v / gain = 0.2 m.
+TEST(PlatformClosedLoop, FollowsAWalkingOperatorWithoutLag) {
+  for (double feedforward : {0.0, 1.0}) {
+    PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::Empty());
+    cfg.cycle.controller.feedforward = feedforward;
+    Rig rig(cfg);
+    rig.publish_operator = true;
+    rig.handle_velocity = Vector2d(-0.4, 0.0);
+    rig.Run(4.0);
+    const double lag = 0.4 / cfg.cycle.controller.gain_translation + cfg.cycle.controller.deadband_translation;
+    if (feedforward == 0) {
+      EXPECT_NEAR(rig.node.target().x_rel, -lag, 0.01);
+    } else {
+      EXPECT_LT(std::abs(rig.node.target().x_rel), 0.02);
+      EXPECT_LT(rig.WorstROptError(), 0.02);
+    }
+    EXPECT_NEAR(rig.sim.vx(), -0.4, 0.01);
+  }
 }
 
 TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {

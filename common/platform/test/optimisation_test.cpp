@@ -144,6 +144,26 @@ TEST(OptimalRelativePose, IsContinuousAcrossTheTooCloseBoundary) {
   EXPECT_NEAR(a.x, b.x, 1e-6);
 }
 
+// The optimum is defined by the handle pair alone, so when both handles move as one rigid body
+// (velocity v of the point c, yaw rate w) the optimal pose moves with that body: its origin at
+// v + w x (p - c), its heading at w.
+TEST(OptimalPoseRate, IsTheRigidMotionOfTheHandlePair) {
+  const ArmMounting m = SymmetricMounting(0.4, 0.2);
+  const Vector2d p_PL(0.85, -0.22), p_PR(0.8, 0.25), c(1.1, 0.05);
+  const OptimalPose o = OptimalRelativePose(p_PL, p_PR, m, kROpt, {});
+  for (const Vector2d& v : {Vector2d(0, 0), Vector2d(-0.4, 0.1), Vector2d(0.2, -0.3)}) {
+    for (double w : {0.0, 0.8, -1.5}) {
+      auto velocity = [&](const Vector2d& p) { return Vector2d(v - w * Vector2d(p.y() - c.y(), c.x() - p.x())); };
+      const Eigen::Vector3d rate =
+          OptimalPoseRate(p_PL, p_PR, velocity(p_PL), velocity(p_PR), m, kROpt, {});
+      const Vector2d expected = velocity(Vector2d(o.x, o.y));
+      EXPECT_NEAR(rate.x(), expected.x(), 1e-4) << "v " << v.transpose() << " w " << w;
+      EXPECT_NEAR(rate.y(), expected.y(), 1e-4) << "v " << v.transpose() << " w " << w;
+      EXPECT_NEAR(rate.z(), w, 1e-4) << "v " << v.transpose() << " w " << w;
+    }
+  }
+}
+
 TEST(ArmMounting, DerivesDpAndNpFromTheTwoBases) {
   const ArmMounting m = SymmetricMounting(0.5, 0.22);
   EXPECT_NEAR(m.d_P(), 0.5, 1e-15);

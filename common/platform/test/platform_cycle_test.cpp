@@ -90,6 +90,74 @@ TEST(PlatformCycle, FallsBackToManipulabilityWithoutTheOperator) {
   EXPECT_NEAR(a.target.x, b.target.x - 0.15, 1e-12);
 }
 
+// The platform as an ideal kinematic body (it does what the wheels are told, the steering follows
+// at once) under handles that move over ground as one rigid body: translating at v_W and turning
+// at w about the operator at o_W (W = the platform's start frame). Returns the last output.
+struct Follow {
+  Vector2d v_W = Vector2d::Zero();
+  double w = 0;
+  Vector2d o_W{1.0, 0.0};
+};
+CycleOutput FollowFor(PlatformCycle* cycle, const Follow& f, double seconds) {
+  CycleInput in = Nominal();
+  in.handle_velocity_valid = true;
+  Vector2d p_WL(0.62, -0.2), p_WR(0.62, 0.2), o = f.o_W;  // at the optimum (0.2 + 0.42)
+  Vector3d X_WP = Vector3d::Zero();
+  CycleOutput out;
+  auto velocity = [&](const Vector2d& p) { return Vector2d(f.v_W + f.w * Vector2d(o.y() - p.y(), p.x() - o.x())); };
+  for (int k = 0; k < std::lround(seconds / in.dt); ++k) {
+    const double c = std::cos(X_WP.z()), s = std::sin(X_WP.z());
+    auto to_P = [&](const Vector2d& v) { return Vector2d(c * v.x() + s * v.y(), -s * v.x() + c * v.y()); };
+    in.p_PL = to_P(p_WL - X_WP.head<2>());
+    in.p_PR = to_P(p_WR - X_WP.head<2>());
+    in.v_PL = to_P(velocity(p_WL));
+    in.v_PR = to_P(velocity(p_WR));
+    out = cycle->Update(in);
+    in.measured_angle = out.wheels.angle;
+    const Vector3d& v = out.wheels.v_cmd;
+    X_WP += in.dt * Vector3d(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+    const Vector2d vl = velocity(p_WL), vr = velocity(p_WR), vo = velocity(o);
+    p_WL += in.dt * vl;
+    p_WR += in.dt * vr;
+    o += in.dt * vo;
+  }
+  return out;
+}
+
+// A P-controller lags a target moving at v by v / K (plus its dead band); fed forward, the
+// target's own velocity leaves only what the dead band allows.
+TEST(PlatformCycle, FeedForwardRemovesTheLagBehindAWalkingOperator) {
+  const WheelGeometry g;
+  PlatformCycleConfig paper;
+  paper.controller.feedforward = 0;
+  PlatformCycleConfig ff;
+  ASSERT_EQ(ff.controller.feedforward, 1.0);
+  const Follow walk{.v_W = Vector2d(-0.4, 0.0)};  // the operator walks towards the platform
+  PlatformCycle p_only(g, paper), with_ff(g, ff);
+  const CycleOutput a = FollowFor(&p_only, walk, 5.0), b = FollowFor(&with_ff, walk, 5.0);
+  const double lag = 0.4 / paper.controller.gain_translation + paper.controller.deadband_translation;
+  EXPECT_NEAR(a.target.x, -lag, 1e-3);
+  EXPECT_NEAR(a.target.y, 0.0, 1e-9);
+  EXPECT_LE(std::hypot(b.target.x, b.target.y), ff.controller.deadband_translation + 1e-3);
+  EXPECT_NEAR(b.feedforward.x(), -0.4, 1e-6);
+  EXPECT_NEAR(b.wheels.v_cmd.x(), -0.4, 1e-3);
+}
+
+// The same for turning: the operator turns on the spot at 0.5 rad/s (yaw lag w / K_r without).
+TEST(PlatformCycle, FeedForwardRemovesTheLagBehindATurningOperator) {
+  const WheelGeometry g;
+  PlatformCycleConfig paper;
+  paper.controller.feedforward = 0;
+  const PlatformCycleConfig ff;
+  const Follow turn{.w = 0.5};
+  PlatformCycle p_only(g, paper), with_ff(g, ff);
+  const CycleOutput a = FollowFor(&p_only, turn, 8.0), b = FollowFor(&with_ff, turn, 8.0);
+  EXPECT_NEAR(a.target.psi, 0.5 / paper.controller.gain_rotation + paper.controller.deadband_rotation, 2e-3);
+  EXPECT_LE(std::abs(b.target.psi), ff.controller.deadband_rotation + 1e-3);
+  EXPECT_LE(std::hypot(b.target.x, b.target.y), ff.controller.deadband_translation + 1e-3);
+  EXPECT_NEAR(b.wheels.v_cmd.z(), 0.5, 1e-3);
+}
+
 TEST(PlatformCycle, WithoutHandlesCommandsNothing) {
   const WheelGeometry g;
   PlatformCycle cycle(g, PlatformCycleConfig{});

@@ -137,6 +137,9 @@ TEST(Validators, RejectNonFiniteAndOutOfRangeInputs) {
   o = {};
   o.age_s = -1;
   EXPECT_NE(ValidateTrackingOperator(o), "");
+  o = {};
+  o.v_WT[0] = INFINITY;  // fed forward to the platform
+  EXPECT_NE(ValidateTrackingOperator(o), "");
   tracking_platform_t p{};
   EXPECT_EQ(ValidateTrackingPlatform(p), "");
   p.psi = NAN;
