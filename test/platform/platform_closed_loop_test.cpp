@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "common/can/can_bus.hpp"
 #include "common/runtime/node.hpp"
@@ -34,12 +35,24 @@ struct Rig {
         estop(world, channels::kEstop),
         heartbeat(world, channels::kHeartbeat) {
     platform_test::OptimalHandlesInP(arms.mounting, arms.r_opt, 0.4, &arms.p_WL, &arms.p_WR);
+    p_WT = 0.5 * (arms.p_WL + arms.p_WR) + Vector2d(0.37, 0.0);
   }
 
   // One 4 ms controller cycle with four 1 ms simulation steps.
   void Cycle() {
     arms.p_WL += 0.004 * handle_velocity;
     arms.p_WR += 0.004 * handle_velocity;
+    p_WT += 0.004 * handle_velocity;
+    if (turn_rate != 0) {  // the operator turns, the handles with him
+      const double a = turn_rate * 0.004, c = std::cos(a), s = std::sin(a);
+      auto turn = [&](Vector2d* p) {
+        const Vector2d r = *p - p_WT;
+        *p = p_WT + Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y());
+      };
+      turn(&arms.p_WL);
+      turn(&arms.p_WR);
+      yaw_WT += a;
+    }
     world.HandleAll();
     CanFrame frames[64];
     for (int n; (n = sim_can.Receive(frames, 64)) > 0;) {
@@ -55,17 +68,17 @@ struct Rig {
       left.Publish(l);
       right.Publish(r);
     }
-    if (publish_operator) {  // the torso 0.37 m behind the handle midpoint, facing the platform
+    if (publish_operator) {
       tracking_operator_t o{};
-      const Vector2d p = 0.5 * (arms.p_WL + arms.p_WR) + Vector2d(0.37, 0.0);
-      o.p_WT[0] = p.x();
-      o.p_WT[1] = p.y();
-      o.yaw = M_PI;
+      o.p_WT[0] = p_WT.x();
+      o.p_WT[1] = p_WT.y();
+      o.yaw = yaw_WT;
       o.v_WT[0] = handle_velocity.x();
       o.v_WT[1] = handle_velocity.y();
+      const Vector2d left(-0.19 * std::sin(yaw_WT), 0.19 * std::cos(yaw_WT));
       for (int k = 0; k < 2; ++k) {
-        o.p_WSl[k] = p[k] + (k == 0 ? 0.0 : -0.19);
-        o.p_WSr[k] = p[k] + (k == 0 ? 0.0 : 0.19);
+        o.p_WSl[k] = p_WT[k] + left[k];
+        o.p_WSr[k] = p_WT[k] - left[k];
       }
       op.Publish(o);
     }
@@ -114,6 +127,9 @@ struct Rig {
   LoopStats stats;
   bool publish_handles = true, publish_tracking = true;
   bool publish_operator = false;  // TRACKING_OPERATOR: the torso behind the handles (feed-forward)
+  Vector2d p_WT = Vector2d::Zero();  // the operator's torso: 0.37 m behind the handles, facing -x
+  double yaw_WT = M_PI;
+  double turn_rate = 0;              // the operator turning on the spot [rad/s]
   int32_t left_flags = 0;  // added to the left arm's state flags
   Vector2d handle_velocity = Vector2d::Zero();  // the operator walking [m/s in W]
   double t = 100.0;
@@ -191,26 +207,43 @@ void DriveFast(Rig* rig) {
   rig->handle_velocity.setZero();  // the operator stops, about 0.6 m ahead of the optimum
 }
 
+// The operator (tracked, TRACKING_OPERATOR) walks at v or turns on the spot at w for `seconds`,
+// with the feed-forward share `feedforward`.
+std::unique_ptr<Rig> FollowOperator(double feedforward, const Vector2d& v, double w, double seconds) {
+  PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::Empty());
+  cfg.cycle.controller.feedforward = feedforward;
+  auto rig = std::make_unique<Rig>(cfg);
+  rig->publish_operator = true;
+  rig->handle_velocity = v;
+  rig->turn_rate = w;
+  rig->Run(seconds);
+  return rig;
+}
+
 // The operator walks towards the platform at 0.4 m/s (the paper's subjects: 0.2-0.29 m/s on
 // average): with his tracked walking speed fed forward the platform backs off with him and the
 // handles stay near r_opt; the paper's P-controller alone lags by v / gain = 0.2 m.
 TEST(PlatformClosedLoop, FollowsAWalkingOperatorWithoutLag) {
-  for (double feedforward : {0.0, 1.0}) {
-    PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::Empty());
-    cfg.cycle.controller.feedforward = feedforward;
-    Rig rig(cfg);
-    rig.publish_operator = true;
-    rig.handle_velocity = Vector2d(-0.4, 0.0);
-    rig.Run(4.0);
-    const double lag = 0.4 / cfg.cycle.controller.gain_translation + cfg.cycle.controller.deadband_translation;
-    if (feedforward == 0) {
-      EXPECT_NEAR(rig.node.target().x_rel, -lag, 0.01);
-    } else {
-      EXPECT_LT(std::abs(rig.node.target().x_rel), 0.02);
-      EXPECT_LT(rig.WorstROptError(), 0.02);
-    }
-    EXPECT_NEAR(rig.sim.vx(), -0.4, 0.01);
-  }
+  const ControllerConfig k;
+  const auto p_only = FollowOperator(0.0, Vector2d(-0.4, 0.0), 0.0, 4.0);
+  EXPECT_NEAR(p_only->node.target().x_rel, -(0.4 / k.gain_translation + k.deadband_translation), 0.01);
+  const auto ff = FollowOperator(1.0, Vector2d(-0.4, 0.0), 0.0, 4.0);
+  EXPECT_LT(std::abs(ff->node.target().x_rel), 0.02);
+  EXPECT_LT(ff->WorstROptError(), 0.02);
+  for (const Rig* rig : {p_only.get(), ff.get()}) EXPECT_NEAR(rig->sim.vx(), -0.4, 0.01);
+}
+
+// The operator turns on the spot at 0.5 rad/s: the platform, 1 m in front of him, has to circle
+// round him. His tracked yaw rate fed forward keeps its heading within 3 deg; the P-controller
+// alone lags by w / K_r = 14 deg.
+TEST(PlatformClosedLoop, FollowsATurningOperatorWithoutLag) {
+  const ControllerConfig k;
+  const auto p_only = FollowOperator(0.0, Vector2d::Zero(), 0.5, 5.0);
+  EXPECT_NEAR(p_only->node.target().psi_rel, 0.5 / k.gain_rotation + k.deadband_rotation, 0.02);
+  const auto ff = FollowOperator(1.0, Vector2d::Zero(), 0.5, 5.0);
+  EXPECT_LT(std::abs(ff->node.target().psi_rel), 3 * M_PI / 180);
+  EXPECT_LT(ff->WorstROptError(), 0.03);
+  for (const Rig* rig : {p_only.get(), ff.get()}) EXPECT_NEAR(rig->sim.psi_dot(), 0.5, 0.02);
 }
 
 TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
