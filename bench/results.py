@@ -148,9 +148,10 @@ def main():
              if (d := load_json(p, notes)) is not None]
     loops.sort(key=lambda d: order.index(d["label"]) if d["label"] in order else len(order))
 
-    # e2e.json: the stack at normal scheduling; e2e_fifo.json: every loop at SCHED_FIFO.
+    # e2e.json: the stack at normal scheduling; e2e_lanes.json: the same on lanes (lanes=1);
+    # e2e_fifo.json: every loop at SCHED_FIFO.
     e2e_runs = {}
-    for key in ("e2e", "e2e_fifo"):
+    for key in ("e2e", "e2e_lanes", "e2e_fifo"):
         path = os.path.join(a.parts, key + ".json")
         if os.path.exists(path) and (doc := load_json(path, notes)) is not None:
             e2e_runs[key] = doc
@@ -166,6 +167,7 @@ def main():
         "messaging": messaging,
         "loop": loops,
         "e2e": e2e_runs.get("e2e"),
+        "e2e_lanes": e2e_runs.get("e2e_lanes"),
         "e2e_fifo": e2e_runs.get("e2e_fifo"),
         "notes": notes,
         "summary": {},
@@ -256,7 +258,8 @@ def main():
                   f"{fmt(x['window_period_max_us']['max']):>10}{x['overruns']:>9}")
     for key, e2e in e2e_runs.items():
         x = result["summary"][key]
-        sched = "SCHED_FIFO" if key == "e2e_fifo" else "normal scheduling"
+        sched = {"e2e_fifo": "SCHED_FIFO", "e2e_lanes": "normal scheduling, lanes=1"}.get(
+            key, "normal scheduling")
         p(f"\n-- end to end ({e2e['side']} arm, loopback stack at {sched}, {e2e['duration_s']} s): "
           "receive times at one subscriber [us]")
         p(f"{'measure':<36}{'p50':>9}{'p99':>9}{'max':>10}{'count':>8}{'unmatched':>10}")

@@ -161,6 +161,13 @@ if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != s
   stack="TP_LCM_URL='$STACK_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$STACK_URL" \
     --out "$PARTS/e2e.json" || note "end to end failed"
+  # The same stack with lanes=1 (each high-rate stream on a multicast port of its own, see
+  # MakeLcmBus): on one shared port every process wakes for every packet of the stack.
+  echo "bench: end to end, loopback stack on lanes (${E2E_S} s)" >&2
+  LANES_URL="$STACK_URL&lanes=1"
+  stack_lanes="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
+  tp-bench-e2e --spawn "$stack_lanes" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$LANES_URL" \
+    --out "$PARTS/e2e_lanes.json" || note "end to end (lanes) failed"
   echo "bench: end to end, loopback stack at SCHED_FIFO $RT_PRIORITY (${E2E_S} s)" >&2
   tp-bench-e2e --spawn "$stack --var RT_PRIORITY=$RT_PRIORITY" --settle "$((SETTLE + 2))" --duration "$E2E_S" \
     --lcm-url "$STACK_URL" --out "$PARTS/e2e_fifo.json" || note "end to end (SCHED_FIFO) failed"

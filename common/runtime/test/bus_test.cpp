@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <thread>
@@ -217,6 +218,71 @@ TEST(MemoryBus, UnsubscribeWaitsForTheRunningCallback) {
 TEST(LcmBus, UnsubscribeWaitsForTheRunningCallback) {
   auto bus = MakeLcmBus("udpm://239.255.76.67:7712?ttl=0");
   UnsubscribeWaitsForTheRunningCallback(*bus, "TP_TEST_UNSUB");
+}
+
+// lanes=1: each lane channel travels on PORT + 1000 * (i + 1), the rest on PORT. Checked against
+// plain LCM buses opened on those ports (what any other LCM program would see).
+TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
+  const std::string base = "udpm://239.255.76.67:7713?ttl=0";
+  const auto& lanes = LaneChannels();
+  const auto index = std::find(lanes.begin(), lanes.end(), "HAPTIC_LEFT_SENSOR") - lanes.begin();
+  ASSERT_LT(index, static_cast<long>(lanes.size()));
+  const std::string lane_url = "udpm://239.255.76.67:" + std::to_string(7713 + 1000 * (index + 1)) +
+                               "?ttl=0";
+  auto laned = MakeLcmBus(base + "&lanes=1");
+  EXPECT_EQ(laned->url(), base + "&lanes=1");
+  auto plain_base = MakeLcmBus(base);
+  auto plain_lane = MakeLcmBus(lane_url);
+  std::atomic<int> base_heard_lane{0}, base_heard_other{0}, lane_heard_lane{0};
+  std::atomic<int> laned_all{0}, laned_literal{0};
+  plain_base->Subscribe(".*", [&](const std::string& c, const void*, int, double) {
+    if (c == "HAPTIC_LEFT_SENSOR") ++base_heard_lane;
+    if (c == "TP_TEST_OTHER") ++base_heard_other;
+  });
+  plain_lane->Subscribe("HAPTIC_LEFT_SENSOR", [&](const std::string&, const void*, int, double) {
+    ++lane_heard_lane;
+  });
+  laned->Subscribe("HAPTIC_.*|TP_TEST_OTHER", [&](const std::string&, const void*, int, double) {
+    ++laned_all;
+  });
+  laned->Subscribe("HAPTIC_LEFT_SENSOR", [&](const std::string&, const void*, int, double) {
+    ++laned_literal;
+  });
+  BusThread t1(*plain_base), t2(*plain_lane), t3(*laned);
+  auto sender = MakeLcmBus(base + "&lanes=1");
+  const uint8_t bytes[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  const double deadline = MonotonicSeconds() + 5.0;
+  while ((lane_heard_lane < 20 || base_heard_other < 20 || laned_all < 40 || laned_literal < 20) &&
+         MonotonicSeconds() < deadline) {
+    sender->Publish("HAPTIC_LEFT_SENSOR", bytes, sizeof(bytes));
+    sender->Publish("TP_TEST_OTHER", bytes, sizeof(bytes));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_GE(lane_heard_lane.load(), 20);
+  EXPECT_GE(base_heard_other.load(), 20);
+  EXPECT_EQ(base_heard_lane.load(), 0) << "a lane channel reached the base port";
+  EXPECT_GE(laned_literal.load(), 20);
+  EXPECT_GE(laned_all.load(), 40) << "a pattern must hear the base port and the lanes it matches";
+}
+
+TEST(LcmBus, RefusesAMalformedLanesOption) {
+  for (const std::string url : {"udpm://239.255.76.67:7667?ttl=0&lanes=yes",
+                                "udpm://239.255.76.67:65000?ttl=0&lanes=1", "memq://?lanes=1"}) {
+    try {
+      MakeLcmBus(url);
+      ADD_FAILURE() << "expected an exception for " << url;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(url), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("lanes"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The laned bus keeps the contract of Unsubscribe on lanes too.
+TEST(LcmBus, LanedUnsubscribeWaitsForTheRunningCallback) {
+  auto bus = MakeLcmBus("udpm://239.255.76.67:7714?ttl=0&lanes=1");
+  UnsubscribeWaitsForTheRunningCallback(*bus, "REMOTE_LEFT_WRENCH");
 }
 
 }  // namespace
