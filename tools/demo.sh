@@ -38,7 +38,10 @@ SCENARIO_FILE="$SCENARIO"
 [ -f "$SCENARIO_FILE" ] || { echo "tp demo: no scenario '$SCENARIO' (see config/scenarios/)" >&2; exit 2; }
 OUT="${OUT:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
 mkdir -p "$OUT"
-export TP_LCM_URL="${TP_LCM_URL:-udpm://239.255.76.67:7667?ttl=0}"
+# Everything on one machine: the high-rate streams on lanes of their own (README "Lanes"; on one
+# port every process wakes for every packet, about a fifth of the stack's CPU here).
+export TP_LCM_URL="${TP_LCM_URL:-udpm://239.255.76.67:7667?ttl=0&lanes=1}"
+echo "tp demo: LCM on $TP_LCM_URL (watch it: TP_LCM_URL='$TP_LCM_URL' tools/tp spy)"
 
 pids=()
 cleanup() {
