@@ -21,6 +21,6 @@ add_dependencies(two_sites_test tp-bridge two_sites_probe two_sites_loop_master 
 # The real master and teleoperator stacks in the two namespaces (one LAN, bridged, bridged with
 # 50 ms each way), recorded and evaluated like the demo. Needs root and network namespaces.
 tp_add_gtest(two_sites_stacks_test SOURCES stacks_test.cpp LIBS tp::runtime yaml-cpp TIMEOUT 600
-  LABELS netns e2e SERIAL)
+  LABELS netns SERIAL)
 add_dependencies(two_sites_stacks_test tp-bridge two_sites_probe tp-launch tp-log tp-report
   tp-master-sim tp-haptic-arm tp-platform tp-tracking tp-remote-sim tp-teleop-arm tp-teleop-base)
