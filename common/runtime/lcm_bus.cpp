@@ -246,7 +246,14 @@ class LanedBus final : public Bus {
       targets.push_back(it == lane_of_.end() ? base_.get() : it->second);
     } else {
       targets.push_back(base_.get());
-      const std::regex re(regex, std::regex::extended);
+      std::regex re;
+      try {
+        re = std::regex(regex, std::regex::extended);
+      } catch (const std::regex_error& e) {
+        throw std::invalid_argument("channel pattern '" + regex + "' on " + url_ +
+                                    " is not a POSIX extended regular expression (" + e.what() +
+                                    "); fix the pattern (e.g. 'HAPTIC_.*')");
+      }
       for (size_t i = 0; i < kLaneChannels.size(); ++i) {
         if (std::regex_match(kLaneChannels[i], re)) targets.push_back(lanes_[i].get());
       }

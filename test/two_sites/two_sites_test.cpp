@@ -85,8 +85,21 @@ TEST_F(TwoSitesTest, BridgeForwardsTheChosenChannelsEachWayAndNothingElse) {
       if (Get(r, "channel " + c, "count") < n) return false;
     return true;
   };
-  ASSERT_TRUE(WaitFor([&] { return all_arrived(at_remote, to_remote); }, 10)) << Log("recv_remote.txt");
-  ASSERT_TRUE(WaitFor([&] { return all_arrived(at_master, to_master); }, 10)) << Log("recv_master.txt");
+  // Each site's own e-stops and heartbeats too: the two senders run concurrently, so the other
+  // site's last bridged message may be counted before this site's own last one (a report read
+  // between the two once missed one of 50).
+  const std::vector<std::string> own_remote = {"TP_ESTOP@probe-remote",
+                                               "TP_HEARTBEAT@probe-remote"};
+  const std::vector<std::string> own_master = {"TP_ESTOP@probe-master",
+                                               "TP_HEARTBEAT@probe-master"};
+  auto site_done = [&](const std::string& path, const std::vector<std::string>& bridged,
+                       const std::vector<std::string>& own) {
+    return all_arrived(path, bridged) && all_arrived(path, own);
+  };
+  ASSERT_TRUE(WaitFor([&] { return site_done(at_remote, to_remote, own_remote); }, 10))
+      << Log("recv_remote.txt");
+  ASSERT_TRUE(WaitFor([&] { return site_done(at_master, to_master, own_master); }, 10))
+      << Log("recv_master.txt");
   const Report r = ParseReport(at_remote), m = ParseReport(at_master);
   for (const auto& [report, list] : {std::pair{&r, to_remote}, std::pair{&m, to_master}}) {
     for (const auto& c : list) {

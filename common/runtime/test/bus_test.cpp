@@ -279,6 +279,27 @@ TEST(LcmBus, RefusesAMalformedLanesOption) {
   }
 }
 
+TEST(LcmBus, LanesRefuseAMalformedPatternWithAClearMessage) {
+  auto bus = MakeLcmBus("udpm://239.255.76.67:7715?ttl=0&lanes=1");
+  try {
+    bus->Subscribe("HAPTIC_(", [](const std::string&, const void*, int, double) {});
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'HAPTIC_('"), std::string::npos) << e.what();
+  }
+  // The bus still works after the refusal.
+  std::atomic<int> got{0};
+  bus->Subscribe("HAPTIC_LEFT_.*", [&](const std::string&, const void*, int, double) { ++got; });
+  BusThread thread(*bus);
+  const uint8_t bytes[4] = {1, 2, 3, 4};
+  const double deadline = MonotonicSeconds() + 5.0;
+  while (got < 5 && MonotonicSeconds() < deadline) {
+    bus->Publish("HAPTIC_LEFT_STATE", bytes, sizeof(bytes));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(got.load(), 5);
+}
+
 // The laned bus keeps the contract of Unsubscribe on lanes too.
 TEST(LcmBus, LanedUnsubscribeWaitsForTheRunningCallback) {
   auto bus = MakeLcmBus("udpm://239.255.76.67:7714?ttl=0&lanes=1");
