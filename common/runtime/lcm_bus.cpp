@@ -13,17 +13,26 @@
 
 #include "common/runtime/bus.hpp"
 #include "common/runtime/clock.hpp"
+#include "common/runtime/node.hpp"
 
 namespace tp {
-namespace {
 
-// The high-rate point-to-point streams that get a lane of their own with lanes=1 (see LanedBus).
-// The order fixes the ports: append, never reorder.
-const std::vector<std::string> kLaneChannels = {
-    "HAPTIC_LEFT_SENSOR",  "HAPTIC_RIGHT_SENSOR",  "HAPTIC_LEFT_COMMAND", "HAPTIC_RIGHT_COMMAND",
-    "HAPTIC_LEFT_STATE",   "HAPTIC_RIGHT_STATE",   "REMOTE_LEFT_ARM_COMMAND",
-    "REMOTE_RIGHT_ARM_COMMAND", "REMOTE_LEFT_WRENCH", "REMOTE_RIGHT_WRENCH", "REMOTE_STATE",
-    "PLATFORM_STATE",      "CAN_PLATFORM_TX",      "CAN_PLATFORM_RX"};
+// The high-rate point-to-point streams that get a lane of their own with lanes=1 (see LanedBus),
+// named by the channel contract (node.hpp). The order fixes the ports: append, never reorder.
+const std::vector<std::string>& LaneChannels() {
+  static const std::vector<std::string> lanes = [] {
+    using namespace channels;
+    return std::vector<std::string>{
+        HapticSensor("LEFT"),      HapticSensor("RIGHT"),     HapticCommand("LEFT"),
+        HapticCommand("RIGHT"),    HapticState("LEFT"),       HapticState("RIGHT"),
+        RemoteArmCommand("LEFT"),  RemoteArmCommand("RIGHT"), RemoteWrench("LEFT"),
+        RemoteWrench("RIGHT"),     kRemoteState,              kPlatformState,
+        kCanTx,                    kCanRx};
+  }();
+  return lanes;
+}
+
+namespace {
 
 class LcmBus final : public Bus {
  public:
@@ -186,13 +195,13 @@ ParsedUrl ParseUrl(const std::string& url) {
       port = -1;
     }
   }
-  const int top = port + 1000 * static_cast<int>(kLaneChannels.size());
+  const int top = port + 1000 * static_cast<int>(LaneChannels().size());
   if (port <= 0 || top > 65535) {
     throw std::invalid_argument(
         "LCM URL " + url + ": lanes=1 needs a udpm://ADDRESS:PORT URL whose lanes fit below port "
-        "65535 (they take PORT+1000 ... PORT+" + std::to_string(1000 * kLaneChannels.size()) +
+        "65535 (they take PORT+1000 ... PORT+" + std::to_string(1000 * LaneChannels().size()) +
         "); use a udpm URL with a port below " +
-        std::to_string(65535 - 1000 * static_cast<int>(kLaneChannels.size())) + " or drop lanes=1");
+        std::to_string(65535 - 1000 * static_cast<int>(LaneChannels().size())) + " or drop lanes=1");
   }
   p.address = base.substr(scheme.size(), colon - scheme.size());
   p.port = port;
@@ -208,7 +217,7 @@ bool IsLiteralChannel(const std::string& regex) {
 
 // Lanes: each high-rate point-to-point stream on a multicast port of its own, so the kernel hands
 // a packet only to the processes that subscribed to it (on one shared port every process wakes
-// for every packet of the stack and throws most away). Channel i of kLaneChannels travels on
+// for every packet of the stack and throws most away). Channel i of LaneChannels() travels on
 // PORT + 1000 * (i + 1); everything else on PORT. A subscription by a literal name listens on that
 // channel's port alone; a pattern listens on PORT and on the lane of every lane channel it
 // matches (tp-spy's ".*" hears everything).
@@ -216,12 +225,12 @@ class LanedBus final : public Bus {
  public:
   LanedBus(std::string url, const ParsedUrl& parsed) : url_(std::move(url)) {
     base_ = std::make_unique<LcmBus>(parsed.lcm_url);
-    for (size_t i = 0; i < kLaneChannels.size(); ++i) {
+    for (size_t i = 0; i < LaneChannels().size(); ++i) {
       const std::string lane_url = "udpm://" + parsed.address + ":" +
                                    std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
                                    (parsed.options.empty() ? "" : "?" + parsed.options);
       lanes_.push_back(std::make_unique<LcmBus>(lane_url));
-      lane_of_[kLaneChannels[i]] = lanes_.back().get();
+      lane_of_[LaneChannels()[i]] = lanes_.back().get();
     }
   }
   ~LanedBus() override {
@@ -254,8 +263,8 @@ class LanedBus final : public Bus {
                                     " is not a POSIX extended regular expression (" + e.what() +
                                     "); fix the pattern (e.g. 'HAPTIC_.*')");
       }
-      for (size_t i = 0; i < kLaneChannels.size(); ++i) {
-        if (std::regex_match(kLaneChannels[i], re)) targets.push_back(lanes_[i].get());
+      for (size_t i = 0; i < LaneChannels().size(); ++i) {
+        if (std::regex_match(LaneChannels()[i], re)) targets.push_back(lanes_[i].get());
       }
     }
     auto shared = std::make_shared<RawHandler>(std::move(handler));
@@ -282,8 +291,11 @@ class LanedBus final : public Bus {
     }
     for (auto& [bus, sub] : parts) bus->Unsubscribe(sub);
   }
+  // Called from one thread (the bus thread): the scratch vectors are reused, no allocation once
+  // they have grown to the number of lanes.
   int Handle(int timeout_ms) override {
-    std::vector<LcmBus*> active;
+    std::vector<LcmBus*>& active = active_scratch_;
+    active.clear();
     {
       // Only buses with a listener: asking the others for a descriptor would make LCM open
       // their receive side and take their traffic, which is what lanes avoid.
@@ -296,7 +308,8 @@ class LanedBus final : public Bus {
       std::this_thread::sleep_for(std::chrono::milliseconds(std::min(timeout_ms, 10)));
       return 0;
     }
-    std::vector<pollfd> fds;
+    std::vector<pollfd>& fds = fds_scratch_;
+    fds.clear();
     for (LcmBus* bus : active) fds.push_back(pollfd{bus->Fileno(), POLLIN, 0});
     const int r = poll(fds.data(), fds.size(), timeout_ms);
     if (r < 0) return -1;
@@ -320,6 +333,8 @@ class LanedBus final : public Bus {
   std::map<int, std::vector<std::pair<LcmBus*, int>>> subs_;
   std::map<LcmBus*, int> listeners_;
   int next_id_ = 1;
+  std::vector<LcmBus*> active_scratch_;  // Handle() only
+  std::vector<pollfd> fds_scratch_;      // Handle() only
 };
 
 }  // namespace
@@ -335,7 +350,5 @@ std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test) {
   if (self_test && url.rfind("udpm://", 0) == 0) SelfTest(*bus);
   return bus;
 }
-
-const std::vector<std::string>& LaneChannels() { return kLaneChannels; }
 
 }  // namespace tp
