@@ -176,11 +176,14 @@ TEST_F(TwoSitesTest, BridgeRateLimitKeepsTheLatestValueAndEventsPassInFull) {
   const int n = 1500;  // ~1 kHz into the 500 Hz limit of HAPTIC_*_STATE (config/bridge_master.yaml)
   ASSERT_EQ(Send("master", kLocalUrl, "HAPTIC_LEFT_STATE", n, 1000, "rate"), 0);
   ASSERT_EQ(Send("master", kLocalUrl, "TP_ESTOP", 30, 5000, "burst"), 0);  // 30 in 6 ms
+  // The latest value always arrives. The sender's own site is waited for too: a receiver rewrites
+  // its report every 100 ms, so the master's could still miss the last ~30 of 1500 at 1 kHz.
   ASSERT_TRUE(WaitFor([&] {
     const Report r = ParseReport(at_remote);
     return Get(r, "channel HAPTIC_LEFT_STATE@1", "last_seq") == n - 1 &&
-           Get(r, "channel TP_ESTOP@probe-master", "count") == 30;
-  }, 10)) << Log("recv_remote.txt");  // the latest value always arrives
+           Get(r, "channel TP_ESTOP@probe-master", "count") == 30 &&
+           Get(ParseReport(at_master), "channel HAPTIC_LEFT_STATE@1", "count") >= n;
+  }, 10)) << Log("recv_remote.txt") << Log("recv_master.txt");
   const Report r = ParseReport(at_remote), m = ParseReport(at_master);
   const double got = Get(r, "channel HAPTIC_LEFT_STATE@1", "count");
   const double span = Get(r, "channel HAPTIC_LEFT_STATE@1", "span_s");
