@@ -4,6 +4,8 @@ scene_file: scenes/room5x5.yaml     # environment (meshes, poses, masses)
 physics:
   time_step_s: 0.001                # one step per cycle (1 kHz)
   solver_iterations: 50             # sequential-impulse iterations per step
+  max_catch_up_steps: 2             # steps per cycle at most when behind real time (a late wake-up
+                                    # is caught up over the next cycles, not in one long cycle)
   gravity_mps2: 9.81
   dynamic_margin_m: 0.001           # convex hulls of dynamic objects are inflated by this
   static_margin_m: 0.0              # static triangle meshes are exact

@@ -24,14 +24,14 @@ WalkStyle WalkStylePreset(const std::string& name) {
   if (name == "nominal") return WalkStyle{};
   // Faster, less precise: large lateral deviations, a wider circle, sharp corners.
   if (name == "unexperienced") {
-    return WalkStyle{.name = name, .speed_mps = 0.43, .sideways_speed_factor = 0.8,
+    return WalkStyle{.name = name, .speed_mps = 0.37, .sideways_speed_factor = 0.8,
                      .lateral_accel_max = 0.6, .accel_max = 0.5, .corner_cut_m = 0.08,
                      .circle_radius_scale = 1.2, .weave_amplitude_m = 0.22,
                      .weave_wavelength_m = 1.8, .turn_rate_max_radps = 1.8};
   }
   // Slower and more precise (Sec. 5.2): small deviations, corners cut, a smaller circle.
   if (name == "experienced") {
-    return WalkStyle{.name = name, .speed_mps = 0.26, .sideways_speed_factor = 0.75,
+    return WalkStyle{.name = name, .speed_mps = 0.25, .sideways_speed_factor = 0.75,
                      .lateral_accel_max = 0.2, .accel_max = 0.3, .corner_cut_m = 0.2,
                      .circle_radius_scale = 0.97, .weave_amplitude_m = 0.05,
                      .weave_wavelength_m = 2.5, .turn_rate_max_radps = 1.2};
@@ -51,6 +51,7 @@ WalkStyle LoadWalkStyle(const ConfigNode& n, const WalkStyle& b) {
   s.weave_amplitude_m = n.Get("weave_amplitude_m", s.weave_amplitude_m, Range{0, 1});
   s.weave_wavelength_m = n.Get("weave_wavelength_m", s.weave_wavelength_m, Range{0.2, 20});
   s.turn_rate_max_radps = n.Get("turn_rate_max_radps", s.turn_rate_max_radps, Range{0.1, 10});
+  s.facing_window_m = n.Get("facing_window_m", s.facing_window_m, Range{0.0, 5});
   return s;
 }
 
@@ -101,7 +102,13 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
     }
     for (int i = 0; i < n; ++i) points_[i].p = sm[i];
   }
-  // 4. Lateral deviations: a sine along the normal with a seeded phase, faded in and out.
+  // 4. Lateral deviations: a sine along the normal with a seeded phase, faded in and out. The torso
+  // keeps facing along the path without them (`facing`).
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = points_[std::min(i + 1, n - 1)].p - points_[std::max(i - 1, 0)].p;
+    points_[i].facing = d.norm() > 1e-12 ? std::atan2(d.y(), d.x())
+                                         : (i > 0 ? points_[i - 1].facing : scenario.start_heading);
+  }
   if (style.weave_amplitude_m > 0) {
     std::mt19937 rng(seed);
     const double phase = std::uniform_real_distribution<double>(0.0, 2 * M_PI)(rng);
@@ -130,11 +137,26 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
     points_[i].heading = d.norm() > 1e-12 ? std::atan2(d.y(), d.x())
                                           : (i > 0 ? points_[i - 1].heading : scenario.start_heading);
   }
+  // Where the torso faces: along the path without the deviations, or towards the face point; that
+  // averaged over facing_window_m (unit vectors, so angles wrap), so the body neither turns with
+  // each zig-zag leg nor snaps round where a face point begins or ends.
   std::vector<double> yaw_des(n);
-  for (int i = 0; i < n; ++i) {
-    const WalkPoint& w = points_[i];
-    const Eigen::Vector2d to = w.face_point - w.p;
-    yaw_des[i] = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.heading;
+  {
+    std::vector<Eigen::Vector2d> u(n);
+    for (int i = 0; i < n; ++i) {
+      const WalkPoint& w = points_[i];
+      const Eigen::Vector2d to = w.face_point - w.p;
+      const double yaw = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.facing;
+      u[i] = Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+    }
+    const int half = static_cast<int>(std::lround(style.facing_window_m / (2 * h)));
+    std::vector<Eigen::Vector2d> sum(n + 1, Eigen::Vector2d::Zero());  // prefix sums
+    for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + u[i];
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d m = sum[std::min(i + half, n - 1) + 1] - sum[std::max(i - half, 0)];
+      yaw_des[i] = m.norm() > 1e-9 ? std::atan2(m.y(), m.x()) : std::atan2(u[i].y(), u[i].x());
+      points_[i].facing = yaw_des[i];
+    }
   }
   for (int i = 0; i < n; ++i) {
     const int a = std::max(i - 1, 0), b = std::min(i + 1, n - 1);
@@ -188,6 +210,7 @@ WalkPlan::State WalkPlan::At(double s, size_t hint) const {
   st.index = i;
   st.p = a.p + f * (b.p - a.p);
   st.heading = a.heading + f * WrapAngle(b.heading - a.heading);
+  st.facing = a.facing + f * WrapAngle(b.facing - a.facing);
   st.v_max = a.v_max + f * (b.v_max - a.v_max);
   const WalkPoint& near = f < 0.5 ? a : b;
   st.face = near.face;
@@ -208,10 +231,7 @@ Walker::Walker(const WalkPlan& plan) : plan_(&plan) {
   }
 }
 
-double Walker::DesiredYaw(const WalkPlan::State& st) const {
-  const Eigen::Vector2d to = st.face_point - st.p;
-  return st.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : st.heading;
-}
+double Walker::DesiredYaw(const WalkPlan::State& st) const { return st.facing; }
 
 void Walker::Step(double dt, double speed_scale, bool frozen) {
   if (!(dt > 0)) return;

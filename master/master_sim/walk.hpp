@@ -29,6 +29,8 @@ struct WalkStyle {
   double weave_amplitude_m = 0.0;      // lateral deviation from the path (sinusoidal)
   double weave_wavelength_m = 1.5;
   double turn_rate_max_radps = 1.5;    // how fast the torso turns
+  double facing_window_m = 1.0;        // the torso's heading is averaged over this length of path
+                                       // (see WalkPoint::facing) [m]
 };
 
 // "nominal" (follows the path), "unexperienced", "experienced". Throws ConfigError otherwise.
@@ -41,6 +43,10 @@ struct WalkPoint {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   double s = 0;          // arc length of the walked path [m]
   double heading = 0;    // walking direction [rad]
+  double facing = 0;     // where the torso faces [rad]: along the path without the lateral
+                         // deviations, or towards the face point, averaged over facing_window_m
+                         // (an operator drifts and side-steps; the body does not turn with every
+                         // deviation or zig-zag leg, nor snap round where a face point begins)
   double v_max = 0;      // speed profile [m/s]
   double pause_s = 0;    // stand here this long
   bool face = false;
@@ -63,6 +69,7 @@ class WalkPlan {
   struct State {
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
     double heading = 0;
+    double facing = 0;
     double v_max = 0;
     bool face = false;
     Eigen::Vector2d face_point = Eigen::Vector2d::Zero();

@@ -70,6 +70,7 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
   const ConfigNode physics = root.Child("physics");
   c.time_step_s = physics.Get("time_step_s", c.time_step_s, Range{1e-4, 0.01});
   c.solver_iterations = physics.Get("solver_iterations", c.solver_iterations, Range{1, 1000});
+  c.max_catch_up_steps = physics.Get("max_catch_up_steps", c.max_catch_up_steps, Range{1, 100});
   c.gravity_mps2 = physics.Get("gravity_mps2", c.gravity_mps2, Range{0.0, 20.0});
   c.dynamic_margin_m = physics.Get("dynamic_margin_m", c.dynamic_margin_m, Range{0.0, 0.05});
   c.static_margin_m = physics.Get("static_margin_m", c.static_margin_m, Range{0.0, 0.05});

@@ -46,6 +46,9 @@ struct RemoteSimConfig {
   // physics
   double time_step_s = 0.001;
   int solver_iterations = 50;
+  // Steps per loop cycle at most when the process woke late (tp-remote-sim follows the wall clock
+  // in fixed steps; a longer stall is not caught up and the simulation runs late).
+  int max_catch_up_steps = 2;
   double gravity_mps2 = 9.81;
   double dynamic_margin_m = 0.001;  // collision margin of dynamic convex hulls (inflates them)
   double static_margin_m = 0.0;     // collision margin of static triangle meshes

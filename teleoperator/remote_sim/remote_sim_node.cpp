@@ -62,7 +62,7 @@ bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch*
   return watch->Update(now_s - in->last_rx_s);
 }
 
-void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats) {
+void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
   const bool estop = estop_.engaged();
   bool any_stale = false, any_disabled = false, base_stale = false;
   Subscriber<remote_arm_command_t>* subs[2] = {&arm_sub_left_, &arm_sub_right_};
@@ -95,20 +95,22 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats) {
       sim_.CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
     }
   }
-  sim_.Step();
-  ++steps_;
-  LogGraspEvents();
-
   int32_t flags = 0;
   if (estop) flags |= remote_state_t::FLAG_ESTOP;
   if (any_stale) flags |= remote_state_t::FLAG_ARM_STALE;
   if (base_stale) flags |= remote_state_t::FLAG_BASE_STALE;
   if (estop || any_stale || base_stale || any_disabled) flags |= remote_state_t::FLAG_HOLDING;
   state_.flags = flags;
-  if (steps_ % publish_every_ == 0) {
-    FillState();
-    state_pub_.Publish(state_);
+  for (int i = 0; i < steps; ++i) {
+    sim_.Step();
+    ++steps_;
+    LogGraspEvents();
+    if (steps_ % publish_every_ == 0) {  // every step's state goes out, also when catching up
+      FillState();
+      state_pub_.Publish(state_);
+    }
   }
+
   const int8_t hb_state = estop ? heartbeat_t::ESTOPPED
                           : (any_stale || base_stale) ? heartbeat_t::SAFE_STOP
                                                       : heartbeat_t::RUNNING;

@@ -28,9 +28,10 @@ std::string ValidateBaseCommand(const remote_base_command_t& m);
 class RemoteSimNode {
  public:
   RemoteSimNode(Bus& bus, const RemoteSimConfig& config, const std::string& process = "tp-remote-sim");
-  // One physics step: reads the latest commands, applies the safe behaviour, steps the world,
-  // publishes REMOTE_STATE when due and the heartbeat. now_s: clock for staleness and heartbeat.
-  void Step(double now_s, const LoopStats& loop_stats = {});
+  // One cycle: reads the latest commands, applies the safe behaviour, steps the world `steps`
+  // times (more than one when the process catches up with the wall clock), publishing REMOTE_STATE
+  // after each step when due, then the heartbeat. now_s: clock for staleness and heartbeat.
+  void Step(double now_s, const LoopStats& loop_stats = {}, int steps = 1);
 
   RemoteSim& sim() { return sim_; }
   const remote_state_t& state_message() const { return state_; }

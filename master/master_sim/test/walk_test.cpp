@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <string>
 
 #include "common/geometry/geometry.hpp"
@@ -36,6 +37,8 @@ TEST(WalkPresets, PaperPathGivesThePapersDistancesAndTimes) {
   const Scenario sc = LoadScenarioFile(ScenarioFile("paper_path"));
   const Walked u = Walk(WalkPlan(sc, WalkStylePreset("unexperienced"), 1));
   const Walked e = Walk(WalkPlan(sc, WalkStylePreset("experienced"), 1));
+  std::cout << "[ measured ] unexperienced " << u.distance << " m in " << u.time << " s, experienced "
+            << e.distance << " m in " << e.time << " s\n";
   EXPECT_NEAR(u.distance, 21.2, 0.05 * 21.2);
   EXPECT_NEAR(u.time, 74.0, 0.05 * 74.0);
   EXPECT_NEAR(e.distance, 16.0, 0.05 * 16.0);
@@ -144,6 +147,42 @@ TEST(Walker, TorsoTurnRateIsLimited) {
     ASSERT_LE(std::abs(WrapAngle(w.yaw() - prev)), st.turn_rate_max_radps * 0.001 + 1e-12);
     prev = w.yaw();
   }
+}
+
+// The unexperienced operator weaves off the first straight (2.6 m north from S) and side-steps
+// through the zig-zag, but the torso keeps facing along the path: its heading stays near north on
+// the straight while the walking direction swings by tens of degrees, and through the zig-zag
+// (legs at +-45 deg to the main direction) it stays well inside the legs' directions.
+TEST(Walker, TorsoFacesAlongThePathNotAlongEachDeviation) {
+  const Scenario sc = LoadScenarioFile(ScenarioFile("paper_path"));
+  const WalkPlan plan(sc, WalkStylePreset("unexperienced"), 1);
+  Walker w(plan);
+  double walk_dev_max = 0, torso_dev_max = 0;
+  while (!w.done() && w.s() < 2.2) {
+    w.Step(0.001, 1.0);
+    const WalkPlan::State st = plan.At(w.s());
+    if (w.s() < 1.2) continue;  // past the ramp-in of the deviations
+    walk_dev_max = std::max(walk_dev_max, std::abs(WrapAngle(st.heading - M_PI / 2)));
+    torso_dev_max = std::max(torso_dev_max, std::abs(WrapAngle(w.yaw() - M_PI / 2)));
+  }
+  EXPECT_GT(walk_dev_max, 20.0 * M_PI / 180);   // the deviations are there ...
+  EXPECT_LT(torso_dev_max, 6.0 * M_PI / 180);   // ... the body does not turn with them
+  // The zig-zag: the walking direction alternates by 90 deg; the torso swings far less.
+  const WalkPlan nominal(sc, WalkStylePreset("nominal"), 1);
+  Walker z(nominal);
+  double lo = 1e9, hi = -1e9, walk_lo = 1e9, walk_hi = -1e9;
+  const double zig_start = 2.6 + 0.9 * M_PI / 2 + 0.6 + 0.45 * M_PI / 2;  // segments before it
+  while (!z.done() && z.s() < zig_start + 2.5) {
+    z.Step(0.001, 1.0);
+    if (z.s() < zig_start + 0.5) continue;
+    const WalkPlan::State st = nominal.At(z.s());
+    lo = std::min(lo, z.yaw());
+    hi = std::max(hi, z.yaw());
+    walk_lo = std::min(walk_lo, st.heading);
+    walk_hi = std::max(walk_hi, st.heading);
+  }
+  EXPECT_GT(walk_hi - walk_lo, 80.0 * M_PI / 180);
+  EXPECT_LT(hi - lo, 40.0 * M_PI / 180);
 }
 
 TEST(Walker, WaitsWhenToldAndStandsWhenFrozen) {

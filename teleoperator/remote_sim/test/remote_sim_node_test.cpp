@@ -97,7 +97,8 @@ TEST_F(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
   EXPECT_NEAR(s.q_left[0], arm_[0].q[0], 1e-4);
   EXPECT_NEAR(s.q_right[1], arm_[1].q[1], 1e-4);
   EXPECT_NEAR(s.base_vx, 0.2, 1e-6);
-  EXPECT_NEAR(s.base_x, 0.2 * 1.0 - 0.2 * 0.2 / 2.0, 2e-3);  // after a 1 m/s^2 ramp
+  const double a = config_.robot.base_limits.max_accel;  // ramp to 0.2 m/s at the drive limit
+  EXPECT_NEAR(s.base_x, 0.2 * 1.0 - 0.2 * 0.2 / (2.0 * a), 2e-3);
   EXPECT_NEAR(node_.sim().arm(Side::kLeft).grip, 0.3, 1e-12);
   EXPECT_NEAR(s.p_WH_left[2], config_.robot.mount_height + arm_[0].q[0], 1e-4);
   EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::RUNNING);
