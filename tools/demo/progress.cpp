@@ -22,10 +22,6 @@ int main(int argc, char** argv) {
   return tp::RunMain(app, argc, argv, &common, [&] {
     auto bus = tp::MakeLcmBus(common.lcm_url);
     tp::Subscriber<tp::tracking_operator_t> op(*bus, tp::channels::kTrackingOperator);
-    tp::Subscriber<tp::platform_state_t> platform(*bus, tp::channels::kPlatformState);
-    tp::Subscriber<tp::haptic_state_t> left(*bus, tp::channels::HapticState("LEFT"));
-    tp::Subscriber<tp::haptic_state_t> right(*bus, tp::channels::HapticState("RIGHT"));
-    tp::Subscriber<tp::remote_state_t> remote(*bus, tp::channels::kRemoteState);
     // Distance walked from the tracked torso, counted in >= 1 cm steps so tracker noise does not add up.
     double walked = 0, last_x = NAN, last_y = NAN, t0 = NAN;
     op.OnMessage([&](const tp::Sample<tp::tracking_operator_t>& s) {
@@ -48,14 +44,32 @@ int main(int argc, char** argv) {
     while (!tp::StopRequested()) {
       std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / rate_hz));
       const double now = tp::MonotonicSeconds();
+      if (!tty && now < next_plain) continue;
       const double t = std::isnan(t0) ? 0.0 : now - t0;
       double v = NAN, ml = NAN, mr = NAN, box_z = NAN;
-      if (auto p = platform.Latest()) v = std::hypot(p->msg.vx, p->msg.vy);
-      if (auto l = left.Latest()) ml = l->msg.manipulability;
-      if (auto r = right.Latest()) mr = r->msg.manipulability;
-      if (auto rs = remote.Latest()) {
-        for (const auto& o : rs->msg.objects)
-          if (o.name == "box") box_z = o.p[2];
+      {
+        // The 1 kHz streams are sampled: subscribed only for the moment of one line, so this
+        // process does not wake for every one of their messages while the loops run beside it
+        // (on lanes, a channel nobody here listens to costs this process nothing).
+        auto sample_bus = tp::MakeLcmBus(common.lcm_url, /*self_test=*/false);
+        tp::Subscriber<tp::platform_state_t> platform(*sample_bus, tp::channels::kPlatformState);
+        tp::Subscriber<tp::haptic_state_t> left(*sample_bus, tp::channels::HapticState("LEFT"));
+        tp::Subscriber<tp::haptic_state_t> right(*sample_bus, tp::channels::HapticState("RIGHT"));
+        tp::Subscriber<tp::remote_state_t> remote(*sample_bus, tp::channels::kRemoteState);
+        tp::BusThread sample_thread(*sample_bus);
+        const double until = now + 0.1;
+        while (tp::MonotonicSeconds() < until &&
+               !(platform.Latest() && left.Latest() && right.Latest() && remote.Latest())) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        if (auto p = platform.Latest()) v = std::hypot(p->msg.vx, p->msg.vy);
+        if (auto l = left.Latest()) ml = l->msg.manipulability;
+        if (auto r = right.Latest()) mr = r->msg.manipulability;
+        if (auto rs = remote.Latest()) {
+          for (const auto& o : rs->msg.objects)
+            if (o.name == "box") box_z = o.p[2];
+        }
+        sample_thread.Stop();
       }
       char line[256];
       snprintf(line, sizeof(line),
@@ -64,7 +78,7 @@ int main(int argc, char** argv) {
       if (tty) {
         printf("\r%s\033[K", line);
         fflush(stdout);
-      } else if (now >= next_plain) {
+      } else {
         printf("%s\n", line);
         fflush(stdout);
         next_plain = now + 5.0;
