@@ -71,6 +71,8 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
   c.time_step_s = physics.Get("time_step_s", c.time_step_s, Range{1e-4, 0.01});
   c.solver_iterations = physics.Get("solver_iterations", c.solver_iterations, Range{1, 1000});
   c.max_catch_up_steps = physics.Get("max_catch_up_steps", c.max_catch_up_steps, Range{1, 100});
+  c.solver_residual_threshold =
+      physics.Get("solver_residual_threshold", c.solver_residual_threshold, Range{0.0, 1e-3});
   c.gravity_mps2 = physics.Get("gravity_mps2", c.gravity_mps2, Range{0.0, 20.0});
   c.dynamic_margin_m = physics.Get("dynamic_margin_m", c.dynamic_margin_m, Range{0.0, 0.05});
   c.static_margin_m = physics.Get("static_margin_m", c.static_margin_m, Range{0.0, 0.05});
@@ -176,6 +178,7 @@ RemoteSim::Impl::Impl(const RemoteSimConfig& config) : cfg(config), rng(config.s
                                                      &collision_config);
   world->setGravity(btVector3(0, 0, -cfg.gravity_mps2));
   world->getSolverInfo().m_numIterations = cfg.solver_iterations;
+  world->getSolverInfo().m_leastSquaresResidualThreshold = cfg.solver_residual_threshold;
   motor_kp = cfg.time_step_s / cfg.motor_time_constant_s;
   BuildEnvironment();
   BuildRobot();

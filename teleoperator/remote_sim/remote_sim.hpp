@@ -46,6 +46,10 @@ struct RemoteSimConfig {
   // physics
   double time_step_s = 0.001;
   int solver_iterations = 50;
+  // The solver stops iterating once the squared residual of its impulses falls below this (0: it
+  // always runs solver_iterations). 1e-10 halves a step's cost with the contact, grasp and drive
+  // tests unchanged; 1e-7 already fails the wall-contact and base-limit tests.
+  double solver_residual_threshold = 1e-10;
   // Steps per loop cycle at most when the process woke late (tp-remote-sim follows the wall clock
   // in fixed steps; a longer stall is not caught up and the simulation runs late).
   int max_catch_up_steps = 2;
