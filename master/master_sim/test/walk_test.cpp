@@ -37,8 +37,10 @@ TEST(WalkPresets, PaperPathGivesThePapersDistancesAndTimes) {
   const Scenario sc = LoadScenarioFile(ScenarioFile("paper_path"));
   const Walked u = Walk(WalkPlan(sc, WalkStylePreset("unexperienced"), 1));
   const Walked e = Walk(WalkPlan(sc, WalkStylePreset("experienced"), 1));
+  const Walked n = Walk(WalkPlan(sc, WalkStylePreset("nominal"), 1));
   std::cout << "[ measured ] unexperienced " << u.distance << " m in " << u.time << " s, experienced "
-            << e.distance << " m in " << e.time << " s\n";
+            << e.distance << " m in " << e.time << " s, nominal " << n.distance << " m in " << n.time
+            << " s\n";
   EXPECT_NEAR(u.distance, 21.2, 0.05 * 21.2);
   EXPECT_NEAR(u.time, 74.0, 0.05 * 74.0);
   EXPECT_NEAR(e.distance, 16.0, 0.05 * 16.0);
