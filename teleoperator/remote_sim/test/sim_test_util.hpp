@@ -2,6 +2,7 @@
 // Helpers for tests of the remote simulation: scenes written to a temporary directory, a test
 // configuration, and hand targets by inverse kinematics.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -21,7 +22,8 @@ inline std::string SourceRoot() {
 // A fresh directory for one test.
 inline std::string TempDir(const std::string& name) {
   const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) / ("tp_remote_" + name);
+      std::filesystem::path(::testing::TempDir()) /
+      ("tp_remote_" + name + "_" + std::to_string(::getpid()));  // ctest runs tests side by side
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
