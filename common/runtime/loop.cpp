@@ -35,6 +35,21 @@ timespec ToTimespec(double t) {
 
 }  // namespace
 
+FixedStepClock::FixedStepClock(double start_s, double dt_s, int max_per_cycle)
+    : t0_(start_s), dt_(dt_s), max_(std::max(1, max_per_cycle)) {}
+
+int FixedStepClock::Take(double now_s) {
+  int64_t due = static_cast<int64_t>(std::floor((now_s - t0_) / dt_)) + 1 - taken_;
+  if (due > max_) {
+    behind_ += due - max_;
+    t0_ += static_cast<double>(due - max_) * dt_;
+    due = max_;
+  }
+  if (due < 0) due = 0;  // woke a little early
+  taken_ += due;
+  return static_cast<int>(due);
+}
+
 void InstallStopSignalHandlers() {
   struct sigaction sa {};
   sa.sa_handler = OnStopSignal;

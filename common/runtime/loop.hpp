@@ -80,6 +80,22 @@ class PeriodicLoop {
   LoopStats stats_;
 };
 
+// Fixed simulation steps that follow a wall clock (tp-master-sim, tp-remote-sim): Take(now_s)
+// returns how many steps of dt_s are owed by now_s (the first one at start_s) and counts them as
+// taken, at most max_per_cycle; steps owed beyond that are given up and counted in behind(), so a
+// stall is caught up over the next cycles at most, not in one long burst. No allocation.
+class FixedStepClock {
+ public:
+  FixedStepClock(double start_s, double dt_s, int max_per_cycle);
+  int Take(double now_s);
+  int64_t behind() const { return behind_; }  // steps given up so far
+
+ private:
+  double t0_, dt_;
+  int max_;
+  int64_t taken_ = 0, behind_ = 0;
+};
+
 // Installs SIGINT/SIGTERM handlers that set the process-wide stop flag.
 void InstallStopSignalHandlers();
 // True once SIGINT or SIGTERM arrived (or RequestStop() was called).

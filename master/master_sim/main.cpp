@@ -57,21 +57,13 @@ int main(int argc, char** argv) {
     loop_config.max_consecutive_overruns = options.max_overruns;
     tp::PeriodicLoop loop(loop_config);
     const double dt = loop_config.period_s;
-    double t0 = tp::MonotonicSeconds();
-    int64_t steps = 0, behind = 0;
+    // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond
+    // max_catch_up_steps (the simulation then runs late, and says so).
+    tp::FixedStepClock clock(tp::MonotonicSeconds(), dt, config.max_catch_up_steps);
     bool announced_done = false;
     loop.Run([&](const tp::LoopTick& tick) {
-      // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond
-      // max_catch_up_steps (the simulation then runs late, and says so).
-      int64_t due = static_cast<int64_t>(std::floor((tick.now_s - t0) / dt)) + 1 - steps;
-      if (due > config.max_catch_up_steps) {
-        behind += due - config.max_catch_up_steps;
-        t0 += (due - config.max_catch_up_steps) * dt;
-        due = config.max_catch_up_steps;
-      }
-      for (int64_t i = 0; i < due; ++i) sim.Step(dt);
-      steps += std::max<int64_t>(due, 0);
-      sim.Heartbeat(tick.now_s, &loop, behind);
+      for (int i = clock.Take(tick.now_s); i > 0; --i) sim.Step(dt);
+      sim.Heartbeat(tick.now_s, &loop, clock.behind());
       if (max_duration_s > 0 && sim.time() > max_duration_s) {
         // The operator could not finish (e.g. waits for handles held back by a dropped object):
         // end the run instead of waiting forever; the session's report tells what happened.

@@ -18,6 +18,16 @@ double SmoothStep(double x) {
   return x * x * (3.0 - 2.0 * x);
 }
 
+// Sets (points[i].*angle) to the path's direction at each point (central difference); where the
+// points coincide, the previous point's (or `first` at the start).
+void SetDirections(std::vector<WalkPoint>& points, double WalkPoint::*angle, double first) {
+  const int n = static_cast<int>(points.size());
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = points[std::min(i + 1, n - 1)].p - points[std::max(i - 1, 0)].p;
+    points[i].*angle = d.norm() > 1e-12 ? std::atan2(d.y(), d.x()) : (i > 0 ? points[i - 1].*angle : first);
+  }
+}
+
 }  // namespace
 
 WalkStyle WalkStylePreset(const std::string& name) {
@@ -104,11 +114,7 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
   }
   // 4. Lateral deviations: a sine along the normal with a seeded phase, faded in and out. The torso
   // keeps facing along the path without them (`facing`).
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d d = points_[std::min(i + 1, n - 1)].p - points_[std::max(i - 1, 0)].p;
-    points_[i].facing = d.norm() > 1e-12 ? std::atan2(d.y(), d.x())
-                                         : (i > 0 ? points_[i - 1].facing : scenario.start_heading);
-  }
+  SetDirections(points_, &WalkPoint::facing, scenario.start_heading);
   if (style.weave_amplitude_m > 0) {
     std::mt19937 rng(seed);
     const double phase = std::uniform_real_distribution<double>(0.0, 2 * M_PI)(rng);
@@ -132,15 +138,10 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
   }
   // 5. Arc length, walking direction, curvature and the speed profile.
   for (int i = 1; i < n; ++i) points_[i].s = points_[i - 1].s + (points_[i].p - points_[i - 1].p).norm();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d d = points_[std::min(i + 1, n - 1)].p - points_[std::max(i - 1, 0)].p;
-    points_[i].heading = d.norm() > 1e-12 ? std::atan2(d.y(), d.x())
-                                          : (i > 0 ? points_[i - 1].heading : scenario.start_heading);
-  }
+  SetDirections(points_, &WalkPoint::heading, scenario.start_heading);
   // Where the torso faces: along the path without the deviations, or towards the face point; that
   // averaged over facing_window_m (unit vectors, so angles wrap), so the body neither turns with
   // each zig-zag leg nor snaps round where a face point begins or ends.
-  std::vector<double> yaw_des(n);
   {
     std::vector<Eigen::Vector2d> u(n);
     for (int i = 0; i < n; ++i) {
@@ -154,17 +155,16 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
     for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + u[i];
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d m = sum[std::min(i + half, n - 1) + 1] - sum[std::max(i - half, 0)];
-      yaw_des[i] = m.norm() > 1e-9 ? std::atan2(m.y(), m.x()) : std::atan2(u[i].y(), u[i].x());
-      points_[i].facing = yaw_des[i];
+      points_[i].facing = m.norm() > 1e-9 ? std::atan2(m.y(), m.x()) : std::atan2(u[i].y(), u[i].x());
     }
   }
   for (int i = 0; i < n; ++i) {
     const int a = std::max(i - 1, 0), b = std::min(i + 1, n - 1);
     const double ds = std::max(points_[b].s - points_[a].s, 1e-6);
     const double curvature = std::abs(WrapAngle(points_[b].heading - points_[a].heading)) / ds;
-    const double turn = std::abs(WrapAngle(yaw_des[b] - yaw_des[a])) / ds;  // torso turn per metre
+    const double turn = std::abs(WrapAngle(points_[b].facing - points_[a].facing)) / ds;  // per metre
     // Walking sideways (or backwards) relative to where the torso faces is slower.
-    const double alpha = WrapAngle(yaw_des[i] - points_[i].heading);
+    const double alpha = WrapAngle(points_[i].facing - points_[i].heading);
     double side = 1.0 - (1.0 - style.sideways_speed_factor) * std::abs(std::sin(alpha));
     if (std::cos(alpha) < 0) side = std::min(side, style.sideways_speed_factor);
     double v = style.speed_mps * side;

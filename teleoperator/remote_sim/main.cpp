@@ -1,8 +1,6 @@
 // tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
 #include <spdlog/spdlog.h>
 
-#include <cmath>
-
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
@@ -41,25 +39,15 @@ int main(int argc, char** argv) {
       // Physics in fixed steps that follow the wall clock (scaled by --speed): a late wake-up runs
       // the missed steps, at most physics.max_catch_up_steps; a longer stall is not caught up (the
       // simulation then runs late, and says so at the end).
-      const double dt = lc.period_s;
-      double t0 = tp::MonotonicSeconds() - dt;
-      int64_t steps = 0, behind = 0;
+      tp::FixedStepClock clock(tp::MonotonicSeconds(), lc.period_s, config.max_catch_up_steps);
       loop.Run([&](const tp::LoopTick& tick) {
-        int64_t due = static_cast<int64_t>(std::floor((tick.now_s - t0) / dt)) - steps;
-        if (due > config.max_catch_up_steps) {
-          behind += due - config.max_catch_up_steps;
-          t0 += (due - config.max_catch_up_steps) * dt;
-          due = config.max_catch_up_steps;
-        }
-        if (due < 0) due = 0;  // woke a little early: this cycle steps nothing
-        node.Step(tick.now_s, loop.Stats(), static_cast<int>(due));
-        steps += due;
+        node.Step(tick.now_s, loop.Stats(), clock.Take(tick.now_s));
         return !done();
       });
-      if (behind > 0) {
+      if (clock.behind() > 0) {
         spdlog::warn("tp-remote-sim: {} steps ({:.1f} s) behind real time were not caught up "
-                     "(more than {} due at one wake-up)", behind, behind * config.time_step_s,
-                     config.max_catch_up_steps);
+                     "(more than {} due at one wake-up)", clock.behind(),
+                     clock.behind() * config.time_step_s, config.max_catch_up_steps);
       }
     } else {
       while (!tp::StopRequested() && !done()) node.Step(tp::MonotonicSeconds());

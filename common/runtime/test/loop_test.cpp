@@ -126,5 +126,21 @@ TEST(PeriodicLoop, AFloodOfInputsIsRateLimited) {
   for (size_t i = 1; i < starts.size(); ++i) EXPECT_GE(starts[i] - starts[i - 1], 0.1 - 1e-4);
 }
 
+// Simulated wall clock: the steps owed follow floor((now - start) / dt) + 1 exactly; a stall owes
+// more than the cap, the excess is given up once and the clock goes on from there.
+TEST(FixedStepClock, OwesTheElapsedStepsAtMostTheCapAndGivesUpTheRest) {
+  FixedStepClock c(10.0, 0.001, 2);
+  EXPECT_EQ(c.Take(10.0), 1);        // the first step at start
+  EXPECT_EQ(c.Take(10.00099), 0);    // woke a little early
+  EXPECT_EQ(c.Take(10.0011), 1);
+  EXPECT_EQ(c.Take(10.0031), 2);     // one cycle late: caught up
+  EXPECT_EQ(c.behind(), 0);
+  EXPECT_EQ(c.Take(10.0101), 2);     // stalled 7 ms: 7 owed, 2 taken, 5 given up
+  EXPECT_EQ(c.behind(), 5);
+  EXPECT_EQ(c.Take(10.0111), 1);     // on time again from there
+  EXPECT_EQ(c.Take(10.0121), 1);
+  EXPECT_EQ(c.behind(), 5);
+}
+
 }  // namespace
 }  // namespace tp
