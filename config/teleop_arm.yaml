@@ -12,3 +12,8 @@ wrench_torque_max_nm: 40
 velocity_scale: 1.0             # fraction of the remote joint speed/acceleration limits used
 force_feedback_gain: 0.25       # scale of the fed-back wrench: the bilateral loop stays stable against
                                 # stiff contacts when K * gain < 2 b / T (haptic damping b, loop delay T)
+contact_yield:                  # contact force limit of the remote hand (0: off): beyond it the hand
+  force_limit_n: 150            # target yields along the wrist force, so a squeeze or push settles at
+  rate_mps_per_n: 0.002         # the limit (an integral limiter: offset rate per newton of excess)
+  max_offset_m: 0.1             # farthest the hand target yields from the handle
+  return_time_s: 1.0            # back to the handle with this time constant below the limit

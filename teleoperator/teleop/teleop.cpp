@@ -37,6 +37,20 @@ Eigen::Vector3d MapPlanar(const SiteOffset& s, double x, double y, double psi) {
 
 }  // namespace
 
+bool UpdateContactYield(const ContactYieldConfig& c, const Eigen::Vector3d& f, double dt_s,
+                        Eigen::Vector3d* offset) {
+  const double mag = f.norm();
+  const bool yielding = c.force_limit_n > 0 && std::isfinite(mag) && mag > c.force_limit_n;
+  if (yielding) {
+    *offset -= c.rate_mps_per_n * (mag - c.force_limit_n) * dt_s * (f / mag);
+  } else {
+    *offset *= std::max(0.0, 1.0 - dt_s / c.return_time_s);
+  }
+  const double n = offset->norm();
+  if (n > c.max_offset_m) *offset *= c.max_offset_m / n;
+  return yielding;
+}
+
 Eigen::Isometry3d SiteOffset::X_RW() const { return PlanarPose(x, y, psi); }
 
 TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
@@ -53,6 +67,13 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
       root.Get<double>("wrench_torque_max_nm", c.wrench_torque_max_nm, Range{0, 500});
   c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
   c.force_feedback_gain = root.Get<double>("force_feedback_gain", c.force_feedback_gain, Range{0.0, 1.0});
+  if (root.Has("contact_yield")) {
+    const ConfigNode y = root.Child("contact_yield");
+    c.yield.force_limit_n = y.Get<double>("force_limit_n", c.yield.force_limit_n, Range{0.0, 5000});
+    c.yield.rate_mps_per_n = y.Get<double>("rate_mps_per_n", c.yield.rate_mps_per_n, Range{1e-6, 0.1});
+    c.yield.max_offset_m = y.Get<double>("max_offset_m", c.yield.max_offset_m, Range{0.0, 1.0});
+    c.yield.return_time_s = y.Get<double>("return_time_s", c.yield.return_time_s, Range{0.01, 100});
+  }
   root.CheckAllKeysUsed();
   return c;
 }
@@ -158,11 +179,15 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     if (!engaged_) {  // (re)start from the measured configuration: no jump
       for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
       qd_ref_.setZero();
+      yield_offset_.setZero();
       engaged_ = true;
     }
+    // The wrist force of the last remote state (filtered below, in W) bounds the contact force.
+    if (have_wrench_ && UpdateContactYield(c_.yield, wrench_filtered_.head<3>(), dt_s, &yield_offset_))
+      flags_ |= kArmContactYielding;
     const haptic_state_t& h = handle_.msg;
     Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
+    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]) + yield_offset_;
     X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
     const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
     const Eigen::Isometry3d X_AH =
@@ -188,6 +213,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   } else {
     engaged_ = false;
     qd_ref_.setZero();
+    yield_offset_.setZero();
     if (remote_fresh)
       for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
     status_ = estop ? "e-stop latched: remote arm holding"

@@ -48,6 +48,27 @@ struct SiteOffset {
   Eigen::Isometry3d X_RW() const;  // R = W'
 };
 
+// Contact force limit of the remote hand: beyond force_limit_n of wrist force the hand target
+// yields along the force (an integral force limiter: the offset grows at rate_mps_per_n per newton
+// of excess, so the hand settles where the force equals the limit), at most max_offset_m from the
+// handle, and returns to the handle with time constant return_time_s once the force is below the
+// limit. It bounds the squeeze of two hands on a held object and the push on an obstacle whatever
+// the operator's handles do (a lagging platform that pulls the handles apart, an oscillating grip
+// loop), and bounds nothing else: below the limit the hand follows the handle exactly.
+// force_limit_n = 0 turns it off.
+struct ContactYieldConfig {
+  double force_limit_n = 150.0;
+  double rate_mps_per_n = 0.002;
+  double max_offset_m = 0.1;
+  double return_time_s = 1.0;
+};
+
+// One cycle of the contact force limiter: f is the wrench force the hand exerts on its
+// environment (W), *offset the hand target's offset from the handle (W), updated in place.
+// Returns true while the force exceeds the limit (the hand is yielding).
+bool UpdateContactYield(const ContactYieldConfig& c, const Eigen::Vector3d& f, double dt_s,
+                        Eigen::Vector3d* offset);
+
 struct TeleopArmConfig {
   remote::RemoteRobotModel robot;
   SiteOffset site;
@@ -66,6 +87,7 @@ struct TeleopArmConfig {
   // damping b against an environment of stiffness K through the loop delay T stays passive for
   // roughly K * gain < 2 b / T; a gain below 1 trades transparency for that margin.
   double force_feedback_gain = 0.25;
+  ContactYieldConfig yield;
 };
 
 struct TeleopBaseConfig {
@@ -97,6 +119,7 @@ enum TeleopArmFlag : int32_t {
   kArmIkClamped = 16,    // the target was outside the remote arm's workspace or joint limits
   kArmWristSingular = 32,
   kArmWrenchLimited = 64,
+  kArmContactYielding = 128,  // the wrist force exceeds the contact force limit: the hand yields
 };
 
 class TeleopArmNode {
@@ -113,6 +136,7 @@ class TeleopArmNode {
   const wrench_t& wrench() const { return wrench_; }
   int32_t flags() const { return flags_; }
   bool engaged() const { return engaged_; }
+  const Eigen::Vector3d& yield_offset() const { return yield_offset_; }  // hand target - handle (W)
   const std::string& status() const { return status_; }
 
  private:
@@ -131,6 +155,7 @@ class TeleopArmNode {
   wrench_t wrench_{};
   remote::ArmVector q_ref_ = remote::ArmVector::Zero(), qd_ref_ = remote::ArmVector::Zero();
   Eigen::Matrix<double, 6, 1> wrench_filtered_ = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Vector3d yield_offset_ = Eigen::Vector3d::Zero();
   bool engaged_ = false;   // references are following the handle
   bool have_wrench_ = false;
   // Input-clocked: what was last sent, so each output goes out once per new input of its own.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "common/geometry/geometry.hpp"
 #include "common/testing/capture_bus.hpp"
@@ -271,6 +272,66 @@ TEST(TeleopArm, WrenchIsRotatedIntoWFilteredAndBounded) {
   for (int i = 0; i < 60; ++i) rig.Cycle(true, false);
   EXPECT_FALSE(rig.wrench.valid);
   EXPECT_EQ(rig.wrench.force[1], 0.0);
+}
+
+// A spring wall (3000 N/m, the grip's stiffness order) in front of the hand and a handle 15 cm
+// beyond it: unlimited, the hand pushes with K * 0.15 = 450 N; with the limit it settles at the
+// limit, K^-1 * limit into the wall, and once the handle is back out of contact the hand returns
+// onto the handle.
+TEST(TeleopArm, ContactForceIsLimitedByYieldingAlongTheWristForce) {
+  const TeleopArmConfig shipped = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
+  ASSERT_GT(shipped.yield.force_limit_n, 0);
+  constexpr double kWallStiffness = 3000, kDepth = 0.15;
+  struct Result { double force, hand_x, wall_x, handle_x; int32_t flags; };
+  auto push = [&](ArmRig* rig) {
+    const Eigen::Isometry3d home = rig->HandleFor(rig->q_robot);
+    const double wall_x = home.translation().x() + 0.02;  // the wall's face, normal -x
+    Eigen::Isometry3d target = home;
+    target.translation().x() = wall_x + kDepth;
+    rig->SetHandle(target);
+    double force = 0;
+    for (int i = 0; i < 4000; ++i) {
+      force = kWallStiffness * std::max(0.0, rig->HandInW().x() - wall_x);
+      rig->remote.wrench_left[0] = force;  // the hand pushes the wall along +x
+      rig->Cycle();
+    }
+    return Result{force, rig->HandInW().x(), wall_x, target.translation().x(), rig->node->flags()};
+  };
+  TeleopArmConfig off = shipped;
+  off.yield.force_limit_n = 0;
+  ArmRig free_rig(off);
+  const Result unlimited = push(&free_rig);
+  EXPECT_NEAR(unlimited.force, kWallStiffness * kDepth, 5.0);  // the control case: 450 N
+  EXPECT_FALSE(unlimited.flags & kArmContactYielding);
+
+  ArmRig rig(shipped);
+  const Result limited = push(&rig);
+  const double limit = shipped.yield.force_limit_n;
+  std::printf("[ measured ] wall push: unlimited %.1f N, limited %.1f N (limit %.0f N), hand %.1f mm into the wall\n",
+              unlimited.force, limited.force, limit, 1e3 * (limited.hand_x - limited.wall_x));
+  EXPECT_GT(limited.force, limit);         // it yields only beyond the limit ...
+  EXPECT_LT(limited.force, 1.05 * limit);  // ... and settles there
+  EXPECT_NEAR(limited.hand_x - limited.wall_x, limit / kWallStiffness, 0.003);
+  EXPECT_TRUE(limited.flags & kArmContactYielding);
+  EXPECT_NEAR(-rig.node->yield_offset().x(), limited.handle_x - limited.hand_x, 1e-3);
+
+  // Out of contact again (handle 5 cm in front of the wall): the hand returns onto the handle.
+  Eigen::Isometry3d back = rig.HandleFor(rig.q_robot);
+  back.translation().x() = limited.wall_x - 0.05;
+  rig.SetHandle(back);
+  rig.remote.wrench_left[0] = 0;
+  for (int i = 0; i < 8000; ++i) rig.Cycle();
+  EXPECT_LT(rig.node->yield_offset().norm(), 1e-3);
+  EXPECT_NEAR(rig.HandInW().x(), back.translation().x(), 1e-3);
+  EXPECT_FALSE(rig.node->flags() & kArmContactYielding);
+
+  // However hard the push, the target yields at most max_offset_m from the handle.
+  ArmRig far(shipped);
+  far.SetHandle(far.HandleFor(far.q_robot));
+  far.remote.wrench_left[1] = 5000;  // a sensor reading that no yielding relieves
+  for (int i = 0; i < 3000; ++i) far.Cycle();
+  EXPECT_NEAR(far.node->yield_offset().norm(), shipped.yield.max_offset_m, 1e-9);
+  EXPECT_LT(far.node->yield_offset().y(), 0);  // away from the force
 }
 
 // ---------------------------------------------------------------------------------------------
