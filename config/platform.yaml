@@ -65,6 +65,9 @@ steering:
   align_stop_error: 0.5      # steering error at which they stop and wait [rad]
   park_after_s: 0            # at rest this long: wheels to the x_P translation (0: off; see the note in
                              # wheel_kinematics.hpp: not yet safe with the simulated modules)
+  unwind_angle_deg: 100      # slow (below unwind_speed), the wheels keep within +-this: the configuration
+  unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot,
+                             # so the +-steer_angle_max range rarely runs out at speed (0: off; >= 90)
 
 odometry:
   tracking_time_constant_s: 0.3  # complementary filter towards TRACKING_PLATFORM [s]

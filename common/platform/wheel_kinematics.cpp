@@ -119,7 +119,7 @@ double DefaultKappa(const WheelGeometry& g) {
 
 SteeringCoordinator::SteeringCoordinator(const WheelGeometry& geometry, double kappa,
                                          const SteeringConfig& config)
-    : g_(geometry), kappa_(kappa), c_(config) {}
+    : g_(geometry), kappa_(kappa), c_(config), range_(geometry.steer_angle_max) {}
 
 void SteeringCoordinator::Reset(const WheelArray& measured_angle) {
   angle_ = measured_angle;
@@ -127,17 +127,45 @@ void SteeringCoordinator::Reset(const WheelArray& measured_angle) {
 }
 
 double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
-                                   std::array<bool, kPlatformWheels>* valid) const {
+                                   std::array<bool, kPlatformWheels>* valid, bool* out_of_range) const {
   double max_change = 0;
+  if (out_of_range) *out_of_range = false;
   for (int i = 0; i < kPlatformWheels; ++i) {
     const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
     double speed = 0;
-    (*valid)[i] = WheelAngleAndSpeed(w, angle_[i], g_.steer_angle_max, kMinWheelFactor,
+    (*valid)[i] = WheelAngleAndSpeed(w, angle_[i], range_, kMinWheelFactor,
                                      &(*angle)[i], &speed);
     (*sign)[i] = speed < 0 ? -1.0 : 1.0;
-    if ((*valid)[i]) max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
+    if (!(*valid)[i]) continue;
+    max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
+    if (out_of_range) {
+      const double raw = std::atan2(w.y(), w.x());
+      const double continuous = raw + M_PI * std::round((angle_[i] - raw) / M_PI);
+      if (std::abs(continuous) > range_) *out_of_range = true;
+    }
   }
   return max_change;
+}
+
+bool SteeringCoordinator::PathStaysWithin(const Eigen::Vector3d& to, double limit) const {
+  constexpr int kSteps = 8;  // a wheel's direction turns by well under 90 deg per step
+  const double cos_a = std::clamp(u_.dot(to), -1.0, 1.0);
+  const double a = std::atan2(u_.cross(to).norm(), cos_a);
+  if (a > M_PI - 0.05) return false;
+  const Eigen::Vector3d t = a < 1e-9 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((to - cos_a * u_).normalized());
+  WheelArray phi = angle_;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double s = a * k / kSteps;
+    const Eigen::Vector3d u = std::cos(s) * u_ + std::sin(s) * t;
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
+      if (w.norm() < kMinWheelFactor) continue;
+      const double raw = std::atan2(w.y(), w.x());
+      phi[i] = raw + M_PI * std::round((phi[i] - raw) / M_PI);  // continuous: nearest raw + k pi
+      if (std::abs(phi[i]) > limit) return false;
+    }
+  }
+  return true;
 }
 
 WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
@@ -156,6 +184,19 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
     }
   }
 
+  // Unwinding while slow: the way round that keeps every wheel within +-unwind_angle, if only
+  // the backward one does; at rest, wound wheels are turned round on the spot (the narrower
+  // range makes their other angle the only one; the rate-limited step fails and the rest branch
+  // below jumps, the alignment gate holding the platform until they are round).
+  const bool unwinding = c_.unwind_angle > 0 && c_.unwind_angle < g_.steer_angle_max;
+  const bool resting = std::abs(omega_) < c_.rest_speed;
+  if (unwinding && mag > 1e-9 && std::abs(omega_) < c_.unwind_speed &&
+      !PathStaysWithin(ud, c_.unwind_angle) && PathStaysWithin(-ud, c_.unwind_angle)) {
+    ud = -ud;
+    omega_target = -omega_target;
+  }
+  range_ = unwinding && resting ? c_.unwind_angle : g_.steer_angle_max;
+
   WheelArray angle{}, sign{};
   std::array<bool, kPlatformWheels> valid{};
   // At rest, too, the configuration moves towards the desired one at the steering rate the wheels
@@ -163,7 +204,6 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   // configuration and waiting for the wheels instead never moves when the demand keeps changing
   // direction (the loopback: the target swinging with the operator's torso kept the wheels
   // chasing for seconds while the operator waited for the handles).
-  const bool resting = std::abs(omega_) < c_.rest_speed;
   rest_s_ = resting && mag <= 1e-9 ? rest_s_ + dt : 0.0;
   bool stepped = false;
   if (resting && c_.park_after_s > 0 && rest_s_ >= c_.park_after_s) {
@@ -181,7 +221,13 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
       const double limit = c_.rate_limit * dt;
       for (int k = 0; k < 12 && !stepped; ++k, step *= 0.5) {
         const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * t;
-        if (Angles(cand, &angle, &sign, &valid) <= limit) {
+        bool out_of_range = false;
+        const double change = Angles(cand, &angle, &sign, &valid, &out_of_range);
+        // A wheel at the end of its range: smaller steps would only creep up to it (the platform
+        // driving a configuration short of the one asked for, for as long as that is asked);
+        // instead no step, so the platform brakes to rest and the wheels turn round there.
+        if (out_of_range) break;
+        if (change <= limit) {
           u_ = cand.normalized();
           stepped = true;
         }

@@ -66,6 +66,15 @@ struct SteeringConfig {
   // the simulated modules, resuming after parking moved the platform backwards by about 0.2 m in
   // one step (test/platform EstopDecelerates... with park_after_s 0.5); not understood yet.
   double park_after_s = 0.0;
+  // Unwinding: a wheel steered far round (past unwind_angle of its +-steer_angle_max) must sooner
+  // or later turn by 180 deg to go on, and when the range runs out that stops the platform at
+  // whatever speed it has. While the platform is slow (|omega| < unwind_speed) the coordinator
+  // therefore turns the configuration the other way (driving backwards) when that keeps every
+  // wheel within +-unwind_angle and the usual way does not, and at rest it turns wound wheels to
+  // their other angle (phi -+ pi) on the spot. 0: off. unwind_angle must be >= pi/2 (every
+  // wheel direction has an angle within +-pi/2).
+  double unwind_angle = 1.75;  // [rad] (100 deg)
+  double unwind_speed = 0.3;   // [m/s]
 };
 
 struct WheelCommand {
@@ -104,8 +113,14 @@ class SteeringCoordinator {
  private:
   // Wheel angles of configuration u relative to the previous commanded angles; returns the
   // largest angle change [rad]. signs_: +1 forward, -1 backward per wheel, valid_: |w_i| > 0.
+  // *out_of_range (if given): some valid wheel, followed continuously, would leave the steering
+  // range (its angle within the range is the other one, about pi away).
   double Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
-                std::array<bool, kPlatformWheels>* valid) const;
+                std::array<bool, kPlatformWheels>* valid, bool* out_of_range = nullptr) const;
+  // Whether the wheels, followed continuously from their present commanded angles along the
+  // great circle from u_ to `to`, stay within +-limit all the way (false for a path of ~180 deg,
+  // whose great circle is not defined).
+  bool PathStaysWithin(const Eigen::Vector3d& to, double limit) const;
 
   WheelGeometry g_;
   double kappa_;
@@ -114,6 +129,7 @@ class SteeringCoordinator {
   double omega_ = 0;
   double rest_s_ = 0;   // time at rest with nothing asked [s]
   WheelArray angle_{};  // previous commanded angles
+  double range_ = 0;    // steering range the angles are chosen in this cycle [rad]
 };
 
 }  // namespace tp

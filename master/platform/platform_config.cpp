@@ -86,6 +86,11 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   s.align_full_error = st.Get("align_full_error", s.align_full_error, Range{0.001, 1});
   s.align_stop_error = st.Get("align_stop_error", s.align_stop_error, Range{0.002, 1.5});
   s.park_after_s = st.Get("park_after_s", s.park_after_s, Range{0.0, 60.0});
+  s.unwind_angle = kDeg * st.Get("unwind_angle_deg", s.unwind_angle / kDeg, Range{0.0, 180.0});
+  s.unwind_speed = st.Get("unwind_speed", s.unwind_speed, Range{0.0, 5.0});
+  if (s.unwind_angle > 0 && s.unwind_angle < M_PI / 2) {
+    st.Fail("unwind_angle_deg", "must be 0 (off) or at least 90 (every wheel direction has an angle within +-90 deg)");
+  }
   if (s.rate_limit > c.geometry.steer_rate_max) {
     st.Fail("rate_limit", "exceeds the wheels' steer_rate_max (wheels.steer_rate_max)");
   }

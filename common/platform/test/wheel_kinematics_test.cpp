@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "common/geometry/geometry.hpp"
@@ -279,6 +280,94 @@ TEST(SteeringCoordinator, GetsGoingWhenTheDemandKeepsChangingDirection) {
     travelled += cmd.v_cmd.head<2>().norm() * dt;
   }
   EXPECT_GT(travelled, 0.3);  // of 0.6 m asked for (jumping and waiting: 0.17 m)
+}
+
+// Unwinding (SteeringConfig::unwind_angle): the wheels keep away from the end of their steering
+// range where that is cheap. Ideal wheels steering at their top rate throughout.
+struct WheelRig {
+  explicit WheelRig(const SteeringConfig& c) : sc(Geometry(), DefaultKappa(Geometry()), c) {}
+  WheelCommand Run(const Vector3d& v, double seconds) {
+    const double dt = 0.004, rate = Geometry().steer_rate_max;
+    WheelCommand cmd;
+    for (int k = 0; k < static_cast<int>(seconds / dt); ++k) {
+      cmd = sc.Update(v, measured, dt);
+      for (int i = 0; i < kPlatformWheels; ++i)
+        measured[i] += std::clamp(cmd.angle[i] - measured[i], -rate * dt, rate * dt);
+    }
+    return cmd;
+  }
+  double MaxAngle() const {
+    double m = 0;
+    for (double a : measured) m = std::max(m, std::abs(a));
+    return m;
+  }
+  SteeringCoordinator sc;
+  WheelArray measured{};
+};
+
+Vector3d Translation(double speed, double deg) {
+  return Vector3d(speed * std::cos(deg * M_PI / 180), speed * std::sin(deg * M_PI / 180), 0);
+}
+
+TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
+  SteeringConfig off;
+  off.unwind_angle = 0;
+  const SteeringConfig on;
+  ASSERT_GE(on.unwind_angle, M_PI / 2);
+  // Slow, travelling at 60 deg, asked for 140 deg: without unwinding the wheels turn the short way
+  // (80 deg) on to 140 deg, 26 deg from the end of their range; with it the long way (100 deg)
+  // back to -40 deg and the platform drives backwards. Both end up moving as asked.
+  for (const SteeringConfig& c : {off, on}) {
+    WheelRig rig(c);
+    rig.Run(Translation(0.1, 60), 2.0);
+    const WheelCommand cmd = rig.Run(Translation(0.1, 140), 2.0);
+    EXPECT_LT((cmd.v_cmd - Translation(0.1, 140)).norm(), 1e-9);
+    if (c.unwind_angle > 0) {
+      EXPECT_NEAR(rig.measured[0], -40 * M_PI / 180, 1e-6);
+      EXPECT_LT(cmd.speed[0], 0);
+    } else {
+      EXPECT_NEAR(rig.measured[0], 140 * M_PI / 180, 1e-6);
+      EXPECT_GT(cmd.speed[0], 0);
+    }
+  }
+  // Fast, the travel direction swept round by 150 deg: the wheels follow through 150 deg (turning
+  // them round would stop the platform), then at rest they are turned round on the spot.
+  for (const SteeringConfig& c : {off, on}) {
+    WheelRig rig(c);
+    rig.Run(Translation(0.6, 0), 1.0);
+    for (int d = 0; d >= -150; d -= 2) rig.Run(Translation(0.6, d), 0.05);
+    EXPECT_NEAR(rig.MaxAngle(), 150 * M_PI / 180, 1e-6);  // not restricted while fast
+    rig.Run(Vector3d::Zero(), 2.0);
+    if (c.unwind_angle > 0) {
+      EXPECT_NEAR(rig.MaxAngle(), 30 * M_PI / 180, 1e-6);  // -150 deg turned round to 30 deg
+      // ... so going on round (to -190 deg, beyond the range) needs no stop.
+      bool stopped = false;
+      rig.Run(Translation(0.3, -150), 1.0);
+      for (int d = -150; d >= -190; d -= 2) {
+        const WheelCommand cmd = rig.Run(Translation(0.3, d), 0.05);
+        stopped = stopped || cmd.v_cmd.norm() < 0.1;
+      }
+      EXPECT_FALSE(stopped);
+    } else {
+      EXPECT_NEAR(rig.MaxAngle(), 150 * M_PI / 180, 1e-6);  // left where they were
+    }
+  }
+}
+
+// The travel direction turns on past the end of the wheels' range (to 200 deg): the platform does
+// not creep on along the last direction the range allows (16 deg short at 166 deg, at 0.96 of the
+// speed, for as long as the demand stays); it stops, turns the wheels round and drives as asked.
+TEST(SteeringCoordinator, PastTheEndOfTheRangeItTurnsTheWheelsRoundInsteadOfCreeping) {
+  for (const double unwind : {0.0, SteeringConfig{}.unwind_angle}) {
+    SteeringConfig c;
+    c.unwind_angle = unwind;
+    WheelRig rig(c);
+    rig.Run(Translation(0.3, 0), 1.0);
+    for (int d = 0; d <= 200; d += 2) rig.Run(Translation(0.3, d), 0.02);
+    const WheelCommand cmd = rig.Run(Translation(0.3, 200), 3.0);
+    EXPECT_LT((cmd.v_cmd - Translation(0.3, 200)).norm(), 1e-9) << "unwind_angle " << unwind;
+    EXPECT_LT(rig.MaxAngle(), Geometry().steer_angle_max + 1e-9);
+  }
 }
 
 TEST(SteeringCoordinator, ScalesDownSoNoWheelExceedsItsSpeedLimit) {
