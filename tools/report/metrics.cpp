@@ -200,6 +200,16 @@ BoxResult EvaluateBox(const std::vector<RemoteSample>& remote, const BoxConfig& 
   auto at_goal = [&](const Eigen::Vector3d& p) {
     return goal_xy && (p.head<2>() - *goal_xy).norm() <= config.goal_radius_m;
   };
+  bool fell = false;  // this descent already counted as a fall
+  double z_prev = NAN, t_prev = NAN;
+  auto drop = [&](double t, const char* reason) {
+    ++r.drops;
+    if (!r.dropped) {
+      r.dropped = true;
+      r.first_drop_time_s = t;
+      r.reason = reason;
+    }
+  };
   for (const RemoteSample& s : remote) {
     const ObjectPose* box = FindObject(s, config.name);
     if (!box) continue;
@@ -208,20 +218,21 @@ BoxResult EvaluateBox(const std::vector<RemoteSample>& remote, const BoxConfig& 
       r.rest_height_m = box->p.z();
     }
     const double above = box->p.z() - r.rest_height_m;
+    const double vz = s.t > t_prev ? (box->p.z() - z_prev) / (s.t - t_prev) : 0.0;
+    z_prev = box->p.z();
+    t_prev = s.t;
     if (!carried && above > config.lift_m) {
       carried = true;
+      fell = false;
       r.lifted = true;
-    } else if (carried && above < config.down_m) {
+    } else if (carried && !fell && vz < -config.fall_speed_mps) {
+      fell = true;
+      drop(s.t, "fell (came down faster than a set-down)");
+    }
+    if (carried && above < config.down_m) {
       carried = false;
       const bool held = s.grasp[kLeft] || s.grasp[kRight];
-      if (!held && !at_goal(box->p)) {
-        ++r.drops;
-        if (!r.dropped) {
-          r.dropped = true;
-          r.first_drop_time_s = s.t;
-          r.reason = "came down with no hand grasping it, away from the goal";
-        }
-      }
+      if (!fell && !held && !at_goal(box->p)) drop(s.t, "came down with no hand grasping it, away from the goal");
     }
     r.final_height_m = box->p.z();
     r.final_xy = box->p.head<2>();

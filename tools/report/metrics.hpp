@@ -87,12 +87,17 @@ ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<
 // Carrying the box. See README: the box is "carried" when higher than z_rest + lift_m; a come-down
 // below z_rest + down_m counts as a drop unless a hand still grasps it at that moment or it is within
 // goal_radius_m of the goal; a carried box that ends down farther than goal_radius_m from the goal
-// (when a goal is known) also counts as dropped.
+// (when a goal is known) also counts as dropped, and so does a carried box falling (coming down
+// faster than fall_speed_mps) anywhere.
 struct BoxConfig {
   std::string name = "box";    // object name in REMOTE_STATE
   double lift_m = 0.05;        // carried when this much above its resting height [m]
   double down_m = 0.02;        // down again when less than this above its resting height [m]
   double goal_radius_m = 0.5;  // horizontal distance from the goal that counts as "at the goal" [m]
+  // A carried box coming down faster than this is falling: a drop wherever it is and whatever the
+  // grasp flags say (a hand re-grasping the falling box for a step, a slip right at the goal); a
+  // set-down is far slower. [m/s]
+  double fall_speed_mps = 0.9;
 };
 
 struct BoxResult {

@@ -207,7 +207,8 @@ TEST(EvaluateBox, ABoxThatFallsWhenReleasedIsDropped) {
   EXPECT_TRUE(b.lifted);
   EXPECT_TRUE(b.dropped);
   EXPECT_EQ(b.drops, 1);
-  EXPECT_NEAR(b.first_drop_time_s, 7 + std::sqrt(2 * 0.68 / 9.81), 0.02);
+  // It counts from when its fall passed fall_speed_mps (samples every 20 ms, speeds over 20 ms).
+  EXPECT_NEAR(b.first_drop_time_s, 7 + BoxConfig{}.fall_speed_mps / 9.81, 0.03);
 }
 
 TEST(EvaluateBox, ABoxSetDownAtTheGoalWhileHeldIsNotDropped) {
@@ -237,6 +238,26 @@ TEST(EvaluateBox, ABoxSetDownAwayFromTheGoalCountsAsDropped) {
   EXPECT_EQ(held_down.reason, "ended on the floor away from the goal");
   // Without a goal, a careful set-down is no drop.
   EXPECT_FALSE(EvaluateBox(r, BoxConfig{}, std::nullopt).dropped);
+}
+
+// A box that slips out at the goal and falls to the floor, one hand flagged as grasping during the
+// fall (a re-grasp for a step, as the simulation does when a slipping hand still touches it): a
+// drop. (The CI run of 2026-12-17 reported this one as carried.)
+TEST(EvaluateBox, ABoxFallingAtTheGoalIsDroppedWhateverTheGraspFlags) {
+  std::vector<RemoteSample> r;
+  for (int i = 0; i <= 500; ++i) {
+    const double t = i * 0.005;
+    double z = t < 0.5 ? 0.9 : std::min(0.985, 0.9 + 0.2 * (t - 0.5));
+    if (t >= 1.5) z = std::max(0.15, 0.985 - 0.5 * 9.81 * (t - 1.5) * (t - 1.5));
+    r.push_back(Box(t, 2.0, 0, z, t >= 0.4 && t < 1.5));
+    if (t >= 1.55 && t < 1.6) r.back().grasp = {true, false};
+  }
+  const BoxResult b = EvaluateBox(r, BoxConfig{}, Eigen::Vector2d(2.0, 0.0));
+  EXPECT_TRUE(b.lifted);
+  EXPECT_TRUE(b.dropped);
+  EXPECT_EQ(b.drops, 1);
+  EXPECT_EQ(b.reason, "fell (came down faster than a set-down)");
+  EXPECT_NEAR(b.first_drop_time_s, 1.5 + 0.9 / 9.81, 0.01);  // when it passed 0.9 m/s
 }
 
 TEST(EvaluateBox, ABoxNeverLiftedIsNeitherCarriedNorDropped) {

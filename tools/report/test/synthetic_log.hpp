@@ -75,7 +75,7 @@ struct Reference {
   static constexpr double kLimitLeft = 0.25, kLimitRight = 0.2, kLimitEither = 0.4;
   static constexpr double kHandErrorLeft_m = 0.05, kHandErrorRight_m = 0.02;
   static constexpr double kPlatformSpeedMax_mps = 0.4;
-  static constexpr double kDropTime_s = 7.3723;  // 7 + sqrt(2 * 0.68 / 9.81)
+  static constexpr double kDropTime_s = 7.0917;  // 7 + 0.9 / 9.81: its fall passes fall_speed_mps
 };
 void WriteReferenceSession(const std::string& log_path, uint32_t seed = 7);
 
