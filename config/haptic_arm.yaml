@@ -54,8 +54,8 @@ model:                      # tp::Vishard7Model (common/kinematics/vishard7.hpp)
 admittance:                 # eq. (1) with damping; Euler's equations in E (x roll, y pitch, z yaw)
   mass_horizontal_kg: 3.0
   mass_vertical_kg: 3.0
-  damping_horizontal_Ns_m: 10.0
-  damping_vertical_Ns_m: 10.0
+  damping_horizontal_Ns_m: 25.0
+  damping_vertical_Ns_m: 25.0
   inertia_kgm2: [0.02, 0.02, 0.02]
   damping_rot_Nms_rad: [0.1, 0.1, 0.1]
 
