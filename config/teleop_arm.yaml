@@ -17,3 +17,6 @@ contact_yield:                  # contact force limit of the remote hand (0: off
   rate_mps_per_n: 0.002         # the limit (an integral limiter: offset rate per newton of excess)
   max_offset_m: 0.1             # farthest the hand target yields from the handle
   return_time_s: 1.0            # back to the handle with this time constant below the limit
+base_lag_max_m: 0.15            # the hand follows the handle in the world, but at most this far from the
+                                # handle's place on the platform mapped onto the measured remote base: a
+                                # lagging base carries the hands along (0: world only)

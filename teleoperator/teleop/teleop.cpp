@@ -67,6 +67,7 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
       root.Get<double>("wrench_torque_max_nm", c.wrench_torque_max_nm, Range{0, 500});
   c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
   c.force_feedback_gain = root.Get<double>("force_feedback_gain", c.force_feedback_gain, Range{0.0, 1.0});
+  c.base_lag_max_m = root.Get<double>("base_lag_max_m", c.base_lag_max_m, Range{0.0, 10.0});
   if (root.Has("contact_yield")) {
     const ConfigNode y = root.Child("contact_yield");
     c.yield.force_limit_n = y.Get<double>("force_limit_n", c.yield.force_limit_n, Range{0.0, 5000});
@@ -105,10 +106,12 @@ TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root) {
 
 std::string ValidateHapticState(const haptic_state_t& m) {
   if (m.side != haptic_state_t::LEFT && m.side != haptic_state_t::RIGHT) return "side not 0 or 1";
-  if (!AllFinite(m.p_WE_W) || !AllFinite(m.quat_WE) || !std::isfinite(m.grip))
+  if (!AllFinite(m.p_WE_W) || !AllFinite(m.p_PE_P) || !AllFinite(m.quat_WE) || !std::isfinite(m.grip))
     return "non-finite handle pose or grip";
   for (double v : m.p_WE_W)
     if (std::abs(v) > 1e3) return "handle position implausible (> 1 km)";
+  for (double v : m.p_PE_P)
+    if (std::abs(v) > 10.0) return "handle position on the platform implausible (> 10 m)";
   const double n = std::sqrt(m.quat_WE[0] * m.quat_WE[0] + m.quat_WE[1] * m.quat_WE[1] +
                              m.quat_WE[2] * m.quat_WE[2] + m.quat_WE[3] * m.quat_WE[3]);
   if (std::abs(n - 1.0) > 1e-3) return "handle quaternion not normalised";
@@ -187,11 +190,20 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
       flags_ |= kArmContactYielding;
     const haptic_state_t& h = handle_.msg;
     Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]) + yield_offset_;
+    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
     X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
     const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
-    const Eigen::Isometry3d X_AH =
-        (X_RB * c_.robot.X_BA(side_)).inverse() * c_.site.X_RW() * X_WE;
+    Eigen::Isometry3d X_RH = c_.site.X_RW() * X_WE;
+    if (c_.base_lag_max_m > 0) {
+      const Eigen::Vector3d p_on_base = X_RB * Eigen::Vector3d(h.p_PE_P[0], h.p_PE_P[1], h.p_PE_P[2]);
+      const Eigen::Vector3d d = X_RH.translation() - p_on_base;
+      if (d.norm() > c_.base_lag_max_m) {
+        X_RH.translation() = p_on_base + d * (c_.base_lag_max_m / d.norm());
+        flags_ |= kArmBaseLagClamped;
+      }
+    }
+    X_RH.translation() += c_.site.X_RW().linear() * yield_offset_;
+    const Eigen::Isometry3d X_AH = (X_RB * c_.robot.X_BA(side_)).inverse() * X_RH;
     const remote::ArmIkResult ik = remote::ArmInverseKinematics(c_.robot.kinematics(side_), X_AH, q_ref_);
     if (ik.flags & (remote::kArmIkReachClamped | remote::kArmIkJointClamped)) flags_ |= kArmIkClamped;
     if (ik.flags & remote::kArmIkWristSingular) flags_ |= kArmWristSingular;

@@ -88,6 +88,11 @@ struct TeleopArmConfig {
   // roughly K * gain < 2 b / T; a gain below 1 trades transparency for that margin.
   double force_feedback_gain = 0.25;
   ContactYieldConfig yield;
+  // The hand follows the handle in the world (X_W'W X_WE), but never farther than this from where
+  // the handle is on the platform mapped onto the measured remote base (X_W'B X_PE, B = P): a remote
+  // base lagging the platform (its acceleration bounds, a simulation behind real time) carries the
+  // hands along instead of stretching the arms across the base. 0: world only. [m]
+  double base_lag_max_m = 0.15;
 };
 
 struct TeleopBaseConfig {
@@ -120,6 +125,7 @@ enum TeleopArmFlag : int32_t {
   kArmWristSingular = 32,
   kArmWrenchLimited = 64,
   kArmContactYielding = 128,  // the wrist force exceeds the contact force limit: the hand yields
+  kArmBaseLagClamped = 256,   // the world target was more than base_lag_max_m off the base-relative one
 };
 
 class TeleopArmNode {

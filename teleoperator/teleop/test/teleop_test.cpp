@@ -40,8 +40,13 @@ struct ArmRig {
                                    remote::ArmForwardKinematics(cfg.robot.kinematics(Side::kLeft), q);
     return cfg.site.X_RW().inverse() * X_RH;
   }
+  // The handle pose in W, and on the platform: the platform is where the remote base is (mapped
+  // back through the site offset), as when the base follows it exactly.
   void SetHandle(const Eigen::Isometry3d& X_WE) {
+    const Eigen::Vector3d p_PE = PlanarPose(remote.base_x, remote.base_y, remote.base_psi).inverse() *
+                                 cfg.site.X_RW() * X_WE.translation();
     for (int i = 0; i < 3; ++i) handle.p_WE_W[i] = X_WE.translation()[i];
+    for (int i = 0; i < 3; ++i) handle.p_PE_P[i] = p_PE[i];
     ToWxyz(Eigen::Quaterniond(X_WE.linear()), handle.quat_WE);
   }
   // One cycle: the robot follows its last command exactly (an ideal servo), then the node runs.
@@ -332,6 +337,35 @@ TEST(TeleopArm, ContactForceIsLimitedByYieldingAlongTheWristForce) {
   for (int i = 0; i < 3000; ++i) far.Cycle();
   EXPECT_NEAR(far.node->yield_offset().norm(), shipped.yield.max_offset_m, 1e-9);
   EXPECT_LT(far.node->yield_offset().y(), 0);  // away from the force
+}
+
+// The remote base lags the platform by 30 cm (the handle's place on the platform, mapped onto the
+// measured base, is 30 cm from its place in the world): the hand target stays within
+// base_lag_max_m of the base-relative place instead of stretching the arm 30 cm; within the bound
+// the hand goes exactly to the handle's world pose.
+TEST(TeleopArm, ALaggingBaseCarriesTheHandsAlongWithinTheBound) {
+  const TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
+  ASSERT_GT(cfg.base_lag_max_m, 0);
+  ArmRig rig(cfg);
+  Eigen::Isometry3d X_WE = rig.HandleFor(rig.q_robot);
+  X_WE.translation().x() += 0.05;
+  rig.SetHandle(X_WE);
+  const Eigen::Vector3d p_PE(rig.handle.p_PE_P[0], rig.handle.p_PE_P[1], rig.handle.p_PE_P[2]);
+  // The platform (and so the handle in the world) is 30 cm ahead of the remote base along x_W.
+  X_WE.translation().x() += 0.30;
+  for (int i = 0; i < 3; ++i) rig.handle.p_WE_W[i] = X_WE.translation()[i];
+  for (int i = 0; i < 3; ++i) rig.handle.p_PE_P[i] = p_PE[i];
+  for (int i = 0; i < 2000; ++i) rig.Cycle();
+  const Eigen::Vector3d on_base =
+      PlanarPose(rig.remote.base_x, rig.remote.base_y, rig.remote.base_psi) * p_PE;  // site offset 0
+  EXPECT_NEAR((rig.HandInW() - on_base).norm(), cfg.base_lag_max_m, 1e-4);
+  EXPECT_NEAR((rig.HandInW() - X_WE.translation()).norm(), 0.30 - cfg.base_lag_max_m, 1e-4);
+  EXPECT_TRUE(rig.node->flags() & kArmBaseLagClamped);
+  // The base catches up to 3 cm: the hand is on the handle in the world again.
+  rig.remote.base_x += 0.27 * std::cos(0.0);  // x_W' = x_W here
+  for (int i = 0; i < 2000; ++i) rig.Cycle();
+  EXPECT_LT((rig.HandInW() - X_WE.translation()).norm(), 1e-4);
+  EXPECT_FALSE(rig.node->flags() & kArmBaseLagClamped);
 }
 
 // ---------------------------------------------------------------------------------------------
