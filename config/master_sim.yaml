@@ -41,7 +41,8 @@ operator:                      # the simulated human (frames: O torso, x forward
   squeeze_m: 0.015            # gripping, the hands aim this much closer together: they press the box
   wait_error_start_m: 0.08     # the operator slows down when a handle lags this far ...
   wait_error_stop_m: 0.20      # ... and waits when it lags this far
-  style: {}                    # overrides of the style preset (speed_mps, corner_cut_m, ...)
+  style: {facing_window_m: 2.0}  # overrides of the style preset (speed_mps, corner_cut_m, ...): the
+                               # torso turns over 2 m of path (into the circle facing E: 90 deg)
 
 tracker:                       # simulated DTrack system -> tp-tracking over UDP
   rate_hz: 60

@@ -11,14 +11,17 @@ description: "Fig. 13: straight, arcs, zig-zag, circle facing E"
 start: {xy: [-1.75, -1.8], heading_deg: 90}     # S, facing north
 points:
   # End point, centre of the circle: where the segments below put it. The zig-zag advances
-  # 6 x 0.5 m x cos 45 deg = 2.12132 m, so the centre is at y = 1.25 - 2.12132 - 0.5 + 1.0.
-  E: [0.7, -0.37132034355964]
+  # 6 x 0.5 m x cos 55 deg = 1.72073 m, so the centre is at y = 1.25 - 1.72073 - 0.5 + 1.0.
+  # (With 45 deg legs it advanced 2.12 m: the platform, 0.9 m ahead of the operator facing south
+  # on the following arc, came to 0.2 m of the south wall, and the remote base, 0.6 m square,
+  # was pinned against it in every run.)
+  E: [0.7, 0.02927069094686]
 segments:
   - {type: line, length_m: 2.6}                 # straight walking
   - {type: arc, radius_m: 0.9, angle_deg: -90}  # wide right turn, now facing east
   - {type: line, length_m: 0.6}
   - {type: arc, radius_m: 0.45, angle_deg: -90} # tight right turn, now facing south
-  - {type: zigzag, legs: 6, leg_length_m: 0.5, angle_deg: 45}   # abrupt changes of direction
+  - {type: zigzag, legs: 6, leg_length_m: 0.5, angle_deg: 55}   # abrupt changes of direction
   - {type: arc, radius_m: 0.5, angle_deg: 90}   # left turn, now facing east again
   - {type: circle, radius_m: 1.0, angle_deg: 360, face: E}      # sideways, object towards E
   - {type: line_to, point: E}                   # into the end point

@@ -140,22 +140,24 @@ WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t se
   for (int i = 1; i < n; ++i) points_[i].s = points_[i - 1].s + (points_[i].p - points_[i - 1].p).norm();
   SetDirections(points_, &WalkPoint::heading, scenario.start_heading);
   // Where the torso faces: along the path without the deviations, or towards the face point; that
-  // averaged over facing_window_m (unit vectors, so angles wrap), so the body neither turns with
-  // each zig-zag leg nor snaps round where a face point begins or ends.
+  // averaged over facing_window_m, so the body neither turns with each zig-zag leg nor snaps round
+  // where a face point begins or ends. The average is of the unwrapped angle: an average of unit
+  // vectors passes through zero where the torso has to turn round (paper_path: from facing south
+  // after the zig-zag to facing E north of it, 170 deg, where the circle begins) and jumped there.
   {
-    std::vector<Eigen::Vector2d> u(n);
+    std::vector<double> yaw(n);
     for (int i = 0; i < n; ++i) {
       const WalkPoint& w = points_[i];
       const Eigen::Vector2d to = w.face_point - w.p;
-      const double yaw = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.facing;
-      u[i] = Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+      const double raw = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.facing;
+      yaw[i] = i == 0 ? raw : yaw[i - 1] + WrapAngle(raw - yaw[i - 1]);
     }
     const int half = static_cast<int>(std::lround(style.facing_window_m / (2 * h)));
-    std::vector<Eigen::Vector2d> sum(n + 1, Eigen::Vector2d::Zero());  // prefix sums
-    for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + u[i];
+    std::vector<double> sum(n + 1, 0.0);  // prefix sums
+    for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + yaw[i];
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d m = sum[std::min(i + half, n - 1) + 1] - sum[std::max(i - half, 0)];
-      points_[i].facing = m.norm() > 1e-9 ? std::atan2(m.y(), m.x()) : std::atan2(u[i].y(), u[i].x());
+      const int a = std::max(i - half, 0), b = std::min(i + half, n - 1);
+      points_[i].facing = WrapAngle((sum[b + 1] - sum[a]) / (b - a + 1));
     }
   }
   for (int i = 0; i < n; ++i) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -136,6 +137,33 @@ TEST(Walker, TurnsTheTorsoTowardsTheFacePointAndWalksSideways) {
   }
   EXPECT_GT(checked, 1000);
   EXPECT_GT(sideways, 0.95 * checked);
+}
+
+// Where the circle facing E begins, the torso has to turn round by about 170 deg (it faced south
+// along the zig-zag): the averaged facing turns through it over facing_window_m, at most the turn
+// over one window (up to a turn and a half: the arc before it too) per window length, never in a
+// jump. (Averaging unit vectors jumped there: the
+// mean of opposite directions passes through zero.)
+TEST(WalkPlan, TheTorsoTurnsRoundOverTheFacingWindowWithoutAJump) {
+  const Scenario sc = LoadScenarioFile(ScenarioFile("paper_path"));
+  for (const char* preset : {"unexperienced", "experienced"}) {
+    const WalkStyle st = WalkStylePreset(preset);
+    const WalkPlan plan(sc, st, 1);
+    const double ds = 0.005;
+    double prev = plan.At(0).facing, worst = 0, worst_s = 0;
+    for (double s = ds; s < plan.length(); s += ds) {
+      const double f = plan.At(s).facing;
+      const double rate = std::abs(WrapAngle(f - prev)) / ds;
+      if (rate > worst) {
+        worst = rate;
+        worst_s = s;
+      }
+      prev = f;
+    }
+    std::printf("[ measured ] %s: fastest torso turn %.2f rad/m at s = %.2f m (window %.1f m)\n", preset,
+                worst, worst_s, st.facing_window_m);
+    EXPECT_LT(worst, 2 * M_PI / st.facing_window_m) << preset;  // a jump: ~pi / ds
+  }
 }
 
 TEST(Walker, TorsoTurnRateIsLimited) {
