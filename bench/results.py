@@ -149,9 +149,10 @@ def main():
     loops.sort(key=lambda d: order.index(d["label"]) if d["label"] in order else len(order))
 
     # e2e.json: the stack at normal scheduling; e2e_lanes.json: the same on lanes (lanes=1);
-    # e2e_fifo.json: every loop at SCHED_FIFO.
+    # e2e_fifo.json: every loop at SCHED_FIFO; e2e_loop.json: only the four processes of the left
+    # arm's haptic loop, on lanes.
     e2e_runs = {}
-    for key in ("e2e", "e2e_lanes", "e2e_fifo"):
+    for key in ("e2e", "e2e_lanes", "e2e_loop", "e2e_fifo"):
         path = os.path.join(a.parts, key + ".json")
         if os.path.exists(path) and (doc := load_json(path, notes)) is not None:
             e2e_runs[key] = doc
@@ -169,6 +170,7 @@ def main():
         "e2e": e2e_runs.get("e2e"),
         "e2e_lanes": e2e_runs.get("e2e_lanes"),
         "e2e_fifo": e2e_runs.get("e2e_fifo"),
+        "e2e_loop": e2e_runs.get("e2e_loop"),
         "notes": notes,
         "summary": {},
     }
@@ -258,9 +260,11 @@ def main():
                   f"{fmt(x['window_period_max_us']['max']):>10}{x['overruns']:>9}")
     for key, e2e in e2e_runs.items():
         x = result["summary"][key]
-        sched = {"e2e_fifo": "SCHED_FIFO", "e2e_lanes": "normal scheduling, lanes=1"}.get(
-            key, "normal scheduling")
-        p(f"\n-- end to end ({e2e['side']} arm, loopback stack at {sched}, {e2e['duration_s']} s): "
+        what = {"e2e_fifo": "loopback stack at SCHED_FIFO",
+                "e2e_lanes": "loopback stack at normal scheduling, lanes=1",
+                "e2e_loop": "its haptic loop alone (4 processes), lanes=1"}.get(
+            key, "loopback stack at normal scheduling")
+        p(f"\n-- end to end ({e2e['side']} arm, {what}, {e2e['duration_s']} s): "
           "receive times at one subscriber [us]")
         p(f"{'measure':<36}{'p50':>9}{'p99':>9}{'max':>10}{'count':>8}{'unmatched':>10}")
         rows = [(k, x[k]) for k in ("forward", "return", "round_trip", "wrench_to_rendered")]

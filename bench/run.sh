@@ -168,6 +168,12 @@ if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != s
   stack_lanes="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack_lanes" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$LANES_URL" \
     --out "$PARTS/e2e_lanes.json" || note "end to end (lanes) failed"
+  # Only the processes of the left arm's haptic loop (bench/e2e/haptic_loop.yaml), on lanes: what
+  # the other six processes of the stack cost the round trip on this machine.
+  echo "bench: end to end, the one-arm haptic loop alone on lanes (${E2E_S} s)" >&2
+  stack_loop="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/bench/e2e/haptic_loop.yaml --var SCENARIO=$E2E_SCENARIO"
+  tp-bench-e2e --spawn "$stack_loop" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$LANES_URL" \
+    --out "$PARTS/e2e_loop.json" || note "end to end (one-arm loop) failed"
   echo "bench: end to end, loopback stack at SCHED_FIFO $RT_PRIORITY (${E2E_S} s)" >&2
   tp-bench-e2e --spawn "$stack --var RT_PRIORITY=$RT_PRIORITY" --settle "$((SETTLE + 2))" --duration "$E2E_S" \
     --lcm-url "$STACK_URL" --out "$PARTS/e2e_fifo.json" || note "end to end (SCHED_FIFO) failed"
