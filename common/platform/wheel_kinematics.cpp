@@ -11,6 +11,9 @@ namespace {
 
 constexpr double kMinWheelFactor = 1e-3;  // |w_i| of a unit configuration below which phi_i is undefined
 
+// The angle of direction `raw` (mod pi) nearest `prev`: a wheel followed continuously, range aside.
+double ContinuousAngle(double raw, double prev) { return raw + M_PI * std::round((prev - raw) / M_PI); }
+
 // Wheel velocity of the unit configuration u (omega = 1), eq. (11).
 Eigen::Vector2d UnitWheelVelocity(const Eigen::Vector3d& u, const Eigen::Vector2d& p, double kappa) {
   return {u.x() - kappa * p.y() * u.z(), u.y() + kappa * p.x() * u.z()};
@@ -139,9 +142,7 @@ double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, 
     if (!(*valid)[i]) continue;
     max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
     if (out_of_range) {
-      const double raw = std::atan2(w.y(), w.x());
-      const double continuous = raw + M_PI * std::round((angle_[i] - raw) / M_PI);
-      if (std::abs(continuous) > range_) *out_of_range = true;
+      if (std::abs(ContinuousAngle(std::atan2(w.y(), w.x()), angle_[i])) > range_) *out_of_range = true;
     }
   }
   return max_change;
@@ -160,8 +161,7 @@ bool SteeringCoordinator::PathStaysWithin(const Eigen::Vector3d& to, double limi
     for (int i = 0; i < kPlatformWheels; ++i) {
       const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
       if (w.norm() < kMinWheelFactor) continue;
-      const double raw = std::atan2(w.y(), w.x());
-      phi[i] = raw + M_PI * std::round((phi[i] - raw) / M_PI);  // continuous: nearest raw + k pi
+      phi[i] = ContinuousAngle(std::atan2(w.y(), w.x()), phi[i]);
       if (std::abs(phi[i]) > limit) return false;
     }
   }

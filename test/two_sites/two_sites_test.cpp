@@ -163,7 +163,11 @@ TEST_F(TwoSitesTest, BridgeCountsEmulatedLossExactly) {
   // few: the probe's per-sender gap count misses some; not understood yet. The link's own count
   // above is exact, which is what this test is about.)
   EXPECT_LE(gaps, lost);         // the link loss also covers pings and the bridges' heartbeats
-  EXPECT_GT(Get(r, "bridge tp-bridge-teleoperator", "rx_loss_ratio"), 0);
+  // rx_loss_ratio is over the bridge's last rate window (1 s): by now that may hold only pings,
+  // and none of them lost (it failed so once, 2026-12-17); the exact counts are checked above.
+  const double ratio = Get(r, "bridge tp-bridge-teleoperator", "rx_loss_ratio");
+  EXPECT_GE(ratio, 0.0);
+  EXPECT_LE(ratio, 1.0);
   EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "rx_malformed"), 0);
   std::cout << "[ measured ] 10 % emulated loss: " << n - got << " of " << n
             << " messages missing, link loss counted " << lost << " = dropped " << emulated << "\n";
