@@ -14,6 +14,19 @@ constexpr double kMinWheelFactor = 1e-3;  // |w_i| of a unit configuration below
 // The angle of direction `raw` (mod pi) nearest `prev`: a wheel followed continuously, range aside.
 double ContinuousAngle(double raw, double prev) { return raw + M_PI * std::round((prev - raw) / M_PI); }
 
+// The great circle from unit vector `from` to `to`: its angle (atan2, well conditioned near 0) and
+// the unit tangent t at `from` (zero when the angle is below 1e-9); the point at s along it is
+// cos(s) from + sin(s) t.
+struct GreatCircle {
+  double angle;
+  Eigen::Vector3d t;
+};
+GreatCircle Towards(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const double cos_a = std::clamp(from.dot(to), -1.0, 1.0);
+  const double a = std::atan2(from.cross(to).norm(), cos_a);
+  return {a, a < 1e-9 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((to - cos_a * from).normalized())};
+}
+
 // Wheel velocity of the unit configuration u (omega = 1), eq. (11).
 Eigen::Vector2d UnitWheelVelocity(const Eigen::Vector3d& u, const Eigen::Vector2d& p, double kappa) {
   return {u.x() - kappa * p.y() * u.z(), u.y() + kappa * p.x() * u.z()};
@@ -150,14 +163,12 @@ double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, 
 
 bool SteeringCoordinator::PathStaysWithin(const Eigen::Vector3d& to, double limit) const {
   constexpr int kSteps = 8;  // a wheel's direction turns by well under 90 deg per step
-  const double cos_a = std::clamp(u_.dot(to), -1.0, 1.0);
-  const double a = std::atan2(u_.cross(to).norm(), cos_a);
-  if (a > M_PI - 0.05) return false;
-  const Eigen::Vector3d t = a < 1e-9 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((to - cos_a * u_).normalized());
+  const GreatCircle arc = Towards(u_, to);
+  if (arc.angle > M_PI - 0.05) return false;
   WheelArray phi = angle_;
   for (int k = 1; k <= kSteps; ++k) {
-    const double s = a * k / kSteps;
-    const Eigen::Vector3d u = std::cos(s) * u_ + std::sin(s) * t;
+    const double s = arc.angle * k / kSteps;
+    const Eigen::Vector3d u = std::cos(s) * u_ + std::sin(s) * arc.t;
     for (int i = 0; i < kPlatformWheels; ++i) {
       const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
       if (w.norm() < kMinWheelFactor) continue;
@@ -210,14 +221,13 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
     u_ = Eigen::Vector3d(1, 0, 0);
     stepped = true;
   } else {
-    const double cos_a = std::clamp(u_.dot(ud), -1.0, 1.0);
-    const double a = std::atan2(u_.cross(ud).norm(), cos_a);  // well conditioned near 0
-    if (a < 1e-9) {
+    const GreatCircle arc = Towards(u_, ud);
+    if (arc.angle < 1e-9) {
       u_ = ud;
       stepped = true;
     } else {
-      const Eigen::Vector3d t = (ud - cos_a * u_).normalized();
-      double step = std::min(a, c_.sphere_rate_max * dt);
+      const Eigen::Vector3d& t = arc.t;
+      double step = std::min(arc.angle, c_.sphere_rate_max * dt);
       const double limit = c_.rate_limit * dt;
       for (int k = 0; k < 12 && !stepped; ++k, step *= 0.5) {
         const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * t;
