@@ -13,6 +13,7 @@
 #include <cmath>
 #include <spdlog/spdlog.h>
 
+#include "common/runtime/bus.hpp"
 #include "common/runtime/clock.hpp"
 
 namespace tp {
@@ -98,7 +99,36 @@ void LoopTrigger::Notify() {
   cv_.notify_one();
 }
 
+bool LoopTrigger::TakePending() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool was = pending_;
+  pending_ = false;
+  return was;
+}
+
 bool LoopTrigger::WaitUntil(double deadline_s) {
+  if (pump_ != nullptr) {
+    // Dispatch on this thread until a handler called Notify(). poll() waits in whole ms: round
+    // up, so an input that arrives just before the deadline is not missed in a blind sleep.
+    while (true) {
+      if (TakePending()) return true;
+      const double left_s = deadline_s - MonotonicSeconds();
+      if (left_s <= 0) return false;
+      const int timeout_ms = std::min(1000, static_cast<int>(std::ceil(left_s * 1e3)));
+      if (pump_->Handle(timeout_ms) < 0) {
+        if (!pump_error_logged_) {
+          spdlog::error("input-clocked loop: dispatching the bus failed; cycles go on at the "
+                        "watchdog period, inputs will go stale");
+          pump_error_logged_ = true;
+        }
+        const timespec ts = ToTimespec(deadline_s);
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+          if (StopRequested()) break;
+        }
+        return TakePending();
+      }
+    }
+  }
   // std::chrono::steady_clock is CLOCK_MONOTONIC, the clock of MonotonicSeconds().
   const auto deadline = std::chrono::steady_clock::time_point(
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(deadline_s)));
@@ -178,11 +208,16 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
       // Input-clocked: an overrun is a cycle that computed for longer than a period.
       Record(tick.dt_s, done - wake, done - wake > period);
       ++tick.cycle;
-      const timespec earliest = ToTimespec(wake + period / 8);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &earliest, nullptr) == EINTR) {
-        if (StopRequested()) break;
-      }
       config_.trigger->WaitUntil(wake + 2 * period);
+      // Rate limit after the wait, not before it: an input that comes at its normal interval
+      // costs no extra sleep (one context switch a cycle fewer); only a flood sleeps here.
+      const double earliest_s = wake + period / 8;
+      if (MonotonicSeconds() < earliest_s) {
+        const timespec earliest = ToTimespec(earliest_s);
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &earliest, nullptr) == EINTR) {
+          if (StopRequested()) break;
+        }
+      }
       continue;
     }
     deadline += period;

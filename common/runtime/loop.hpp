@@ -11,16 +11,34 @@
 
 namespace tp {
 
-// Wakes an input-clocked loop (see LoopConfig::trigger): Notify() is called on the bus thread as
-// an input message arrives, the loop's next cycle starts right then instead of at a timer slot.
+class Bus;
+
+// Wakes an input-clocked loop (see LoopConfig::trigger): Notify() is called as an input message
+// arrives, the loop's next cycle starts right then instead of at a timer slot.
+//
+// Two ways to deliver the messages. Without a pump, a BusThread dispatches them and Notify() wakes
+// the loop thread through a condition variable. With a pump bus, the waiting loop thread
+// dispatches that bus itself (Bus::Handle) until an input has arrived: the process then needs no
+// BusThread, and a message reaches the control cycle with one thread wake-up fewer (LCM's receive
+// thread -> the loop thread, instead of -> bus thread -> loop thread), which is most of what a hop
+// costs on a loaded machine (BENCHMARKS.md "The loop thread pumps the bus"). Every subscription of
+// the bus is then dispatched on the loop thread, between cycles.
 class LoopTrigger {
  public:
+  // pump: the bus the waiting thread dispatches; nullptr when another thread dispatches it. Not
+  // owned; must outlive the trigger.
+  explicit LoopTrigger(Bus* pump = nullptr) : pump_(pump) {}
   void Notify();
-  // Waits until Notify() was called since the last wait, or until the monotonic time deadline_s.
-  // Returns true when notified.
+  // Waits until Notify() was called since the last wait, or until the monotonic time deadline_s
+  // (with a pump, up to 1 ms past it: the bus waits in whole milliseconds). Returns true when
+  // notified. With a pump, a bus error is logged once and the wait goes on until the deadline.
   bool WaitUntil(double deadline_s);
+  Bus* pump() const { return pump_; }
 
  private:
+  bool TakePending();
+  Bus* pump_ = nullptr;
+  bool pump_error_logged_ = false;
   std::mutex mutex_;
   std::condition_variable cv_;
   bool pending_ = false;

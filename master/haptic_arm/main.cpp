@@ -1,4 +1,6 @@
 // tp-haptic-arm --side left|right [--config FILE]: admittance control of one ViSHaRD7 arm at 1 kHz.
+#include <optional>
+
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/cli.hpp"
@@ -24,17 +26,21 @@ int main(int argc, char** argv) {
     root.CheckAllKeysUsed();
     auto bus = tp::MakeLcmBus(common.lcm_url);
     tp::HapticArmNode node(*bus, config, tp::MakeHapticDevice(*bus, config));
-    tp::BusThread bus_thread(*bus, common.rt_priority);
     tp::LoopConfig loop_config;
     loop_config.period_s = config.period_s;
     loop_config.rt_priority = common.rt_priority;
     loop_config.max_consecutive_overruns = common.max_overruns;
     loop_config.lock_memory = common.rt_priority > 0;
-    tp::LoopTrigger sensor_arrived;  // subscribed after the device: its sample is stored first
+    // Sensor-clocked, the loop thread dispatches the bus itself while it waits for the sample
+    // (no bus thread: one wake-up fewer per message); timer-clocked, a bus thread does.
+    tp::LoopTrigger sensor_arrived(bus.get());  // subscribed after the device: its sample is stored first
+    std::optional<tp::BusThread> bus_thread;
     if (config.clock == "sensor") {
       bus->Subscribe(tp::channels::HapticSensor(config.SideUpper()),
                      [&](const std::string&, const void*, int, double) { sensor_arrived.Notify(); });
       loop_config.trigger = &sensor_arrived;
+    } else {
+      bus_thread.emplace(*bus, common.rt_priority);
     }
     tp::PeriodicLoop loop(loop_config);
     spdlog::info("{}: r_opt = {:.4f} m, sigma_max = {:.3f} m/s, base at ({:.3f}, {:.3f}, {:.3f}) in P, "

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <memory>
+#include <optional>
 
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
@@ -28,12 +29,16 @@ int main(int argc, char** argv) {
     tp::teleop::TeleopArmNode node(*bus, config, side);
     // Input-clocked: subscribed after the node, so its subscribers have stored the sample when
     // the loop wakes (LCM calls a channel's handlers in subscription order).
-    tp::LoopTrigger input_arrived;
+    // Input-clocked, the loop thread dispatches the bus itself while it waits (no bus thread: one
+    // wake-up fewer per message); timer-clocked, a bus thread does.
+    tp::LoopTrigger input_arrived(bus.get());
+    std::optional<tp::BusThread> bus_thread;
     if (config.clock == "input") {
       bus->Subscribe(tp::channels::HapticState(tp::remote::ChannelSide(side)) + "|" + tp::channels::kRemoteState,
                      [&](const std::string&, const void*, int, double) { input_arrived.Notify(); });
+    } else {
+      bus_thread.emplace(*bus, options.rt_priority);
     }
-    tp::BusThread bus_thread(*bus, options.rt_priority);
     tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },

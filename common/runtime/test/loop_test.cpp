@@ -4,6 +4,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/runtime/bus.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
 
@@ -78,6 +79,68 @@ TEST(LoopTrigger, ANotificationBeforeTheWaitIsNotLostAndTheDeadlineEndsAnEmptyWa
   trigger.Notify();
   EXPECT_TRUE(trigger.WaitUntil(MonotonicSeconds() + 60.0));  // pending: returns at once
   EXPECT_FALSE(trigger.WaitUntil(MonotonicSeconds() + 0.01)); // consumed by the previous wait
+}
+
+// With a pump bus the waiting thread dispatches the bus itself: a message whose handler notifies
+// ends the wait, every other subscription is dispatched on the same thread, and with no input the
+// wait ends at its deadline (up to the bus' 1 ms rounding later), not never.
+TEST(LoopTrigger, APumpDispatchesTheBusOnTheWaitingThread) {
+  MemoryBus bus;
+  LoopTrigger trigger(&bus);
+  std::thread::id input_thread, other_thread;
+  int others = 0;
+  bus.Subscribe("OTHER", [&](const std::string&, const void*, int, double) {
+    other_thread = std::this_thread::get_id();
+    ++others;
+  });
+  bus.Subscribe("INPUT", [&](const std::string&, const void*, int, double) {
+    input_thread = std::this_thread::get_id();
+    trigger.Notify();
+  });
+  const char byte = 1;
+  std::thread publisher([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    bus.Publish("OTHER", &byte, 1);
+    bus.Publish("INPUT", &byte, 1);
+  });
+  EXPECT_TRUE(trigger.WaitUntil(MonotonicSeconds() + 5.0));
+  publisher.join();
+  EXPECT_EQ(input_thread, std::this_thread::get_id());
+  EXPECT_EQ(other_thread, std::this_thread::get_id());
+  EXPECT_EQ(others, 1);
+
+  bus.Publish("OTHER", &byte, 1);  // not an input: dispatched, but the wait goes on to its deadline
+  const double deadline = MonotonicSeconds() + 0.02;
+  EXPECT_FALSE(trigger.WaitUntil(deadline));
+  EXPECT_GE(MonotonicSeconds(), deadline);
+  EXPECT_EQ(others, 2);
+}
+
+// An input-clocked loop with a pump runs one cycle per input with no other thread dispatching.
+TEST(PeriodicLoop, AnInputClockedLoopWithAPumpNeedsNoBusThread) {
+  MemoryBus bus;
+  LoopTrigger trigger(&bus);
+  bus.Subscribe("INPUT", [&](const std::string&, const void*, int, double) { trigger.Notify(); });
+  PeriodicLoop loop({.period_s = 1.0, .trigger = &trigger});
+  std::atomic<int> cycles{0};
+  std::thread inputs([&] {
+    const char byte = 1;
+    for (int i = 1; i <= 3; ++i) {
+      while (cycles.load() < i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(150));  // past the period / 8 gap
+      bus.Publish("INPUT", &byte, 1);
+    }
+  });
+  std::vector<double> dts;
+  loop.Run([&](const LoopTick& t) {
+    if (t.cycle > 0) dts.push_back(t.dt_s);
+    return ++cycles < 4;
+  });
+  inputs.join();
+  EXPECT_EQ(cycles.load(), 4);  // the first cycle, then one per input
+  // Each woken by its input ~0.15 s after the previous cycle, none by the 2 s watchdog.
+  ASSERT_EQ(dts.size(), 3u);
+  for (double dt : dts) EXPECT_LT(dt, 1.0);
 }
 
 // Input-clocked: one cycle per input, not per timer slot. The period (1 s) is so long that the
