@@ -50,13 +50,14 @@ int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* o,
 
 LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
                          const std::function<void(const LoopTick&, const LoopStats&)>& cycle,
-                         LoopTrigger* trigger) {
+                         LoopTrigger* trigger, Bus* dispatch) {
   LoopConfig config;
   config.period_s = 1.0 / rate_hz;
   config.rt_priority = options.rt_priority;
   config.lock_memory = options.rt_priority > 0;
   config.max_consecutive_overruns = options.max_overruns;
   config.trigger = trigger;
+  config.dispatch = dispatch;
   PeriodicLoop loop(config);
   LoopStats stats;
   const int64_t stats_every = std::max<int64_t>(1, static_cast<int64_t>(rate_hz / 20));

@@ -27,11 +27,12 @@ int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* options,
 
 // Runs a process' control loop at rate_hz until a stop signal (SIGINT/SIGTERM): SCHED_FIFO and
 // locked memory when options.rt_priority > 0; `cycle` gets the tick and loop statistics refreshed
-// at 20 Hz (for the heartbeat). With a trigger the loop is input-clocked (LoopConfig::trigger).
+// at 20 Hz (for the heartbeat). With a trigger the loop is input-clocked (LoopConfig::trigger);
+// with dispatch, a timer-clocked loop dispatches that bus at each cycle (LoopConfig::dispatch).
 // Returns the final statistics.
 LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
                          const std::function<void(const LoopTick&, const LoopStats&)>& cycle,
-                         LoopTrigger* trigger = nullptr);
+                         LoopTrigger* trigger = nullptr, Bus* dispatch = nullptr);
 
 // Project version string.
 const char* Version();

@@ -197,7 +197,13 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
   double deadline = MonotonicSeconds();
   double last_wake = deadline - period;
   LoopTick tick;
+  bool dispatch_error_logged = false;
   while (!stop_.load() && !StopRequested()) {
+    if (config_.dispatch != nullptr && config_.trigger == nullptr && config_.dispatch->Handle(0) < 0 &&
+        !dispatch_error_logged) {
+      spdlog::error("timer loop: dispatching the bus failed; inputs will go stale");
+      dispatch_error_logged = true;
+    }
     const double wake = MonotonicSeconds();
     tick.now_s = wake;
     tick.dt_s = wake - last_wake;

@@ -56,6 +56,13 @@ struct LoopConfig {
   // period_s after it (a silent input still gets cycles: staleness is detected and acted on).
   // The period statistics then describe the input's arrival intervals. Not owned.
   LoopTrigger* trigger = nullptr;
+  // Timer-clocked loop whose own thread dispatches the bus: Handle(0) at the start of every cycle,
+  // before the body, instead of a BusThread. The body sees the same latest samples it would have
+  // read from the mailboxes (they are only read at the cycle anyway), but a message costs one
+  // wake-up (LCM's receive thread) instead of two, and receive times are those of the dispatch,
+  // at most one period after the arrival. Not owned. Ignored when trigger is set (a trigger with
+  // a pump dispatches while it waits).
+  Bus* dispatch = nullptr;
 };
 
 struct LoopStats {

@@ -1,6 +1,4 @@
 // tp-haptic-arm --side left|right [--config FILE]: admittance control of one ViSHaRD7 arm at 1 kHz.
-#include <optional>
-
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/cli.hpp"
@@ -31,16 +29,14 @@ int main(int argc, char** argv) {
     loop_config.rt_priority = common.rt_priority;
     loop_config.max_consecutive_overruns = common.max_overruns;
     loop_config.lock_memory = common.rt_priority > 0;
-    // Sensor-clocked, the loop thread dispatches the bus itself while it waits for the sample
-    // (no bus thread: one wake-up fewer per message); timer-clocked, a bus thread does.
+    // The loop thread dispatches the bus, no bus thread: sensor-clocked, while it waits for the
+    // sample (LoopTrigger with a pump); timer-clocked, at each cycle (LoopConfig::dispatch).
     tp::LoopTrigger sensor_arrived(bus.get());  // subscribed after the device: its sample is stored first
-    std::optional<tp::BusThread> bus_thread;
+    loop_config.dispatch = bus.get();
     if (config.clock == "sensor") {
       bus->Subscribe(tp::channels::HapticSensor(config.SideUpper()),
                      [&](const std::string&, const void*, int, double) { sensor_arrived.Notify(); });
       loop_config.trigger = &sensor_arrived;
-    } else {
-      bus_thread.emplace(*bus, common.rt_priority);
     }
     tp::PeriodicLoop loop(loop_config);
     spdlog::info("{}: r_opt = {:.4f} m, sigma_max = {:.3f} m/s, base at ({:.3f}, {:.3f}, {:.3f}) in P, "

@@ -45,7 +45,6 @@ int main(int argc, char** argv) {
     const double midnight = std::fmod(static_cast<double>(tp::NowUtime()) * 1e-6, 86400.0);
     tp::MasterSim sim(*bus, config, scenario, midnight,
                       [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); });
-    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-master-sim: scenario '{}' ({:.2f} m walked path, style {}), DTrack to {}:{}, "
                  "{} Hz on {}",
                  scenario.name, sim.operator_model().plan().length(), config.style,
@@ -55,6 +54,7 @@ int main(int argc, char** argv) {
     loop_config.period_s = 1.0 / config.rate_hz;
     loop_config.rt_priority = options.rt_priority;
     loop_config.max_consecutive_overruns = options.max_overruns;
+    loop_config.dispatch = bus.get();  // the loop thread dispatches the bus: no bus thread
     tp::PeriodicLoop loop(loop_config);
     const double dt = loop_config.period_s;
     // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond

@@ -36,13 +36,15 @@ int main(int argc, char** argv) {
     std::unique_ptr<tp::CanBus> can =
         tp::MakeControllerCanBus(config.can_backend, config.can_interface, *bus);
     tp::PlatformNode node(*bus, *can, config);
-    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-platform: {} Hz, CAN {}, strategy {}", config.rate_hz, can->name(),
                  config.cycle.strategy == tp::Strategy::kArmWorkspace ? "arm_workspace"
                                                                        : "manipulability");
-    tp::RunControlLoop(options, config.rate_hz, [&](const tp::LoopTick& tick, const tp::LoopStats& stats) {
-      node.Step(tick.now_s, tick.dt_s, stats);
-    });
+    // The loop thread dispatches the bus (CAN replies included) at each cycle: no bus thread
+    // (LoopConfig::dispatch).
+    tp::RunControlLoop(
+        options, config.rate_hz,
+        [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
+        nullptr, bus.get());
     node.SendStop();
     spdlog::info("tp-platform: stopped ({})", node.status().empty() ? "running" : node.status());
     return 0;

@@ -28,12 +28,13 @@ int main(int argc, char** argv) {
     tp::UdpReceiver socket(config.bind_address, config.port, config.multicast_group,
                            config.multicast_interface);
     tp::TrackingNode node(*bus, config, tp::MonotonicSeconds());
-    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-tracking: DTrack on {}:{}{}, {} bodies, output {} Hz on {}",
                  config.multicast_group.empty() ? config.bind_address : config.multicast_group,
                  socket.port(), config.multicast_group.empty() ? "" : " (multicast)",
                  config.bodies.size(), config.output_rate_hz, bus->url());
-    tp::PeriodicLoop loop(config.loop);
+    tp::LoopConfig loop_config = config.loop;
+    loop_config.dispatch = bus.get();  // the loop thread dispatches the bus: no bus thread
+    tp::PeriodicLoop loop(loop_config);
     loop.Run([&](const tp::LoopTick& tick) {
       node.Drain(socket, tick.now_s);
       node.Publish(tick.now_s, &loop);

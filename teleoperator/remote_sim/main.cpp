@@ -25,7 +25,6 @@ int main(int argc, char** argv) {
     const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
     tp::remote::RemoteSimNode node(*bus, config);
-    tp::BusThread bus_thread(*bus, options.rt_priority);
     spdlog::info("tp-remote-sim: scene '{}' ({} objects), {} ms steps, speed {}",
                  config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
     auto done = [&] { return duration > 0 && node.sim().time() >= duration - 1e-9; };
@@ -35,6 +34,7 @@ int main(int argc, char** argv) {
       lc.rt_priority = options.rt_priority;
       lc.max_consecutive_overruns = options.max_overruns;
       lc.lock_memory = options.rt_priority > 0;
+      lc.dispatch = bus.get();  // the loop thread dispatches the bus before its steps: no bus thread
       tp::PeriodicLoop loop(lc);
       // Physics in fixed steps that follow the wall clock (scaled by --speed): a late wake-up runs
       // the missed steps, at most physics.max_catch_up_steps; a longer stall is not caught up (the
@@ -50,7 +50,10 @@ int main(int argc, char** argv) {
                      clock.behind() * config.time_step_s, config.max_catch_up_steps);
       }
     } else {
-      while (!tp::StopRequested() && !done()) node.Step(tp::MonotonicSeconds());
+      while (!tp::StopRequested() && !done()) {
+        bus->Handle(0);
+        node.Step(tp::MonotonicSeconds());
+      }
     }
     spdlog::info("tp-remote-sim: stopped at t = {:.3f} s", node.sim().time());
     return 0;

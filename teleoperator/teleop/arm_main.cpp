@@ -2,7 +2,6 @@
 #include <spdlog/spdlog.h>
 
 #include <memory>
-#include <optional>
 
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
@@ -29,20 +28,17 @@ int main(int argc, char** argv) {
     tp::teleop::TeleopArmNode node(*bus, config, side);
     // Input-clocked: subscribed after the node, so its subscribers have stored the sample when
     // the loop wakes (LCM calls a channel's handlers in subscription order).
-    // Input-clocked, the loop thread dispatches the bus itself while it waits (no bus thread: one
-    // wake-up fewer per message); timer-clocked, a bus thread does.
+    // The loop thread dispatches the bus, no bus thread: input-clocked, while it waits for an
+    // input (LoopTrigger with a pump); timer-clocked, at each cycle (LoopConfig::dispatch).
     tp::LoopTrigger input_arrived(bus.get());
-    std::optional<tp::BusThread> bus_thread;
     if (config.clock == "input") {
       bus->Subscribe(tp::channels::HapticState(tp::remote::ChannelSide(side)) + "|" + tp::channels::kRemoteState,
                      [&](const std::string&, const void*, int, double) { input_arrived.Notify(); });
-    } else {
-      bus_thread.emplace(*bus, options.rt_priority);
     }
     tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
-        config.clock == "input" ? &input_arrived : nullptr);
+        config.clock == "input" ? &input_arrived : nullptr, bus.get());
     node.SendHold();
     spdlog::info("tp-teleop-arm-{}: stopped, remote arm told to hold", side_name);
     return 0;

@@ -23,10 +23,11 @@ int main(int argc, char** argv) {
     const tp::teleop::TeleopBaseConfig config = tp::teleop::LoadTeleopBaseConfig(root);
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
     tp::teleop::TeleopBaseNode node(*bus, config);
-    tp::BusThread bus_thread(*bus, options.rt_priority);
-    tp::RunControlLoop(options, config.rate_hz, [&](const tp::LoopTick& tick, const tp::LoopStats& stats) {
-      node.Step(tick.now_s, tick.dt_s, stats);
-    });
+    // The loop thread dispatches the bus at each cycle (no bus thread: LoopConfig::dispatch).
+    tp::RunControlLoop(
+        options, config.rate_hz,
+        [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
+        nullptr, bus.get());
     node.SendHold();
     spdlog::info("tp-teleop-base: stopped, remote base told to stop");
     return 0;

@@ -143,6 +143,30 @@ TEST(PeriodicLoop, AnInputClockedLoopWithAPumpNeedsNoBusThread) {
   for (double dt : dts) EXPECT_LT(dt, 1.0);
 }
 
+// A timer loop with a dispatch bus delivers the messages queued since the last cycle on its own
+// thread, before the body runs: a body sees what was published before its cycle started.
+TEST(PeriodicLoop, ATimerLoopWithDispatchDeliversTheBusBeforeEachCycle) {
+  MemoryBus bus;
+  std::vector<int> seen;  // the value of each message, appended on dispatch
+  std::thread::id handler_thread;
+  bus.Subscribe("IN", [&](const std::string&, const void* data, int, double) {
+    handler_thread = std::this_thread::get_id();
+    seen.push_back(*static_cast<const char*>(data));
+  });
+  PeriodicLoop loop({.period_s = 0.002, .dispatch = &bus});
+  std::vector<size_t> seen_at_cycle;
+  loop.Run([&](const LoopTick& t) {
+    seen_at_cycle.push_back(seen.size());
+    const char value = static_cast<char>(t.cycle);
+    bus.Publish("IN", &value, 1);  // delivered before the next cycle's body
+    return t.cycle < 4;
+  });
+  ASSERT_EQ(seen_at_cycle.size(), 5u);
+  for (size_t k = 0; k < seen_at_cycle.size(); ++k) EXPECT_EQ(seen_at_cycle[k], k);
+  EXPECT_EQ(handler_thread, std::this_thread::get_id());
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3}));
+}
+
 // Input-clocked: one cycle per input, not per timer slot. The period (1 s) is so long that the
 // 2-period timeout never fires while the inputs come every ~0.15 s.
 TEST(PeriodicLoop, AnInputClockedLoopRunsOneCyclePerInput) {
