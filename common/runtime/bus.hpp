@@ -25,7 +25,8 @@ class Bus {
   // again: it waits for a dispatch in progress, so whatever the handler captured may be
   // destroyed right after. (A handler must not unsubscribe itself.)
   virtual void Unsubscribe(int id) = 0;
-  // Dispatches pending messages, waiting at most timeout_ms for the first one.
+  // Dispatches pending messages, waiting at most timeout_ms for the first one (the LCM bus at
+  // most 64 per lane per call: call again for the rest).
   // Returns the number of messages dispatched (0 on timeout), -1 on a transport error.
   virtual int Handle(int timeout_ms) = 0;
   // The URL this bus talks on ("memory://" for the in-memory bus).

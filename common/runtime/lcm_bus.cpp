@@ -86,7 +86,10 @@ class LcmBus final : public Bus {
   // The descriptor that becomes readable when a message is queued (sets up LCM's receive side:
   // call it only on a bus that subscribes).
   int Fileno() { return lcm_.getFileno(); }
-  // Dispatches everything already queued without blocking. Returns the count, -1 on an error.
+  // Dispatches what is already queued without blocking, at most kMaxDrain messages (a control
+  // loop that dispatches its own bus between cycles is then held up by at most that many under a
+  // flood; a bus thread just calls again). Returns the count, -1 on an error.
+  static constexpr int kMaxDrain = 64;
   int Drain() {
     pollfd pfd{Fileno(), POLLIN, 0};
     int n = 0;
@@ -95,7 +98,7 @@ class LcmBus final : public Bus {
       if (lcm_.handle() != 0) return n > 0 ? n : -1;
       ++n;
       pfd.revents = 0;
-    } while (poll(&pfd, 1, 0) > 0 && n < 10000);
+    } while (n < kMaxDrain && poll(&pfd, 1, 0) > 0);
     return n;
   }
   std::string url() const override { return url_; }

@@ -21,8 +21,9 @@ class Bus;
 // dispatches that bus itself (Bus::Handle) until an input has arrived: the process then needs no
 // BusThread, and a message reaches the control cycle with one thread wake-up fewer (LCM's receive
 // thread -> the loop thread, instead of -> bus thread -> loop thread), which is most of what a hop
-// costs on a loaded machine (BENCHMARKS.md "The loop thread pumps the bus"). Every subscription of
-// the bus is then dispatched on the loop thread, between cycles.
+// costs on a loaded machine (BENCHMARKS.md, "Fewer wake-ups"). Every subscription of the bus is
+// then dispatched on the loop thread, between cycles; a flood on another channel holds the cycle
+// up by at most one bounded batch (LcmBus dispatches at most 64 messages per lane per call).
 class LoopTrigger {
  public:
   // pump: the bus the waiting thread dispatches; nullptr when another thread dispatches it. Not
@@ -33,7 +34,6 @@ class LoopTrigger {
   // (with a pump, up to 1 ms past it: the bus waits in whole milliseconds). Returns true when
   // notified. With a pump, a bus error is logged once and the wait goes on until the deadline.
   bool WaitUntil(double deadline_s);
-  Bus* pump() const { return pump_; }
 
  private:
   bool TakePending();

@@ -220,6 +220,22 @@ TEST(LcmBus, UnsubscribeWaitsForTheRunningCallback) {
   UnsubscribeWaitsForTheRunningCallback(*bus, "TP_TEST_UNSUB");
 }
 
+// A control loop dispatches its own bus between cycles (LoopTrigger with a pump,
+// LoopConfig::dispatch), so one Handle() call must not dispatch a flood without end: at most 64
+// messages per call; the rest are there for the next calls, none lost.
+TEST(LcmBus, OneHandleDispatchesABoundedBatchAndTheNextCallsTheRest) {
+  auto bus = MakeLcmBus("udpm://239.255.76.67:7716?ttl=0");
+  int heard = 0;
+  bus->Subscribe("TP_TEST_FLOOD", [&](const std::string&, const void*, int, double) { ++heard; });
+  const char byte = 1;
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(bus->Publish("TP_TEST_FLOOD", &byte, 1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // all 200 queued on our side
+  const int first = bus->Handle(100);
+  EXPECT_EQ(first, 64);
+  for (int i = 0; i < 20 && heard < 200; ++i) EXPECT_LE(bus->Handle(100), 64);
+  EXPECT_EQ(heard, 200);
+}
+
 // lanes=1: each lane channel travels on PORT + 1000 * (i + 1), the rest on PORT. Checked against
 // plain LCM buses opened on those ports (what any other LCM program would see).
 TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
