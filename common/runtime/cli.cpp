@@ -59,11 +59,8 @@ LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
   config.trigger = trigger;
   config.dispatch = dispatch;
   PeriodicLoop loop(config);
-  LoopStats stats;
-  const int64_t stats_every = std::max<int64_t>(1, static_cast<int64_t>(rate_hz / 20));
   loop.Run([&](const LoopTick& tick) {
-    if (tick.cycle % stats_every == 0) stats = loop.Stats();
-    cycle(tick, stats);
+    cycle(tick, loop.RecentStats());
     return true;
   });
   return loop.Stats();

@@ -34,6 +34,14 @@ timespec ToTimespec(double t) {
   return ts;
 }
 
+// Sleeps until the monotonic time t_s; a signal ends the sleep early only once a stop is requested.
+void SleepUntil(double t_s) {
+  const timespec ts = ToTimespec(t_s);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (StopRequested()) break;
+  }
+}
+
 }  // namespace
 
 FixedStepClock::FixedStepClock(double start_s, double dt_s, int max_per_cycle)
@@ -121,10 +129,7 @@ bool LoopTrigger::WaitUntil(double deadline_s) {
                         "watchdog period, inputs will go stale");
           pump_error_logged_ = true;
         }
-        const timespec ts = ToTimespec(deadline_s);
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-          if (StopRequested()) break;
-        }
+        SleepUntil(deadline_s);
         return TakePending();
       }
     }
@@ -145,6 +150,7 @@ PeriodicLoop::PeriodicLoop(LoopConfig config) : config_(config) {
   computes_.assign(w, 0.0);
   scratch_.assign(w, 0.0);
   stats_.period_target_s = config_.period_s;
+  recent_every_ = std::max<int64_t>(1, static_cast<int64_t>(1.0 / (20.0 * config_.period_s)));
 }
 
 void PeriodicLoop::Record(double period, double compute, bool overrun) {
@@ -160,6 +166,14 @@ void PeriodicLoop::Record(double period, double compute, bool overrun) {
   } else {
     stats_.consecutive_overruns = 0;
   }
+}
+
+const LoopStats& PeriodicLoop::RecentStats() const {
+  if (recent_at_cycle_ < 0 || stats_.cycles - recent_at_cycle_ >= recent_every_) {
+    recent_ = Stats();
+    recent_at_cycle_ = stats_.cycles;
+  }
+  return recent_;
 }
 
 LoopStats PeriodicLoop::Stats() const {
@@ -218,12 +232,7 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
       // Rate limit after the wait, not before it: an input that comes at its normal interval
       // costs no extra sleep (one context switch a cycle fewer); only a flood sleeps here.
       const double earliest_s = wake + period / 8;
-      if (MonotonicSeconds() < earliest_s) {
-        const timespec earliest = ToTimespec(earliest_s);
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &earliest, nullptr) == EINTR) {
-          if (StopRequested()) break;
-        }
-      }
+      if (MonotonicSeconds() < earliest_s) SleepUntil(earliest_s);
       continue;
     }
     deadline += period;
@@ -235,10 +244,7 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
       deadline += std::ceil(behind / period) * period;
     }
     ++tick.cycle;
-    const timespec ts = ToTimespec(deadline);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-      if (StopRequested()) break;
-    }
+    SleepUntil(deadline);
   }
 }
 

@@ -93,6 +93,10 @@ class PeriodicLoop {
   void Stop() { stop_.store(true); }
   // Statistics over the last window; safe to call from the loop body (no allocation).
   LoopStats Stats() const;
+  // Stats() refreshed at most every 1/20 s worth of cycles (the first call computes): for a body
+  // that hands statistics to a heartbeat every cycle. Stats() over 2000 cycles costs tens of µs,
+  // too much for every cycle of a 1 kHz loop. No allocation.
+  const LoopStats& RecentStats() const;
   const LoopConfig& config() const { return config_; }
 
  private:
@@ -103,6 +107,9 @@ class PeriodicLoop {
   mutable std::vector<double> scratch_;
   size_t next_ = 0, filled_ = 0;
   LoopStats stats_;
+  int64_t recent_every_ = 1;
+  mutable LoopStats recent_;
+  mutable int64_t recent_at_cycle_ = -1;
 };
 
 // Fixed simulation steps that follow a wall clock (tp-master-sim, tp-remote-sim): Take(now_s)

@@ -1,9 +1,6 @@
 // tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
-#include <cmath>
-
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
@@ -43,13 +40,9 @@ int main(int argc, char** argv) {
       // the missed steps, at most physics.max_catch_up_steps; a longer stall is not caught up (the
       // simulation then runs late, and says so at the end).
       tp::FixedStepClock clock(tp::MonotonicSeconds(), lc.period_s, config.max_catch_up_steps);
-      // The loop statistics (percentiles over the last 2000 cycles) for the heartbeat, refreshed at
-      // 20 Hz: computed every cycle they took a fifth of the process' CPU.
-      tp::LoopStats stats;
-      const int64_t stats_every = std::max<int64_t>(1, std::llround(1.0 / (20.0 * lc.period_s)));
+      // RecentStats, not Stats: computed every cycle the percentiles took a fifth of the CPU.
       loop.Run([&](const tp::LoopTick& tick) {
-        if (tick.cycle % stats_every == 0) stats = loop.Stats();
-        node.Step(tick.now_s, stats, clock.Take(tick.now_s));
+        node.Step(tick.now_s, loop.RecentStats(), clock.Take(tick.now_s));
         return !done();
       });
       if (clock.behind() > 0) {

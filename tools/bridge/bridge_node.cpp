@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
-#include <cmath>
 #include <random>
 #include <vector>
 
@@ -73,12 +71,8 @@ int BridgeNode::Run() {
   const auto send_now = [this](const uint8_t* d, int n) {
     if (!link_.Send(d, n)) ++deferred_send_errors_;
   };
-  // The loop statistics for the heartbeat, refreshed at 20 Hz (percentiles over the window).
-  LoopStats loop_stats;
-  const int64_t stats_every = std::max<int64_t>(1, std::llround(1.0 / (20.0 * lc.period_s)));
-  loop.Run([&](const LoopTick& tick) {
+  loop.Run([&](const LoopTick&) {
     if (stop_.load()) return false;
-    if (tick.cycle % stats_every == 0) loop_stats = loop.Stats();
     for (int i = 0; i < 100000; ++i) {
       bool from_peer = false;
       const int n = link_.Receive(rx.data(), static_cast<int>(rx.size()), &from_peer);
@@ -94,7 +88,7 @@ int BridgeNode::Run() {
     const double now = MonotonicSeconds();
     if (emulator_) emulator_->Release(now, send_now);
     bridge_.Poll(now);
-    Report(now, loop_stats);
+    Report(now, loop.RecentStats());
     return true;
   });
   bus_thread.Stop();

@@ -81,6 +81,19 @@ TEST(LoopTrigger, ANotificationBeforeTheWaitIsNotLostAndTheDeadlineEndsAnEmptyWa
   EXPECT_FALSE(trigger.WaitUntil(MonotonicSeconds() + 0.01)); // consumed by the previous wait
 }
 
+// RecentStats() is Stats() computed at the first call and then once per 1/20 s worth of cycles
+// (50 at 1 kHz): the cycles it reports step 0, 50, 100 while the loop counts on.
+TEST(PeriodicLoop, RecentStatsAreRefreshedEveryTwentiethOfASecondOfCycles) {
+  PeriodicLoop loop({.period_s = 0.001, .max_consecutive_overruns = 1 << 30});
+  std::vector<int64_t> reported;
+  loop.Run([&](const LoopTick& t) {
+    reported.push_back(loop.RecentStats().cycles);
+    return t.cycle < 119;
+  });
+  ASSERT_EQ(reported.size(), 120u);
+  for (size_t k = 0; k < reported.size(); ++k) EXPECT_EQ(reported[k], static_cast<int64_t>(k / 50 * 50)) << k;
+}
+
 // With a pump bus the waiting thread dispatches the bus itself: a message whose handler notifies
 // ends the wait, every other subscription is dispatched on the same thread, and with no input the
 // wait ends at its deadline (up to the bus' 1 ms rounding later), not never.
