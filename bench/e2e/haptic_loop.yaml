@@ -11,10 +11,16 @@ vars:
   MAX_OVERRUNS: "200"
   MAX_DURATION: "900"
   RT_PRIORITY: "0"
+  # Phase of the 1 kHz clocks on this host (--phase-us, README "Clocking"): the operator's sensor
+  # samples at whole milliseconds of the monotonic clock, the remote physics steps this many us
+  # later, after the arm commands of that sample have come and early enough for the contact wrench
+  # to be back before the next sample (BENCHMARKS.md, "Phase-locked clocks").
+  MASTER_PHASE_US: "0"
+  REMOTE_PHASE_US: "500"
 processes:
   - name: remote-sim
     group: teleoperator
-    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
+    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --phase-us, "${REMOTE_PHASE_US}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     start_delay_s: 0.5
   - name: teleop-arm-left
     group: teleoperator
@@ -24,5 +30,5 @@ processes:
     command: [tp-haptic-arm, --side, left, --config, "${CONFIG}/haptic_arm.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --phase-us, "${MASTER_PHASE_US}", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     stop_stack_on_exit: true

@@ -5,6 +5,9 @@
 #include <spdlog/spdlog.h>
 
 #include <exception>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "common/runtime/bus.hpp"
 #include "common/runtime/config.hpp"
@@ -26,6 +29,22 @@ void AddCommonOptions(CLI::App& app, CommonOptions* o) {
       ->check(CLI::Range(1, 1000000));
   app.add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority 1..99 (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
+  app.add_option("--phase-us", o->phase_us,
+                 "start the timer loop's cycles this many microseconds after whole multiples of its "
+                 "period on the monotonic clock, so that processes on one host keep a fixed phase to "
+                 "each other (default: cycles count from the start; input-clocked loops ignore it)")
+      ->check(CLI::Range(0.0, 1e6));
+}
+
+double LoopPhaseSeconds(const CommonOptions& options, double period_s) {
+  if (options.phase_us < 0) return -1;
+  const double phase_s = options.phase_us * 1e-6;
+  if (!(phase_s < period_s)) {
+    throw std::invalid_argument(fmt::format(
+        "--phase-us {} is not less than the loop period ({} us); give a phase in [0, {})",
+        options.phase_us, period_s * 1e6, period_s * 1e6));
+  }
+  return phase_s;
 }
 
 int RunMain(CLI::App& app, int argc, char** argv, CommonOptions* o,
@@ -58,6 +77,7 @@ LoopStats RunControlLoop(const CommonOptions& options, double rate_hz,
   config.max_consecutive_overruns = options.max_overruns;
   config.trigger = trigger;
   config.dispatch = dispatch;
+  config.phase_s = LoopPhaseSeconds(options, config.period_s);
   PeriodicLoop loop(config);
   loop.Run([&](const LoopTick& tick) {
     cycle(tick, loop.RecentStats());

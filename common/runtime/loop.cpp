@@ -143,8 +143,14 @@ bool LoopTrigger::WaitUntil(double deadline_s) {
   return notified;
 }
 
+double NextPhaseSlot(double now_s, double period_s, double phase_s) {
+  const double slot = std::ceil((now_s - phase_s) / period_s) * period_s + phase_s;
+  return slot < now_s ? slot + period_s : slot;  // rounding
+}
+
 PeriodicLoop::PeriodicLoop(LoopConfig config) : config_(config) {
   if (!(config_.period_s > 0)) config_.period_s = 0.001;
+  if (!(config_.phase_s < config_.period_s)) config_.phase_s = std::fmod(config_.phase_s, config_.period_s);
   const size_t w = static_cast<size_t>(std::max(10, config_.stats_window));
   periods_.assign(w, 0.0);
   computes_.assign(w, 0.0);
@@ -209,6 +215,10 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
   stats_.realtime = TryEnableRealtime(config_.rt_priority, config_.lock_memory);
   const double period = config_.period_s;
   double deadline = MonotonicSeconds();
+  if (config_.phase_s >= 0 && config_.trigger == nullptr) {
+    deadline = NextPhaseSlot(deadline, period, config_.phase_s);
+    SleepUntil(deadline);
+  }
   double last_wake = deadline - period;
   LoopTick tick;
   bool dispatch_error_logged = false;
@@ -220,6 +230,7 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
     }
     const double wake = MonotonicSeconds();
     tick.now_s = wake;
+    tick.scheduled_s = config_.trigger != nullptr ? wake : deadline;
     tick.dt_s = wake - last_wake;
     last_wake = wake;
     if (!body(tick)) break;

@@ -63,6 +63,14 @@ struct LoopConfig {
   // at most one period after the arrival. Not owned. Ignored when trigger is set (a trigger with
   // a pump dispatches while it waits).
   Bus* dispatch = nullptr;
+  // Phase of a timer-clocked loop's slots on CLOCK_MONOTONIC: < 0, the slots count from the start
+  // (their phase to another process' loop is then random per start); in [0, period_s), every slot
+  // is at a whole multiple of period_s plus phase_s. Processes on one host then keep a fixed phase
+  // to each other, like the sync shift of a fieldbus' distributed clocks: the loopback stack puts
+  // tp-remote-sim's physics step after the arm commands of the master's sensor sample have come
+  // (BENCHMARKS.md, "Phase-locked clocks"). Between hosts the clocks differ and the phase drifts.
+  // Ignored by input-clocked loops (their input sets the phase).
+  double phase_s = -1;
 };
 
 struct LoopStats {
@@ -82,6 +90,7 @@ struct LoopTick {
   int64_t cycle = 0;
   double now_s = 0;       // monotonic time at wake-up
   double dt_s = 0;        // time since the previous wake-up (period_s on the first cycle)
+  double scheduled_s = 0; // the slot this cycle was due at (timer loops; input-clocked: now_s)
 };
 
 class PeriodicLoop {
@@ -127,6 +136,10 @@ class FixedStepClock {
   int max_;
   int64_t taken_ = 0, behind_ = 0;
 };
+
+// The first time at or after now_s that is a whole multiple of period_s plus phase_s (phase_s in
+// [0, period_s)).
+double NextPhaseSlot(double now_s, double period_s, double phase_s);
 
 // Installs SIGINT/SIGTERM handlers that set the process-wide stop flag.
 void InstallStopSignalHandlers();

@@ -16,11 +16,17 @@ vars:
   # SCHED_FIFO priority of every control loop and its bus thread (0: normal scheduling). On the real
   # system, on a PREEMPT_RT kernel: e.g. 80 (needs root, CAP_SYS_NICE or `ulimit -r`).
   RT_PRIORITY: "0"
+  # Phase of the 1 kHz clocks on this host (--phase-us, README "Clocking"): the operator's sensor
+  # samples at whole milliseconds of the monotonic clock, the remote physics steps this many us
+  # later, after the arm commands of that sample have come and early enough for the contact wrench
+  # to be back before the next sample (BENCHMARKS.md, "Phase-locked clocks").
+  MASTER_PHASE_US: "0"
+  REMOTE_PHASE_US: "500"
 processes:
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
     group: teleoperator
-    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
+    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --phase-us, "${REMOTE_PHASE_US}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     start_delay_s: 0.5
   - name: teleop-base
     group: teleoperator
@@ -47,5 +53,5 @@ processes:
     start_delay_s: 0.3
   - name: master-sim
     group: master
-    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
+    command: [tp-master-sim, --config, "${CONFIG}/master_sim.yaml", --phase-us, "${MASTER_PHASE_US}", --scenario, "${SCENARIO}", --exit-when-done, --max-duration, "${MAX_DURATION}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
     stop_stack_on_exit: true

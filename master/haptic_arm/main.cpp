@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     loop_config.rt_priority = common.rt_priority;
     loop_config.max_consecutive_overruns = common.max_overruns;
     loop_config.lock_memory = common.rt_priority > 0;
+    loop_config.phase_s = tp::LoopPhaseSeconds(common, loop_config.period_s);  // timer mode only
     // The loop thread dispatches the bus, no bus thread: sensor-clocked, while it waits for the
     // sample (LoopTrigger with a pump); timer-clocked, at each cycle (LoopConfig::dispatch).
     tp::LoopTrigger sensor_arrived(bus.get());  // subscribed after the device: its sample is stored first

@@ -55,15 +55,18 @@ int main(int argc, char** argv) {
     loop_config.rt_priority = options.rt_priority;
     loop_config.max_consecutive_overruns = options.max_overruns;
     loop_config.dispatch = bus.get();  // the loop thread dispatches the bus: no bus thread
+    loop_config.phase_s = tp::LoopPhaseSeconds(options, loop_config.period_s);
     tp::PeriodicLoop loop(loop_config);
     const double dt = loop_config.period_s;
     // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond
-    // max_catch_up_steps (the simulation then runs late, and says so).
-    tp::FixedStepClock clock(tp::MonotonicSeconds(), dt, config.max_catch_up_steps);
+    // max_catch_up_steps (the simulation then runs late, and says so). The steps are due at the
+    // loop's slots, from the first one.
+    std::optional<tp::FixedStepClock> clock;
     bool announced_done = false;
     loop.Run([&](const tp::LoopTick& tick) {
-      for (int i = clock.Take(tick.now_s); i > 0; --i) sim.Step(dt);
-      sim.Heartbeat(tick.now_s, &loop, clock.behind());
+      if (!clock) clock.emplace(tick.scheduled_s, dt, config.max_catch_up_steps);
+      for (int i = clock->Take(tick.now_s); i > 0; --i) sim.Step(dt);
+      sim.Heartbeat(tick.now_s, &loop, clock->behind());
       if (max_duration_s > 0 && sim.time() > max_duration_s) {
         // The operator could not finish (e.g. waits for handles held back by a dropped object):
         // end the run instead of waiting forever; the session's report tells what happened.

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
                  config.bodies.size(), config.output_rate_hz, bus->url());
     tp::LoopConfig loop_config = config.loop;
     loop_config.dispatch = bus.get();  // the loop thread dispatches the bus: no bus thread
+    loop_config.phase_s = tp::LoopPhaseSeconds(options, loop_config.period_s);
     tp::PeriodicLoop loop(loop_config);
     loop.Run([&](const tp::LoopTick& tick) {
       node.Drain(socket, tick.now_s);

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -240,6 +242,55 @@ TEST(FixedStepClock, OwesTheElapsedStepsAtMostTheCapAndGivesUpTheRest) {
   EXPECT_EQ(c.Take(10.0111), 1);     // on time again from there
   EXPECT_EQ(c.Take(10.0121), 1);
   EXPECT_EQ(c.behind(), 5);
+}
+
+// The slot arithmetic against integer truth: with period 2 ms and phase 0.3 ms the slots are the
+// times 2k + 0.3 ms; the next one at or after now, not more than a period later.
+TEST(NextPhaseSlot, IsTheFirstWholePeriodPlusThePhaseAtOrAfterNow) {
+  EXPECT_NEAR(NextPhaseSlot(100.0, 0.002, 0.0003), 100.0003, 1e-12);
+  EXPECT_NEAR(NextPhaseSlot(100.0004, 0.002, 0.0003), 100.0023, 1e-12);
+  EXPECT_NEAR(NextPhaseSlot(100.0003, 0.002, 0.0003), 100.0003, 1e-12);  // on a slot: that slot
+  EXPECT_NEAR(NextPhaseSlot(12345.6789, 0.001, 0.0), 12345.679, 1e-9);
+  for (double now = 5000.0; now < 5000.01; now += 0.000137) {
+    const double slot = NextPhaseSlot(now, 0.001, 0.0004);
+    EXPECT_GE(slot, now);
+    EXPECT_LT(slot - now, 0.001 + 1e-12);
+    const double k = (slot - 0.0004) / 0.001;
+    EXPECT_NEAR(k, std::round(k), 1e-6) << now;
+  }
+}
+
+// A timer loop with a phase has every slot at a whole period plus the phase on the monotonic clock
+// (that is what keeps two processes at a fixed phase), wakes at or after it, and keeps the grid
+// after an overrun (it skips slots, it does not shift them). Without a phase, the slots count from
+// the start.
+TEST(PeriodicLoop, APhaseFixesTheSlotsToWholePeriodsOfTheMonotonicClock) {
+  const double period = 0.002, phase = 0.0007;
+  PeriodicLoop loop({.period_s = period, .max_consecutive_overruns = 1 << 30, .phase_s = phase});
+  std::vector<LoopTick> ticks;
+  loop.Run([&](const LoopTick& t) {
+    ticks.push_back(t);
+    if (t.cycle == 5) std::this_thread::sleep_for(std::chrono::microseconds(4500));  // an overrun
+    return t.cycle < 19;
+  });
+  ASSERT_EQ(ticks.size(), 20u);
+  for (const LoopTick& t : ticks) {
+    const double k = (t.scheduled_s - phase) / period;
+    EXPECT_NEAR(k, std::round(k), 1e-6) << t.cycle;
+    EXPECT_GE(t.now_s, t.scheduled_s) << t.cycle;
+  }
+  EXPECT_GE(ticks[6].scheduled_s - ticks[5].scheduled_s, 3 * period - 1e-9);  // slots skipped
+  EXPECT_GE(loop.Stats().overruns, 1);
+
+  PeriodicLoop unphased({.period_s = period});
+  const double before = MonotonicSeconds();
+  LoopTick first;
+  unphased.Run([&](const LoopTick& t) {
+    first = t;
+    return false;
+  });
+  EXPECT_GE(first.scheduled_s, before);  // the first slot is the start itself
+  EXPECT_LE(first.scheduled_s, first.now_s);
 }
 
 }  // namespace
