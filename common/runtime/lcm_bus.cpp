@@ -1,12 +1,19 @@
 // The real bus: LCM (udpm multicast, or any URL LCM supports).
+#include <arpa/inet.h>
+#include <errno.h>
+#include <netinet/in.h>
 #include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <regex>
+#include <spdlog/spdlog.h>
 #include <stdexcept>
 #include <thread>
 #include <lcm/lcm-cpp.hpp>
@@ -34,7 +41,26 @@ const std::vector<std::string>& LaneChannels() {
 
 namespace {
 
-class LcmBus final : public Bus {
+// A channel name rather than a pattern (letters, digits, _ - /).
+bool IsLiteralChannel(const std::string& regex) {
+  for (char c : regex) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '/')) return false;
+  }
+  return !regex.empty();
+}
+
+// What LanedBus needs of the buses it is made of: the descriptor to poll and a bounded drain.
+class BusPart : public Bus {
+ public:
+  // The descriptor that becomes readable when a message is waiting (call it only on a part that
+  // has a subscription).
+  virtual int Fileno() = 0;
+  // Dispatches what is already waiting without blocking, a bounded batch. Returns the count, -1
+  // on an error.
+  virtual int Drain() = 0;
+};
+
+class LcmBus final : public BusPart {
  public:
   explicit LcmBus(const std::string& url) : url_(url), lcm_(url) {
     if (!lcm_.good()) {
@@ -85,12 +111,12 @@ class LcmBus final : public Bus {
   }
   // The descriptor that becomes readable when a message is queued (sets up LCM's receive side:
   // call it only on a bus that subscribes).
-  int Fileno() { return lcm_.getFileno(); }
+  int Fileno() override { return lcm_.getFileno(); }
   // Dispatches what is already queued without blocking, at most kMaxDrain messages (a control
   // loop that dispatches its own bus between cycles is then held up by at most that many under a
   // flood; a bus thread just calls again). Returns the count, -1 on an error.
   static constexpr int kMaxDrain = 64;
-  int Drain() {
+  int Drain() override {
     pollfd pfd{Fileno(), POLLIN, 0};
     int n = 0;
     do {
@@ -123,6 +149,231 @@ class LcmBus final : public Bus {
   std::recursive_mutex dispatch_mutex_;
   std::map<int, Entry> subs_;
   int next_id_ = 1;
+};
+
+// One lane, received without LCM's receive thread. LCM's udpm provider reads every datagram on a
+// thread of its own and hands it over through a pipe, so each message wakes two threads of the
+// receiving process (its receive thread, then the one that dispatches). A lane is one multicast
+// group and port that carries a single high-rate stream, so this part opens that socket itself
+// and reads it on the thread that calls Drain() (a control loop's own, README "Lanes"): an
+// input-clocked loop is woken once per message, a timer-clocked one not at all (it reads what
+// queued in the kernel at the start of its cycle). The datagrams are LCM's own (the UDP multicast
+// protocol of LCM: "LC02" short messages, "LC03" fragments of longer ones, reassembled here), so
+// lcm-spy, lcm-logger and any LCM program on the lane's port still interoperate; publishing goes
+// through LCM unchanged.
+class UdpmLane final : public BusPart {
+ public:
+  UdpmLane(std::string url, std::string group, int port)
+      : url_(std::move(url)), group_(std::move(group)), port_(port), lcm_(url_) {
+    if (!lcm_.good()) throw std::runtime_error(LcmBus::FixHint("cannot open LCM on " + url_));
+    buffer_.resize(kMaxDatagram);
+  }
+  ~UdpmLane() override {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool Publish(const std::string& channel, const void* data, int size) override {
+    return lcm_.publish(channel, data, static_cast<unsigned>(size)) == 0;
+  }
+  int Subscribe(const std::string& regex, RawHandler handler) override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
+    if (fd_ < 0) Open();
+    Sub sub;
+    sub.literal = IsLiteralChannel(regex);
+    sub.name = regex;
+    if (!sub.literal) sub.re = std::regex(regex, std::regex::extended);
+    sub.handler = std::move(handler);
+    if (subs_.empty()) DiscardQueued();  // what queued while nobody listened is stale
+    const int id = next_id_++;
+    subs_.emplace(id, std::move(sub));
+    return id;
+  }
+  void Unsubscribe(int id) override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
+    subs_.erase(id);  // the socket stays open (a descriptor being polled is never closed)
+  }
+  int Handle(int timeout_ms) override {
+    const int fd = Fileno();
+    if (fd < 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::min(timeout_ms, 10)));
+      return 0;
+    }
+    pollfd pfd{fd, POLLIN, 0};
+    const int r = poll(&pfd, 1, timeout_ms);
+    if (r < 0) return errno == EINTR ? 0 : -1;
+    return r == 0 ? 0 : Drain();
+  }
+  int Fileno() override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
+    return fd_;
+  }
+  // Reads at most kMaxDrain datagrams that are already waiting and dispatches every complete
+  // message among them.
+  int Drain() override {
+    std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
+    if (fd_ < 0) return 0;
+    int messages = 0;
+    for (int k = 0; k < kMaxDrain; ++k) {
+      sockaddr_in from{};
+      socklen_t from_len = sizeof(from);
+      const ssize_t n = ::recvfrom(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT,
+                                   reinterpret_cast<sockaddr*>(&from), &from_len);
+      if (n < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+        if (errno == EINTR) continue;
+        return messages > 0 ? messages : -1;
+      }
+      messages += Datagram(buffer_.data(), static_cast<size_t>(n), from, MonotonicSeconds());
+    }
+    return messages;
+  }
+  std::string url() const override { return url_; }
+  // Datagrams that were not LCM messages (bad magic, no channel name, inconsistent fragments).
+  int64_t rejected() const { return rejected_; }
+
+ private:
+  static constexpr size_t kMaxDatagram = 65536;
+  static constexpr uint32_t kMagicShort = 0x4c433032;  // "LC02"
+  static constexpr uint32_t kMagicLong = 0x4c433033;   // "LC03"
+  static constexpr size_t kMaxChannel = 63;            // LCM_MAX_CHANNEL_NAME_LENGTH
+  static constexpr uint32_t kMaxMessage = 4u << 20;    // a lane carries small fixed-size messages
+  static constexpr int kMaxDrain = 64;
+
+  struct Sub {
+    bool literal = false;
+    std::string name;
+    std::regex re;
+    RawHandler handler;
+  };
+  // A long message being put together from its fragments (one at a time per lane: a lane has one
+  // publisher; a fragment of another message from anywhere starts over).
+  struct Partial {
+    bool active = false;
+    uint32_t seqno = 0, size = 0;
+    uint16_t fragments = 0, received = 0;
+    in_addr_t addr = 0;
+    in_port_t port = 0;
+    std::string channel;
+    std::vector<uint8_t> data;
+    std::vector<bool> have;
+  };
+
+  static uint32_t U32(const uint8_t* p) {
+    return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+  }
+  static uint16_t U16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
+
+  // Like LCM's udpm receive side: the port shared with every other process on this host
+  // (SO_REUSEADDR/SO_REUSEPORT), bound to any address, joined to the group.
+  void Open() {
+    in_addr group{};
+    if (inet_pton(AF_INET, group_.c_str(), &group) != 1) {
+      throw std::invalid_argument("LCM URL " + url_ + ": '" + group_ + "' is not an IPv4 multicast address");
+    }
+    const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) throw std::runtime_error(LcmBus::FixHint("cannot open a UDP socket for " + url_));
+    const int one = 1;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+    setsockopt(fd, SOL_SOCKET, SO_REUSEPORT, &one, sizeof(one));
+    // Room for a stall of the reading thread: about 0.5 s of a 1 kHz stream of 1 kB messages.
+    // The kernel caps it at net.core.rmem_max.
+    const int rcvbuf = 1 << 20;
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+    addr.sin_port = htons(static_cast<uint16_t>(port_));
+    ip_mreq mreq{};
+    mreq.imr_multiaddr = group;
+    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0 ||
+        setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof(mreq)) != 0) {
+      const std::string why = strerror(errno);
+      ::close(fd);
+      throw std::runtime_error(LcmBus::FixHint("cannot listen on " + url_ + " (" + why + ")"));
+    }
+    fd_ = fd;
+  }
+  void DiscardQueued() {
+    while (::recv(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT) >= 0) {
+    }
+    partial_.active = false;
+  }
+  void Reject(const char* why) {
+    if (rejected_++ == 0) {
+      spdlog::warn("{}: ignored a datagram that is not an LCM message ({}); further ones are "
+                   "ignored silently", url_, why);
+    }
+  }
+  // One datagram; returns the number of messages it completed (0 or 1).
+  int Datagram(const uint8_t* p, size_t n, const sockaddr_in& from, double t) {
+    if (n < 8) return Reject("shorter than a header"), 0;
+    const uint32_t magic = U32(p);
+    const uint32_t seqno = U32(p + 4);
+    if (magic == kMagicShort) {
+      const uint8_t* name = p + 8;
+      const size_t room = std::min(n - 8, kMaxChannel + 1);
+      const void* nul = std::memchr(name, 0, room);
+      if (nul == nullptr) return Reject("no channel name"), 0;
+      const size_t len = static_cast<const uint8_t*>(nul) - name;
+      channel_.assign(reinterpret_cast<const char*>(name), len);
+      Deliver(channel_, name + len + 1, static_cast<int>(n - 8 - len - 1), t);
+      return 1;
+    }
+    if (magic != kMagicLong) return Reject("bad magic"), 0;
+    if (n < 20) return Reject("fragment shorter than its header"), 0;
+    const uint32_t size = U32(p + 8), offset = U32(p + 12);
+    const uint16_t index = U16(p + 16), count = U16(p + 18);
+    if (size > kMaxMessage || count == 0 || index >= count) return Reject("fragment header out of range"), 0;
+    Partial& m = partial_;
+    if (!m.active || m.seqno != seqno || m.addr != from.sin_addr.s_addr || m.port != from.sin_port ||
+        m.size != size || m.fragments != count) {
+      m.active = true;
+      m.seqno = seqno;
+      m.addr = from.sin_addr.s_addr;
+      m.port = from.sin_port;
+      m.size = size;
+      m.fragments = count;
+      m.received = 0;
+      m.channel.clear();
+      m.data.assign(size, 0);
+      m.have.assign(count, false);
+    }
+    const uint8_t* body = p + 20;
+    size_t body_n = n - 20;
+    if (index == 0) {
+      const void* nul = std::memchr(body, 0, std::min(body_n, kMaxChannel + 1));
+      if (nul == nullptr) return m.active = false, Reject("first fragment without a channel name"), 0;
+      const size_t len = static_cast<const uint8_t*>(nul) - body;
+      m.channel.assign(reinterpret_cast<const char*>(body), len);
+      body += len + 1;
+      body_n -= len + 1;
+    }
+    if (offset > size || body_n > size - offset) return m.active = false, Reject("fragment beyond the message"), 0;
+    if (m.have[index]) return 0;  // a duplicate
+    std::memcpy(m.data.data() + offset, body, body_n);
+    m.have[index] = true;
+    if (++m.received < m.fragments) return 0;
+    m.active = false;
+    Deliver(m.channel, m.data.data(), static_cast<int>(m.size), t);
+    return 1;
+  }
+  void Deliver(const std::string& channel, const void* data, int size, double t) {
+    for (auto& [id, sub] : subs_) {
+      if (sub.literal ? sub.name == channel : std::regex_match(channel, sub.re)) sub.handler(channel, data, size, t);
+    }
+  }
+
+  std::string url_, group_;
+  int port_;
+  lcm::LCM lcm_;  // publishing only: its receive side is never opened
+  int fd_ = -1;
+  std::recursive_mutex dispatch_mutex_;  // held while handlers run and while subs_ changes
+  std::map<int, Sub> subs_;
+  int next_id_ = 1;
+  std::vector<uint8_t> buffer_;
+  std::string channel_;
+  Partial partial_;
+  int64_t rejected_ = 0;
 };
 
 void SelfTest(Bus& bus) {
@@ -211,13 +462,6 @@ ParsedUrl ParseUrl(const std::string& url) {
   return p;
 }
 
-bool IsLiteralChannel(const std::string& regex) {
-  for (char c : regex) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '/')) return false;
-  }
-  return !regex.empty();
-}
-
 // Lanes: each high-rate point-to-point stream on a multicast port of its own, so the kernel hands
 // a packet only to the processes that subscribed to it (on one shared port every process wakes
 // for every packet of the stack and throws most away). Channel i of LaneChannels() travels on
@@ -232,13 +476,14 @@ class LanedBus final : public Bus {
       const std::string lane_url = "udpm://" + parsed.address + ":" +
                                    std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
                                    (parsed.options.empty() ? "" : "?" + parsed.options);
-      lanes_.push_back(std::make_unique<LcmBus>(lane_url));
+      lanes_.push_back(std::make_unique<UdpmLane>(lane_url, parsed.address,
+                                                  parsed.port + 1000 * static_cast<int>(i + 1)));
       lane_of_[LaneChannels()[i]] = lanes_.back().get();
     }
   }
   ~LanedBus() override {
     // Unsubscribe before the buses go (each waits for its running handler).
-    std::map<int, std::vector<std::pair<LcmBus*, int>>> subs;
+    std::map<int, std::vector<std::pair<BusPart*, int>>> subs;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       subs.swap(subs_);
@@ -252,7 +497,7 @@ class LanedBus final : public Bus {
     return (it == lane_of_.end() ? base_.get() : it->second)->Publish(channel, data, size);
   }
   int Subscribe(const std::string& regex, RawHandler handler) override {
-    std::vector<LcmBus*> targets;
+    std::vector<BusPart*> targets;
     if (IsLiteralChannel(regex)) {
       auto it = lane_of_.find(regex);
       targets.push_back(it == lane_of_.end() ? base_.get() : it->second);
@@ -271,8 +516,8 @@ class LanedBus final : public Bus {
       }
     }
     auto shared = std::make_shared<RawHandler>(std::move(handler));
-    std::vector<std::pair<LcmBus*, int>> parts;
-    for (LcmBus* bus : targets) {
+    std::vector<std::pair<BusPart*, int>> parts;
+    for (BusPart* bus : targets) {
       parts.emplace_back(bus, bus->Subscribe(regex, [shared](const std::string& c, const void* d,
                                                              int n, double t) { (*shared)(c, d, n, t); }));
     }
@@ -283,7 +528,7 @@ class LanedBus final : public Bus {
     return id;
   }
   void Unsubscribe(int id) override {
-    std::vector<std::pair<LcmBus*, int>> parts;
+    std::vector<std::pair<BusPart*, int>> parts;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = subs_.find(id);
@@ -297,7 +542,7 @@ class LanedBus final : public Bus {
   // Called from one thread (the bus thread): the scratch vectors are reused, no allocation once
   // they have grown to the number of lanes.
   int Handle(int timeout_ms) override {
-    std::vector<LcmBus*>& active = active_scratch_;
+    std::vector<BusPart*>& active = active_scratch_;
     active.clear();
     {
       // Only buses with a listener: asking the others for a descriptor would make LCM open
@@ -313,7 +558,7 @@ class LanedBus final : public Bus {
     }
     std::vector<pollfd>& fds = fds_scratch_;
     fds.clear();
-    for (LcmBus* bus : active) fds.push_back(pollfd{bus->Fileno(), POLLIN, 0});
+    for (BusPart* bus : active) fds.push_back(pollfd{bus->Fileno(), POLLIN, 0});
     const int r = poll(fds.data(), fds.size(), timeout_ms);
     if (r < 0) return -1;
     int n = 0;
@@ -330,13 +575,13 @@ class LanedBus final : public Bus {
  private:
   std::string url_;
   std::unique_ptr<LcmBus> base_;
-  std::vector<std::unique_ptr<LcmBus>> lanes_;
-  std::map<std::string, LcmBus*> lane_of_;
+  std::vector<std::unique_ptr<UdpmLane>> lanes_;
+  std::map<std::string, BusPart*> lane_of_;
   std::mutex mutex_;
-  std::map<int, std::vector<std::pair<LcmBus*, int>>> subs_;
-  std::map<LcmBus*, int> listeners_;
+  std::map<int, std::vector<std::pair<BusPart*, int>>> subs_;
+  std::map<BusPart*, int> listeners_;
   int next_id_ = 1;
-  std::vector<LcmBus*> active_scratch_;  // Handle() only
+  std::vector<BusPart*> active_scratch_;  // Handle() only
   std::vector<pollfd> fds_scratch_;      // Handle() only
 };
 

@@ -1,11 +1,19 @@
+#include <arpa/inet.h>
+#include <dirent.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/clock.hpp"
 #include "common/runtime/messages.hpp"
 #include "tp/estop_t.hpp"
 #include "tp/wrench_t.hpp"
@@ -320,6 +328,116 @@ TEST(LcmBus, LanesRefuseAMalformedPatternWithAClearMessage) {
 TEST(LcmBus, LanedUnsubscribeWaitsForTheRunningCallback) {
   auto bus = MakeLcmBus("udpm://239.255.76.67:7714?ttl=0&lanes=1");
   UnsubscribeWaitsForTheRunningCallback(*bus, "REMOTE_LEFT_WRENCH");
+}
+
+// The lane of HAPTIC_LEFT_SENSOR for base port `base_port`.
+int LanePort(int base_port, const std::string& channel) {
+  const auto& lanes = LaneChannels();
+  return base_port + 1000 * static_cast<int>(std::find(lanes.begin(), lanes.end(), channel) - lanes.begin() + 1);
+}
+
+int ThreadCount() {
+  int n = 0;
+  DIR* d = opendir("/proc/self/task");
+  while (dirent* e = readdir(d)) n += e->d_name[0] != '.';
+  closedir(d);
+  return n;
+}
+
+// Dispatches `bus` on this thread until `done` or 5 s.
+template <typename Done>
+void HandleUntil(Bus& bus, Done done) {
+  const double deadline = MonotonicSeconds() + 5.0;
+  while (!done() && MonotonicSeconds() < deadline) bus.Handle(10);
+}
+
+// A lane is read on the dispatching thread itself: subscribing to a lane channel and receiving on
+// it starts no thread (LCM's udpm provider would start its receive thread), and what any plain
+// LCM program publishes on the lane's port arrives byte for byte: a short message and one of
+// 20 kB, which LCM sends in fragments ("LC03") that the lane puts back together.
+TEST(LcmBus, ALaneIsReadOnTheDispatchingThreadAndSpeaksLcmsOwnDatagrams) {
+  const int base_port = 7717;
+  const std::string channel = "HAPTIC_LEFT_SENSOR";
+  auto laned = MakeLcmBus("udpm://239.255.76.67:" + std::to_string(base_port) + "?ttl=0&lanes=1", false);
+  const int threads_before = ThreadCount();
+  std::vector<std::vector<uint8_t>> got;
+  laned->Subscribe(channel, [&](const std::string& c, const void* d, int n, double) {
+    EXPECT_EQ(c, channel);
+    got.emplace_back(static_cast<const uint8_t*>(d), static_cast<const uint8_t*>(d) + n);
+  });
+  auto plain = MakeLcmBus("udpm://239.255.76.67:" + std::to_string(LanePort(base_port, channel)) + "?ttl=0", false);
+  std::vector<uint8_t> small(100), large(20000);
+  for (size_t i = 0; i < small.size(); ++i) small[i] = static_cast<uint8_t>(i * 7);
+  for (size_t i = 0; i < large.size(); ++i) large[i] = static_cast<uint8_t>(i * 13 + i / 256);
+  bool small_ok = false, large_ok = false;
+  const double deadline = MonotonicSeconds() + 5.0;
+  while (!(small_ok && large_ok) && MonotonicSeconds() < deadline) {
+    ASSERT_TRUE(plain->Publish(channel, small.data(), static_cast<int>(small.size())));
+    ASSERT_TRUE(plain->Publish(channel, large.data(), static_cast<int>(large.size())));
+    laned->Handle(20);
+    for (const auto& m : got) {
+      small_ok = small_ok || m == small;
+      large_ok = large_ok || m == large;
+      EXPECT_TRUE(m == small || m == large) << "a message of " << m.size() << " bytes that was never sent";
+    }
+    got.clear();
+  }
+  EXPECT_TRUE(small_ok);
+  EXPECT_TRUE(large_ok) << "a fragmented message did not arrive whole";
+  EXPECT_EQ(ThreadCount(), threads_before) << "receiving on a lane started a thread";
+}
+
+// Datagrams on a lane's port that are not LCM messages (bad magic, too short, no channel name,
+// fragments out of range or of a message that never completes) are dropped without a crash and
+// without delivering anything; the next proper message still arrives.
+TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
+  const int base_port = 7718;
+  const std::string channel = "REMOTE_LEFT_WRENCH";
+  const int port = LanePort(base_port, channel);
+  auto laned = MakeLcmBus("udpm://239.255.76.67:" + std::to_string(base_port) + "?ttl=0&lanes=1", false);
+  std::vector<std::vector<uint8_t>> got;
+  laned->Subscribe(".*", [&](const std::string&, const void* d, int n, double) {
+    got.emplace_back(static_cast<const uint8_t*>(d), static_cast<const uint8_t*>(d) + n);
+  });
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  const unsigned char ttl = 0, loop = 1;
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof(ttl));
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof(loop));
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<uint16_t>(port));
+  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
+  auto send = [&](std::vector<uint8_t> bytes) {
+    sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof(to));
+  };
+  const std::vector<uint8_t> name(channel.begin(), channel.end());
+  std::vector<uint8_t> no_nul = {'L', 'C', '0', '2', 0, 0, 0, 1};
+  no_nul.insert(no_nul.end(), 80, 'A');  // a "channel name" longer than LCM allows, never ended
+  // LC03: seqno 2, size 10, offset 0, fragment 5 of 2 (index out of range)
+  const std::vector<uint8_t> bad_index = {'L', 'C', '0', '3', 0, 0, 0, 2, 0, 0, 0, 10, 0, 0, 0, 0, 0, 5, 0, 2};
+  // LC03: seqno 3, size 4, fragment 1 of 2 at offset 2 with 8 bytes (beyond the message)
+  std::vector<uint8_t> beyond = {'L', 'C', '0', '3', 0, 0, 0, 3, 0, 0, 0, 4, 0, 0, 0, 2, 0, 1, 0, 2};
+  beyond.insert(beyond.end(), 8, 9);
+  // LC03: seqno 4, size 4, fragment 1 of 2 (the first never comes)
+  std::vector<uint8_t> orphan = {'L', 'C', '0', '3', 0, 0, 0, 4, 0, 0, 0, 4, 0, 0, 0, 0, 0, 1, 0, 2, 1, 2, 3, 4};
+  for (int i = 0; i < 3; ++i) {
+    send({1, 2, 3});
+    send({'X', 'X', 'X', 'X', 0, 0, 0, 1, 'A', 0, 5});
+    send(no_nul);
+    send(bad_index);
+    send(beyond);
+    send(orphan);
+  }
+  std::vector<uint8_t> good = {'L', 'C', '0', '2', 0, 0, 0, 9};
+  good.insert(good.end(), name.begin(), name.end());
+  good.push_back(0);
+  good.insert(good.end(), {42, 43, 44});
+  send(good);
+  HandleUntil(*laned, [&] { return !got.empty(); });
+  close(fd);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], (std::vector<uint8_t>{42, 43, 44}));
 }
 
 }  // namespace
