@@ -105,7 +105,7 @@ class LcmBus final : public BusPart {
   int Handle(int timeout_ms) override {
     pollfd pfd{Fileno(), POLLIN, 0};
     const int r = poll(&pfd, 1, timeout_ms);
-    if (r < 0) return -1;
+    if (r < 0) return errno == EINTR ? 0 : -1;  // a signal (e.g. the stop request) is no error
     if (r == 0) return 0;
     return Drain();
   }
@@ -235,7 +235,10 @@ class UdpmLane final : public BusPart {
   static constexpr uint32_t kMagicShort = 0x4c433032;  // "LC02"
   static constexpr uint32_t kMagicLong = 0x4c433033;   // "LC03"
   static constexpr size_t kMaxChannel = 63;            // LCM_MAX_CHANNEL_NAME_LENGTH
-  static constexpr uint32_t kMaxMessage = 4u << 20;    // a lane carries small fixed-size messages
+  // A lane carries small fixed-size messages (at most about 1 kB); these bounds keep what a forged
+  // fragment can cost the control loop that reads the lane small.
+  static constexpr uint32_t kMaxMessage = 256u << 10;
+  static constexpr uint16_t kMaxFragments = 256;
   static constexpr int kMaxDrain = 64;
 
   struct Sub {
@@ -248,7 +251,7 @@ class UdpmLane final : public BusPart {
   // publisher; a fragment of another message from anywhere starts over).
   struct Partial {
     bool active = false;
-    uint32_t seqno = 0, size = 0;
+    uint32_t seqno = 0, size = 0, bytes = 0;
     uint16_t fragments = 0, received = 0;
     in_addr_t addr = 0;
     in_port_t port = 0;
@@ -323,7 +326,9 @@ class UdpmLane final : public BusPart {
     if (n < 20) return Reject("fragment shorter than its header"), 0;
     const uint32_t size = U32(p + 8), offset = U32(p + 12);
     const uint16_t index = U16(p + 16), count = U16(p + 18);
-    if (size > kMaxMessage || count == 0 || index >= count) return Reject("fragment header out of range"), 0;
+    if (size > kMaxMessage || count == 0 || count > kMaxFragments || index >= count) {
+      return Reject("fragment header out of range"), 0;
+    }
     Partial& m = partial_;
     if (!m.active || m.seqno != seqno || m.addr != from.sin_addr.s_addr || m.port != from.sin_port ||
         m.size != size || m.fragments != count) {
@@ -334,8 +339,9 @@ class UdpmLane final : public BusPart {
       m.size = size;
       m.fragments = count;
       m.received = 0;
+      m.bytes = 0;
       m.channel.clear();
-      m.data.assign(size, 0);
+      if (m.data.size() < size) m.data.resize(size);  // grows once; no clearing per message
       m.have.assign(count, false);
     }
     const uint8_t* body = p + 20;
@@ -352,8 +358,10 @@ class UdpmLane final : public BusPart {
     if (m.have[index]) return 0;  // a duplicate
     std::memcpy(m.data.data() + offset, body, body_n);
     m.have[index] = true;
+    m.bytes += static_cast<uint32_t>(body_n);
     if (++m.received < m.fragments) return 0;
     m.active = false;
+    if (m.bytes != m.size) return Reject("fragments that do not add up to the message"), 0;
     Deliver(m.channel, m.data.data(), static_cast<int>(m.size), t);
     return 1;
   }
@@ -560,7 +568,7 @@ class LanedBus final : public Bus {
     fds.clear();
     for (BusPart* bus : active) fds.push_back(pollfd{bus->Fileno(), POLLIN, 0});
     const int r = poll(fds.data(), fds.size(), timeout_ms);
-    if (r < 0) return -1;
+    if (r < 0) return errno == EINTR ? 0 : -1;  // a signal (e.g. the stop request) is no error
     int n = 0;
     for (size_t i = 0; i < fds.size(); ++i) {
       if ((fds[i].revents & POLLIN) == 0) continue;

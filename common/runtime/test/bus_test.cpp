@@ -2,6 +2,8 @@
 #include <dirent.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -388,7 +390,7 @@ TEST(LcmBus, ALaneIsReadOnTheDispatchingThreadAndSpeaksLcmsOwnDatagrams) {
 }
 
 // Datagrams on a lane's port that are not LCM messages (bad magic, too short, no channel name,
-// fragments out of range or of a message that never completes) are dropped without a crash and
+// fragments out of range, of a message that never completes or that do not add up to it) are dropped without a crash and
 // without delivering anything; the next proper message still arrives.
 TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   const int base_port = 7718;
@@ -421,7 +423,14 @@ TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   beyond.insert(beyond.end(), 8, 9);
   // LC03: seqno 4, size 4, fragment 1 of 2 (the first never comes)
   std::vector<uint8_t> orphan = {'L', 'C', '0', '3', 0, 0, 0, 4, 0, 0, 0, 4, 0, 0, 0, 0, 0, 1, 0, 2, 1, 2, 3, 4};
+  // LC03: seqno 5, size 6, two fragments of 2 and 1 bytes (they do not add up to 6)
+  std::vector<uint8_t> gap0 = {'L', 'C', '0', '3', 0, 0, 0, 5, 0, 0, 0, 6, 0, 0, 0, 0, 0, 0, 0, 2};
+  gap0.insert(gap0.end(), name.begin(), name.end());
+  gap0.insert(gap0.end(), {0, 7, 7});
+  const std::vector<uint8_t> gap1 = {'L', 'C', '0', '3', 0, 0, 0, 5, 0, 0, 0, 6, 0, 0, 0, 4, 0, 1, 0, 2, 8};
   for (int i = 0; i < 3; ++i) {
+    send(gap0);
+    send(gap1);
     send({1, 2, 3});
     send({'X', 'X', 'X', 'X', 0, 0, 0, 1, 'A', 0, 5});
     send(no_nul);
@@ -438,6 +447,34 @@ TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   close(fd);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0], (std::vector<uint8_t>{42, 43, 44}));
+}
+
+extern "C" void IgnoreSignal(int) {}
+
+// A signal that interrupts the wait (the stop request of a process, SIGTERM) is not a transport
+// error: Handle returns 0 as on a timeout, on one port and on lanes, so a loop that dispatches its
+// own bus does not log that its inputs will go stale while it stops.
+TEST(LcmBus, ASignalDuringTheWaitIsNoError) {
+  struct sigaction sa {}, old {};
+  sa.sa_handler = IgnoreSignal;
+  sigemptyset(&sa.sa_mask);
+  ASSERT_EQ(sigaction(SIGUSR1, &sa, &old), 0);
+  for (const std::string url : {"udpm://239.255.76.67:7719?ttl=0", "udpm://239.255.76.67:7719?ttl=0&lanes=1"}) {
+    auto bus = MakeLcmBus(url, false);
+    bus->Subscribe("REMOTE_LEFT_WRENCH", [](const std::string&, const void*, int, double) {});
+    bus->Subscribe("TP_TEST_QUIET", [](const std::string&, const void*, int, double) {});
+    const pthread_t self = pthread_self();
+    std::thread killer([self] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      pthread_kill(self, SIGUSR1);
+    });
+    const double start = MonotonicSeconds();
+    const int r = bus->Handle(3000);
+    killer.join();
+    EXPECT_EQ(r, 0) << url;
+    EXPECT_LT(MonotonicSeconds() - start, 2.9) << url << ": the signal did not end the wait";
+  }
+  sigaction(SIGUSR1, &old, nullptr);
 }
 
 }  // namespace
