@@ -41,7 +41,10 @@ std::string DefaultLcmUrl();
 // of its own (PORT + 1000 * (i + 1)) and the rest on PORT, so a process only receives the
 // high-rate streams it subscribes to. Every process of a stack must agree on it; upstream lcm-spy
 // and lcm-logger on PORT then see only the channels that are not on lanes (tp-spy and tp-log see
-// all). Throws std::invalid_argument naming the URL when the option is malformed. When self_test is true, checks that a message published on the
+// all). A lane is received without LCM's receive thread: the bus reads the lane's multicast
+// socket itself, on the thread that calls Handle(), and parses LCM's datagrams (short and
+// fragmented; publishing goes through LCM). Throws std::invalid_argument naming the URL when the
+// option is malformed. When self_test is true, checks that a message published on the
 // bus comes back (multicast loopback works) and throws std::runtime_error with one line that names
 // the URL and the commands that fix it when it does not.
 std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test = true);

@@ -21,7 +21,8 @@ class Bus;
 // dispatches that bus itself (Bus::Handle) until an input has arrived: the process then needs no
 // BusThread, and a message reaches the control cycle with one thread wake-up fewer (LCM's receive
 // thread -> the loop thread, instead of -> bus thread -> loop thread), which is most of what a hop
-// costs on a loaded machine (BENCHMARKS.md, "Fewer wake-ups"). Every subscription of the bus is
+// costs on a loaded machine (BENCHMARKS.md, "Fewer wake-ups"); on lanes, which are read without
+// LCM's receive thread, the message wakes the loop thread alone. Every subscription of the bus is
 // then dispatched on the loop thread, between cycles; a flood on another channel holds the cycle
 // up by at most one bounded batch (LcmBus dispatches at most 64 messages per lane per call).
 class LoopTrigger {
@@ -59,7 +60,7 @@ struct LoopConfig {
   // Timer-clocked loop whose own thread dispatches the bus: Handle(0) at the start of every cycle,
   // before the body, instead of a BusThread. The body sees the same latest samples it would have
   // read from the mailboxes (they are only read at the cycle anyway), but a message costs one
-  // wake-up (LCM's receive thread) instead of two, and receive times are those of the dispatch,
+  // wake-up (LCM's receive thread; none on a lane) instead of two, and receive times are those of the dispatch,
   // at most one period after the arrival. Not owned. Ignored when trigger is set (a trigger with
   // a pump dispatches while it waits).
   Bus* dispatch = nullptr;
