@@ -220,6 +220,11 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
     SleepUntil(deadline);
   }
   double last_wake = deadline - period;
+  // The slots are origin + slot * period, not a running sum of periods: a sum drifts by its
+  // rounding (about 1e-11 s a cycle at a monotonic time of 1e5 s, tens of µs an hour), and two
+  // phase-locked processes must keep their phase for as long as they run.
+  const double origin = deadline;
+  int64_t slot = 0;
   LoopTick tick;
   bool dispatch_error_logged = false;
   while (!stop_.load() && !StopRequested()) {
@@ -246,13 +251,13 @@ void PeriodicLoop::Run(const std::function<bool(const LoopTick&)>& body) {
       if (MonotonicSeconds() < earliest_s) SleepUntil(earliest_s);
       continue;
     }
-    deadline += period;
+    deadline = origin + static_cast<double>(++slot) * period;
     const bool overrun = done > deadline;
     Record(tick.dt_s, done - wake, overrun);
     if (overrun) {
       // Skip the missed slots instead of bursting to catch up.
-      const double behind = done - deadline;
-      deadline += std::ceil(behind / period) * period;
+      slot += static_cast<int64_t>(std::ceil((done - deadline) / period));
+      deadline = origin + static_cast<double>(slot) * period;
     }
     ++tick.cycle;
     SleepUntil(deadline);

@@ -274,12 +274,20 @@ TEST(PeriodicLoop, APhaseFixesTheSlotsToWholePeriodsOfTheMonotonicClock) {
     return t.cycle < 19;
   });
   ASSERT_EQ(ticks.size(), 20u);
+  // Rounding allowance: a few ulp of the monotonic time (it grows with the machine's uptime).
+  const double ulp = std::nextafter(ticks[0].scheduled_s, 1e300) - ticks[0].scheduled_s;
   for (const LoopTick& t : ticks) {
     const double k = (t.scheduled_s - phase) / period;
-    EXPECT_NEAR(k, std::round(k), 1e-6) << t.cycle;
+    EXPECT_NEAR(k, std::round(k), 16 * ulp / period) << t.cycle;
     EXPECT_GE(t.now_s, t.scheduled_s) << t.cycle;
   }
   EXPECT_GE(ticks[6].scheduled_s - ticks[5].scheduled_s, 3 * period - 1e-9);  // slots skipped
+  // Each slot is the first one plus a whole number of periods to a few ulp (20 cycles are too few
+  // to tell a running sum's drift from this; the formula in Run is what keeps it from growing).
+  for (const LoopTick& t : ticks) {
+    const double k = (t.scheduled_s - ticks[0].scheduled_s) / period;
+    EXPECT_NEAR(k, std::round(k), 4 * ulp / period) << t.cycle;
+  }
   EXPECT_GE(loop.Stats().overruns, 1);
 
   PeriodicLoop unphased({.period_s = period});
