@@ -47,6 +47,18 @@ void SleepUntil(double t_s) {
 FixedStepClock::FixedStepClock(double start_s, double dt_s, int max_per_cycle)
     : t0_(start_s), dt_(dt_s), max_(std::max(1, max_per_cycle)) {}
 
+FixedStepClock::FixedStepClock(double dt_s, int max_per_cycle) : FixedStepClock(0.0, dt_s, max_per_cycle) {
+  started_ = false;
+}
+
+int FixedStepClock::Take(const LoopTick& tick) {
+  if (!started_) {
+    t0_ = tick.scheduled_s;
+    started_ = true;
+  }
+  return Take(tick.now_s);
+}
+
 int FixedStepClock::Take(double now_s) {
   int64_t due = static_cast<int64_t>(std::floor((now_s - t0_) / dt_)) + 1 - taken_;
   if (due > max_) {

@@ -129,12 +129,17 @@ class PeriodicLoop {
 class FixedStepClock {
  public:
   FixedStepClock(double start_s, double dt_s, int max_per_cycle);
+  // Started by the loop that drives it: the first Take(tick) starts the clock at that tick's slot
+  // (LoopTick::scheduled_s), so the steps are due at the loop's slots.
+  FixedStepClock(double dt_s, int max_per_cycle);
   int Take(double now_s);
+  int Take(const LoopTick& tick);
   int64_t behind() const { return behind_; }  // steps given up so far
 
  private:
   double t0_, dt_;
   int max_;
+  bool started_ = true;
   int64_t taken_ = 0, behind_ = 0;
 };
 

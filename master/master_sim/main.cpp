@@ -61,12 +61,11 @@ int main(int argc, char** argv) {
     // Physics in fixed steps that follow the wall clock; a stall is not caught up beyond
     // max_catch_up_steps (the simulation then runs late, and says so). The steps are due at the
     // loop's slots, from the first one.
-    std::optional<tp::FixedStepClock> clock;
+    tp::FixedStepClock clock(dt, config.max_catch_up_steps);
     bool announced_done = false;
     loop.Run([&](const tp::LoopTick& tick) {
-      if (!clock) clock.emplace(tick.scheduled_s, dt, config.max_catch_up_steps);
-      for (int i = clock->Take(tick.now_s); i > 0; --i) sim.Step(dt);
-      sim.Heartbeat(tick.now_s, &loop, clock->behind());
+      for (int i = clock.Take(tick); i > 0; --i) sim.Step(dt);
+      sim.Heartbeat(tick.now_s, &loop, clock.behind());
       if (max_duration_s > 0 && sim.time() > max_duration_s) {
         // The operator could not finish (e.g. waits for handles held back by a dropped object):
         // end the run instead of waiting forever; the session's report tells what happened.

@@ -1,8 +1,6 @@
 // tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
 #include <spdlog/spdlog.h>
 
-#include <optional>
-
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
@@ -42,17 +40,16 @@ int main(int argc, char** argv) {
       // Physics in fixed steps that follow the wall clock (scaled by --speed): a late wake-up runs
       // the missed steps, at most physics.max_catch_up_steps; a longer stall is not caught up (the
       // simulation then runs late, and says so at the end). The steps are due at the loop's slots.
-      std::optional<tp::FixedStepClock> clock;
+      tp::FixedStepClock clock(lc.period_s, config.max_catch_up_steps);
       // RecentStats, not Stats: computed every cycle the percentiles took a fifth of the CPU.
       loop.Run([&](const tp::LoopTick& tick) {
-        if (!clock) clock.emplace(tick.scheduled_s, lc.period_s, config.max_catch_up_steps);
-        node.Step(tick.now_s, loop.RecentStats(), clock->Take(tick.now_s));
+        node.Step(tick.now_s, loop.RecentStats(), clock.Take(tick));
         return !done();
       });
-      if (clock && clock->behind() > 0) {
+      if (clock.behind() > 0) {
         spdlog::warn("tp-remote-sim: {} steps ({:.1f} s) behind real time were not caught up "
-                     "(more than {} due at one wake-up)", clock->behind(),
-                     clock->behind() * config.time_step_s, config.max_catch_up_steps);
+                     "(more than {} due at one wake-up)", clock.behind(),
+                     clock.behind() * config.time_step_s, config.max_catch_up_steps);
       }
     } else {
       while (!tp::StopRequested() && !done()) {

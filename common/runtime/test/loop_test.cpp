@@ -244,6 +244,21 @@ TEST(FixedStepClock, OwesTheElapsedStepsAtMostTheCapAndGivesUpTheRest) {
   EXPECT_EQ(c.behind(), 5);
 }
 
+// A clock started by its loop counts from the first tick's slot, not from when that tick woke: the
+// same steps as a clock constructed with the slot as its start.
+TEST(FixedStepClock, StartedByTheFirstTickCountsFromItsSlot) {
+  FixedStepClock by_tick(0.001, 2), by_start(10.0, 0.001, 2);
+  const double wakes[] = {10.0004, 10.0011, 10.00195, 10.0031, 10.0101, 10.0111};
+  for (const double now : wakes) {
+    LoopTick tick;
+    tick.now_s = now;
+    tick.scheduled_s = 10.0 + std::floor((now - 10.0) / 0.001) * 0.001;
+    EXPECT_EQ(by_tick.Take(tick), by_start.Take(now)) << now;
+  }
+  EXPECT_EQ(by_tick.behind(), by_start.behind());
+  EXPECT_EQ(by_tick.behind(), 5);
+}
+
 // The slot arithmetic against integer truth: with period 2 ms and phase 0.3 ms the slots are the
 // times 2k + 0.3 ms; the next one at or after now, not more than a period later.
 TEST(NextPhaseSlot, IsTheFirstWholePeriodPlusThePhaseAtOrAfterNow) {
