@@ -50,8 +50,16 @@ bool IsLiteralChannel(const std::string& regex) {
 }
 
 // What LanedBus needs of the buses it is made of: the descriptor to poll and a bounded drain.
+// Handle() on a part alone is the poll of that descriptor followed by a drain.
 class BusPart : public Bus {
  public:
+  int Handle(int timeout_ms) override {
+    pollfd pfd{Fileno(), POLLIN, 0};
+    const int r = poll(&pfd, 1, timeout_ms);
+    if (r < 0) return errno == EINTR ? 0 : -1;  // a signal (e.g. the stop request) is no error
+    if (r == 0) return 0;
+    return Drain();
+  }
   // The descriptor that becomes readable when a message is waiting (call it only on a part that
   // has a subscription).
   virtual int Fileno() = 0;
@@ -101,13 +109,6 @@ class LcmBus final : public BusPart {
     if (it == subs_.end()) return;
     lcm_.unsubscribe(it->second.subscription);
     subs_.erase(it);
-  }
-  int Handle(int timeout_ms) override {
-    pollfd pfd{Fileno(), POLLIN, 0};
-    const int r = poll(&pfd, 1, timeout_ms);
-    if (r < 0) return errno == EINTR ? 0 : -1;  // a signal (e.g. the stop request) is no error
-    if (r == 0) return 0;
-    return Drain();
   }
   // The descriptor that becomes readable when a message is queued (sets up LCM's receive side:
   // call it only on a bus that subscribes).
@@ -191,17 +192,7 @@ class UdpmLane final : public BusPart {
     std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
     subs_.erase(id);  // the socket stays open (a descriptor being polled is never closed)
   }
-  int Handle(int timeout_ms) override {
-    const int fd = Fileno();
-    if (fd < 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(std::min(timeout_ms, 10)));
-      return 0;
-    }
-    pollfd pfd{fd, POLLIN, 0};
-    const int r = poll(&pfd, 1, timeout_ms);
-    if (r < 0) return errno == EINTR ? 0 : -1;
-    return r == 0 ? 0 : Drain();
-  }
+  // -1 until the first subscription (poll then just waits out its timeout).
   int Fileno() override {
     std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
     return fd_;
@@ -227,8 +218,6 @@ class UdpmLane final : public BusPart {
     return messages;
   }
   std::string url() const override { return url_; }
-  // Datagrams that were not LCM messages (bad magic, no channel name, inconsistent fragments).
-  int64_t rejected() const { return rejected_; }
 
  private:
   static constexpr size_t kMaxDatagram = 65536;
@@ -381,7 +370,7 @@ class UdpmLane final : public BusPart {
   std::vector<uint8_t> buffer_;
   std::string channel_;
   Partial partial_;
-  int64_t rejected_ = 0;
+  int64_t rejected_ = 0;  // datagrams that were not LCM messages (the first one is logged)
 };
 
 void SelfTest(Bus& bus) {

@@ -246,14 +246,19 @@ TEST(LcmBus, OneHandleDispatchesABoundedBatchAndTheNextCallsTheRest) {
   EXPECT_EQ(heard, 200);
 }
 
+// The port of `channel`'s lane for base port `base_port` (PORT + 1000 * (i + 1)).
+int LanePort(int base_port, const std::string& channel) {
+  const auto& lanes = LaneChannels();
+  return base_port + 1000 * static_cast<int>(std::find(lanes.begin(), lanes.end(), channel) - lanes.begin() + 1);
+}
+
 // lanes=1: each lane channel travels on PORT + 1000 * (i + 1), the rest on PORT. Checked against
 // plain LCM buses opened on those ports (what any other LCM program would see).
 TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
   const std::string base = "udpm://239.255.76.67:7713?ttl=0";
   const auto& lanes = LaneChannels();
-  const auto index = std::find(lanes.begin(), lanes.end(), "HAPTIC_LEFT_SENSOR") - lanes.begin();
-  ASSERT_LT(index, static_cast<long>(lanes.size()));
-  const std::string lane_url = "udpm://239.255.76.67:" + std::to_string(7713 + 1000 * (index + 1)) +
+  ASSERT_NE(std::find(lanes.begin(), lanes.end(), "HAPTIC_LEFT_SENSOR"), lanes.end());
+  const std::string lane_url = "udpm://239.255.76.67:" + std::to_string(LanePort(7713, "HAPTIC_LEFT_SENSOR")) +
                                "?ttl=0";
   auto laned = MakeLcmBus(base + "&lanes=1");
   EXPECT_EQ(laned->url(), base + "&lanes=1");
@@ -330,12 +335,6 @@ TEST(LcmBus, LanesRefuseAMalformedPatternWithAClearMessage) {
 TEST(LcmBus, LanedUnsubscribeWaitsForTheRunningCallback) {
   auto bus = MakeLcmBus("udpm://239.255.76.67:7714?ttl=0&lanes=1");
   UnsubscribeWaitsForTheRunningCallback(*bus, "REMOTE_LEFT_WRENCH");
-}
-
-// The lane of HAPTIC_LEFT_SENSOR for base port `base_port`.
-int LanePort(int base_port, const std::string& channel) {
-  const auto& lanes = LaneChannels();
-  return base_port + 1000 * static_cast<int>(std::find(lanes.begin(), lanes.end(), channel) - lanes.begin() + 1);
 }
 
 int ThreadCount() {
