@@ -75,8 +75,10 @@ class NetnsTest : public ::testing::Test {
     root_ = std::getenv("TP_ROOT");
     build_ = std::getenv("TP_BUILD");
     const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    // A prefix of its own per test, so ctest may run these tests in parallel.
-    prefix_ = "t" + std::to_string(std::hash<std::string>{}(name) % 100000);
+    // A prefix of its own per test, so ctest may run these tests in parallel; TP_NETNS_SALT keeps
+    // two test runs of different checkouts on one machine apart.
+    const char* salt = std::getenv("TP_NETNS_SALT");
+    prefix_ = "t" + std::to_string(std::hash<std::string>{}(name + (salt ? salt : "")) % 100000);
     dir_ = fs::temp_directory_path() / ("tp_two_sites_" + prefix_ + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
