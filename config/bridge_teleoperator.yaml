@@ -1,5 +1,5 @@
 # tp-bridge on the robot (teleoperator) site: the mirror of config/bridge_master.yaml.
-#   tp-bridge --config config/bridge_teleoperator.yaml --peer OPERATOR_HOST:17667
+#   tp-bridge --config config/bridge_teleoperator.yaml --peer OPERATOR_HOST:17667 --key site.key --peer-key HEX
 # Keys and defaults: see config/bridge_master.yaml.
 name: tp-bridge-teleoperator
 local_url: "udpm://239.255.76.67:7667?ttl=0"

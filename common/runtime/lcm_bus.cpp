@@ -240,13 +240,14 @@ class UdpmLane final : public BusPart {
   // publisher; a fragment of another message from anywhere starts over).
   struct Partial {
     bool active = false;
-    uint32_t seqno = 0, size = 0, bytes = 0;
+    uint32_t seqno = 0, size = 0;
     uint16_t fragments = 0, received = 0;
     in_addr_t addr = 0;
     in_port_t port = 0;
     std::string channel;
     std::vector<uint8_t> data;
     std::vector<bool> have;
+    std::vector<uint32_t> offset, length;  // of each fragment received, by index
   };
 
   static uint32_t U32(const uint8_t* p) {
@@ -255,7 +256,9 @@ class UdpmLane final : public BusPart {
   static uint16_t U16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
 
   // Like LCM's udpm receive side: the port shared with every other process on this host
-  // (SO_REUSEADDR/SO_REUSEPORT), bound to any address, joined to the group.
+  // (SO_REUSEADDR/SO_REUSEPORT), joined to the group; but bound to the group's address, with
+  // IP_MULTICAST_ALL off, so the socket takes only datagrams sent to the group it joined, never
+  // one sent to this host's unicast address or to another group.
   void Open() {
     in_addr group{};
     if (inet_pton(AF_INET, group_.c_str(), &group) != 1) {
@@ -272,8 +275,10 @@ class UdpmLane final : public BusPart {
     setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+    addr.sin_addr = group;
     addr.sin_port = htons(static_cast<uint16_t>(port_));
+    const int zero = 0;
+    setsockopt(fd, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof(zero));
     ip_mreq mreq{};
     mreq.imr_multiaddr = group;
     mreq.imr_interface.s_addr = htonl(INADDR_ANY);
@@ -328,11 +333,13 @@ class UdpmLane final : public BusPart {
       m.size = size;
       m.fragments = count;
       m.received = 0;
-      m.bytes = 0;
       m.channel.clear();
       if (m.data.size() < size) m.data.resize(size);  // grows once; no clearing per message
       m.have.assign(count, false);
+      m.offset.assign(count, 0);
+      m.length.assign(count, 0);
     }
+    if (m.have[index]) return 0;  // a duplicate (also of the first fragment: it renames nothing)
     const uint8_t* body = p + 20;
     size_t body_n = n - 20;
     if (index == 0) {
@@ -344,15 +351,25 @@ class UdpmLane final : public BusPart {
       body_n -= len + 1;
     }
     if (offset > size || body_n > size - offset) return m.active = false, Reject("fragment beyond the message"), 0;
-    if (m.have[index]) return 0;  // a duplicate
     std::memcpy(m.data.data() + offset, body, body_n);
     m.have[index] = true;
-    m.bytes += static_cast<uint32_t>(body_n);
+    m.offset[index] = offset;
+    m.length[index] = static_cast<uint32_t>(body_n);
     if (++m.received < m.fragments) return 0;
     m.active = false;
-    if (m.bytes != m.size) return Reject("fragments that do not add up to the message"), 0;
+    if (!Tiles(m)) return Reject("fragments that overlap or leave a gap"), 0;
     Deliver(m.channel, m.data.data(), static_cast<int>(m.size), t);
     return 1;
+  }
+  // The fragments, in index order (LCM's order), cover [0, size) exactly once: no byte of the
+  // buffer comes from an earlier message, none is written twice.
+  static bool Tiles(const Partial& m) {
+    uint64_t next = 0;
+    for (uint16_t i = 0; i < m.fragments; ++i) {
+      if (m.offset[i] != next) return false;
+      next += m.length[i];
+    }
+    return next == m.size;
   }
   void Deliver(const std::string& channel, const void* data, int size, double t) {
     for (auto& [id, sub] : subs_) {

@@ -3,6 +3,7 @@
 // counting of accepted, rejected and lost (seq gap) messages.
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -21,6 +22,25 @@ struct RxCounters {
   int64_t rejected = 0;    // failed to decode or failed validation
   int64_t lost = 0;        // messages missing according to seq gaps
   int64_t reordered = 0;   // seq went backwards (publisher restart or reordering), counted, accepted
+};
+
+// Counts seq gaps (lost) and seq going backwards (reordered, or a publisher restart) of one
+// stream. Any pair of seq values is safe (a hostile seq of INT64_MAX or INT64_MIN overflows
+// nothing; the counters saturate).
+struct SeqCount {
+  bool has = false;
+  int64_t last = 0;
+  void Take(int64_t seq, RxCounters* c) {
+    if (has && seq > last) {
+      const uint64_t gap = static_cast<uint64_t>(seq) - static_cast<uint64_t>(last) - 1;
+      const uint64_t room = static_cast<uint64_t>(INT64_MAX - c->lost);
+      c->lost += static_cast<int64_t>(gap < room ? gap : room);
+    } else if (has && c->reordered < INT64_MAX) {
+      ++c->reordered;
+    }
+    has = true;
+    last = seq;
+  }
 };
 
 // Publishes messages of type Msg on one channel; stamps `utime` (now) and `seq` (+1 per message).
@@ -139,12 +159,7 @@ class Subscriber {
         last_reject_ = reason;
         return;
       }
-      if (has_seq_) {
-        if (msg.seq > last_seq_ + 1) counters_.lost += msg.seq - last_seq_ - 1;
-        if (msg.seq <= last_seq_) ++counters_.reordered;
-      }
-      has_seq_ = true;
-      last_seq_ = msg.seq;
+      seq_.Take(msg.seq, &counters_);
       ++counters_.accepted;
       latest_.msg = std::move(msg);
       latest_.receive_time_s = t;
@@ -164,8 +179,7 @@ class Subscriber {
   mutable std::mutex mutex_;
   Sample<Msg> latest_{};
   bool has_ = false;
-  bool has_seq_ = false;
-  int64_t last_seq_ = 0;
+  SeqCount seq_;
   RxCounters counters_;
   std::string last_reject_;
   std::function<void(const Sample<Msg>&)> callback_;
@@ -212,10 +226,7 @@ class QueueSubscriber {
       ++counters_.rejected;
       return;
     }
-    if (has_seq_ && msg.seq > last_seq_ + 1) counters_.lost += msg.seq - last_seq_ - 1;
-    if (has_seq_ && msg.seq <= last_seq_) ++counters_.reordered;
-    has_seq_ = true;
-    last_seq_ = msg.seq;
+    seq_.Take(msg.seq, &counters_);
     ++counters_.accepted;
     last_t_ = t;
     if (queue_.size() >= capacity_) {
@@ -232,8 +243,7 @@ class QueueSubscriber {
   int id_ = -1;
   mutable std::mutex mutex_;
   std::deque<Sample<Msg>> queue_;
-  bool has_seq_ = false;
-  int64_t last_seq_ = 0;
+  SeqCount seq_;
   double last_t_ = -INFINITY;
   RxCounters counters_;
 };

@@ -12,7 +12,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 70000) return 0;
   tp::bridge::DatagramView v;
   if (tp::bridge::DecodeDatagram(data, static_cast<int>(size), &v) != nullptr) return 0;  // rejected
-  if (!tp::bridge::ValidChannelName(v.channel)) std::abort();
+  // DATA names a channel; PING/PONG carry none and a fixed-size payload.
+  if (v.header.type == tp::bridge::DatagramType::kData) {
+    if (!tp::bridge::ValidChannelName(v.channel)) std::abort();
+  } else if (!v.channel.empty() || v.payload_size != tp::bridge::kPingPayloadBytes) {
+    std::abort();
+  }
   if (v.payload_size < 0 || v.payload < data || v.payload + v.payload_size > data + size) std::abort();
   std::vector<uint8_t> out(size + 64);
   const int n = tp::bridge::EncodeDatagram(v.header, v.channel, v.payload, v.payload_size, out.data(),

@@ -287,6 +287,42 @@ TEST_F(ToolsTest, SigkillOfTheRecorderLeavesALogThatReadsCleanly) {
   EXPECT_EQ(std::stoi(py), 600);
 }
 
+// A recorder on a disk that fills up says so, exits with an error, and leaves a log that ends
+// with its last complete event (the upstream reader reads all of them); nothing else is lost.
+TEST_F(ToolsTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
+  const std::string disk = Path("small_disk");
+  fs::create_directories(disk);
+  if (std::system(("mount -t tmpfs -o size=192k tmpfs " + disk + " 2>/dev/null").c_str()) != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  }
+  struct Unmount {
+    std::string d;
+    ~Unmount() { std::system(("umount " + d).c_str()); }
+  } unmount{disk};
+  Child rec({"tp-log", "record", "--dir", disk, "--name", "full", "--lcm-url", Url(7763)}, Path("rec.out"),
+            Path("rec.err"));
+  const std::string log_path = disk + "/full/log.lcm";
+  ASSERT_TRUE(WaitFor([&] { return fs::exists(log_path); }, 20)) << ReadFile(Path("rec.err"));
+  Child pub({Publisher(), "--lcm-url", Url(7763), "--duration", "60", "--stream",
+             "HAPTIC_LEFT_STATE:haptic_state:1000"},
+            Path("pub.out"));
+  EXPECT_EQ(rec.Wait(60), std::optional<int>(1)) << "the recorder did not stop with an error on a full disk";
+  const std::string err = ReadFile(Path("rec.err"));
+  EXPECT_NE(err.find("disk full"), std::string::npos) << err;
+  log::ReadSummary s;
+  const auto evs = Events(log_path, &s);
+  EXPECT_EQ(s.trailing_bytes(), 0) << "a torn event at the end of the log";
+  EXPECT_GT(evs.size(), 100u);
+  int rc_py = -1;
+  const std::string py = RunAndCapture(
+      {"python3", "-c", "import lcm,sys\nprint(sum(1 for e in lcm.EventLog(sys.argv[1],'r')))", log_path},
+      Path("py.out"), 30, &rc_py);
+  ASSERT_EQ(rc_py, 0);
+  EXPECT_EQ(std::stoul(py), evs.size());
+  std::printf("[ measured ] 192 kB disk: %zu events kept, file %ju B\n", evs.size(),
+              static_cast<uintmax_t>(fs::file_size(log_path)));
+}
+
 // Killed in the middle of heavy traffic, the log still reads cleanly up to its last complete event.
 TEST_F(ToolsTest, SigkillDuringTrafficStillLeavesACleanLog) {
   const std::string sessions = Path("sessions");

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Two hosts on one machine: network namespaces <prefix>_master and <prefix>_remote joined by a veth
 # pair, each with lo up, multicast on and a multicast route, so LCM udpm works inside each
-# namespace (ttl=0) and across the veth (ttl=1) like two hosts on one LAN.
+# namespace (ttl=0) and across the veth (ttl=1) like two hosts on one LAN. A third namespace,
+# <prefix>_attack, is a host on another segment of the robot's host (a veth pair of its own,
+# <subnet+1>.3 <-> <subnet+1>.2, routed to the operator's subnet): the attacker of the security tests.
 #
 #   netns.sh [--prefix P] up                  build both namespaces (tears down leftovers first)
 #   netns.sh [--prefix P] down                stop what runs inside them, delete them
@@ -44,18 +46,22 @@ unavailable() {
 [[ "$subnet" =~ ^[0-9]{1,3}\.[0-9]{1,3}\.[0-9]{1,3}$ ]] ||
   die "TP_NETNS_SUBNET '$subnet' must look like 10.77.0"
 
+attack_subnet="${subnet%.*}.$(( ${subnet##*.} + 1 ))"
 ns_of() {
   case "$1" in
     master) echo "${prefix}_master" ;;
     remote) echo "${prefix}_remote" ;;
-    *) die "site '$1' is neither master nor remote" ;;
+    attacker) echo "${prefix}_attack" ;;
+    *) die "site '$1' is neither master, remote nor attacker" ;;
   esac
 }
 veth_of() {
-  case "$1" in master) echo "${prefix}-veth-m" ;; remote) echo "${prefix}-veth-r" ;; esac
+  case "$1" in master) echo "${prefix}-veth-m" ;; remote) echo "${prefix}-veth-r" ;;
+    attacker) echo "${prefix}-veth-a" ;; robot-side) echo "${prefix}-veth-x" ;; esac
 }
 addr_of() {
-  case "$1" in master) echo "${subnet}.1" ;; remote) echo "${subnet}.2" ;; esac
+  case "$1" in master) echo "${subnet}.1" ;; remote) echo "${subnet}.2" ;;
+    attacker) echo "${attack_subnet}.3" ;; robot-side) echo "${attack_subnet}.2" ;; esac
 }
 
 require_tools() {
@@ -83,15 +89,16 @@ stop_processes() {
 
 down() {
   local site ns
-  for site in master remote; do
+  for site in master remote attacker; do
     ns="$(ns_of "$site")"
     if exists "$ns"; then
       stop_processes "$ns"
       ip netns del "$ns" || die "cannot delete namespace $ns"
     fi
   done
-  # The veth pair lives in the namespaces and goes with them; remove a half-made one, if any.
+  # The veth pairs live in the namespaces and go with them; remove a half-made one, if any.
   ip link del "$(veth_of master)" 2>/dev/null || true
+  ip link del "$(veth_of attacker)" 2>/dev/null || true
 }
 
 up() {
@@ -118,6 +125,7 @@ up() {
     # LCM udpm needs a multicast route; via the veth, ttl=0 stays on this host, ttl=1 crosses.
     ip -n "$ns" route add 224.0.0.0/4 dev "$dev"
   done
+  attacker_up
   trap - ERR
   # Wait until both ends report carrier (veth carrier comes up asynchronously).
   for _ in $(seq 50); do
@@ -132,9 +140,30 @@ up() {
   die "the veth link between $m and $r did not come up"
 }
 
+# The attacker: its own segment to the robot's host, with a route to the operator's subnet through
+# it (the robot's host does not forward; a datagram to the robot's addresses is delivered there).
+attacker_up() {
+  local a r
+  a="$(ns_of attacker)"
+  r="$(ns_of remote)"
+  ip netns add "$a"
+  ip link add "$(veth_of attacker)" type veth peer name "$(veth_of robot-side)"
+  ip link set "$(veth_of attacker)" netns "$a"
+  ip link set "$(veth_of robot-side)" netns "$r"
+  ip -n "$a" link set lo up
+  ip -n "$a" addr add "$(addr_of attacker)/24" dev "$(veth_of attacker)"
+  ip -n "$a" link set "$(veth_of attacker)" multicast on
+  ip -n "$a" link set "$(veth_of attacker)" up
+  ip -n "$a" route add "${subnet}.0/24" via "$(addr_of robot-side)"
+  ip -n "$a" route add 224.0.0.0/4 dev "$(veth_of attacker)"
+  ip -n "$r" addr add "$(addr_of robot-side)/24" dev "$(veth_of robot-side)"
+  ip -n "$r" link set "$(veth_of robot-side)" multicast on
+  ip -n "$r" link set "$(veth_of robot-side)" up
+}
+
 status() {
   local site ns
-  for site in master remote; do
+  for site in master remote attacker; do
     ns="$(ns_of "$site")"
     if exists "$ns"; then
       echo "== $ns"
@@ -157,7 +186,7 @@ case "$cmd" in
     ;;
   exec)
     require_tools
-    site="${1:?exec needs a site (master or remote) and a command}"
+    site="${1:?exec needs a site (master, remote or attacker) and a command}"
     shift
     [[ $# -gt 0 ]] || die "exec $site: no command given"
     ns="$(ns_of "$site")"

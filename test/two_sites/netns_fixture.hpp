@@ -213,8 +213,25 @@ class NetnsTest : public ::testing::Test {
                     "send_" + site + "_" + tag + ".log", 60);
   }
 
-  // Starts the two bridges with the shipped configs on the namespaces' local LCM and waits until
-  // both report their link up.
+  // A site's key pair for the authenticated bridge link, made with tp-keys once per test in the
+  // test's folder; returns the private key file (the public key is in FILE.pub).
+  std::string SiteKey(const std::string& site) {
+    const std::string key = (dir_ / (site + ".key")).string();
+    if (!fs::exists(key)) {
+      EXPECT_EQ(Wait(Start({build_ + "/bin/tp-keys", "--out", key}, "keys_" + site + ".log"), 10), 0)
+          << Log("keys_" + site + ".log");
+    }
+    return key;
+  }
+  std::string PublicKey(const std::string& site) {
+    std::ifstream in(SiteKey(site) + ".pub");
+    std::string hex;
+    in >> hex;
+    return hex;
+  }
+
+  // Starts the two bridges with the shipped configs on the namespaces' local LCM, each with its
+  // site's key and the other's public key, and waits until both report their link up.
   void StartBridges(const std::vector<std::string>& master_extra = {},
                     const std::vector<std::string>& remote_extra = {}) {
     const std::string port = std::to_string(bridge_port_);
@@ -224,7 +241,8 @@ class NetnsTest : public ::testing::Test {
           build_ + "/bin/tp-bridge", "--config",
           root_ + (m ? "/config/bridge_master.yaml" : "/config/bridge_teleoperator.yaml"),
           "--lcm-url", local_url_, "--listen", port, "--peer",
-          std::string(m ? "10.77.0.2:" : "10.77.0.1:") + port};
+          std::string(m ? "10.77.0.2:" : "10.77.0.1:") + port, "--key", SiteKey(site),
+          "--peer-key", PublicKey(m ? "remote" : "master")};
       const auto& extra = m ? master_extra : remote_extra;
       cmd.insert(cmd.end(), extra.begin(), extra.end());
       Run(site, cmd, "bridge_" + site + ".log");

@@ -177,7 +177,9 @@ void WriteReport(const std::string& out, const std::map<std::string, ChannelCoun
        << " rx_malformed " << b.rx_malformed << " rx_foreign " << b.rx_foreign
        << " rx_rejected_channel " << b.rx_rejected_channel << " rx_stale " << b.rx_stale
        << " rx_loss_ratio " << b.rx_loss_ratio << " rtt_ms " << b.rtt_ms << " one_way_delay_ms "
-       << b.one_way_delay_ms << " flags " << b.flags << "\n";
+       << b.one_way_delay_ms << " secure " << int(b.secure) << " rx_auth_failed " << b.rx_auth_failed
+       << " rx_replayed " << b.rx_replayed << " rx_unknown_key " << b.rx_unknown_key
+       << " rx_peer_restarts " << b.rx_peer_restarts << " flags " << b.flags << "\n";
   }
   const std::string tmp = out + ".tmp";
   std::ofstream(tmp) << os.str();

@@ -8,6 +8,9 @@
 // Needs root and network namespaces: skips with the reason where they are missing.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <thread>
+
 #include <thread>
 
 #include "test/two_sites/netns_fixture.hpp"
@@ -135,6 +138,73 @@ TEST_F(TwoSitesTest, BridgeForwardsTheChosenChannelsEachWayAndNothingElse) {
     EXPECT_EQ(Get(*report, bridge, "rx_lost"), 0);
     EXPECT_EQ(Get(*report, bridge, "link_up"), 1);
   }
+}
+
+// A third host (namespace <prefix>_attack, on a segment of its own to the robot's host) attacks
+// the robot while the operator sends genuine hand targets and e-stop messages through the bridges:
+// replays of the captured bridge traffic, altered copies, HELLOs and DATA from its own key, plain
+// bridge datagrams (all with the operator's address forged), and LCM datagrams by unicast and
+// multicast to LCM's and every lane's port. Nothing forged reaches the robot's LCM (so nothing can
+// move), every forged bridge datagram is counted, and the genuine traffic keeps flowing.
+TEST_F(TwoSitesTest, AnAttackerGetsNothingOntoTheRobotsLcm) {
+  // The robot's host keeps its LCM to itself (tools/tp firewall, before anything starts there);
+  // the bridge's port stays open.
+  ASSERT_EQ(RunToEnd("remote", {root_ + "/tools/firewall.sh", "--lcm-url", kLocalUrl, "--apply"},
+                     "firewall.log", 30), 0) << Log("firewall.log");
+  ASSERT_NO_FATAL_FAILURE(StartBridges());
+  const std::string at_remote = Receiver("remote", kLocalUrl);
+  const std::string capture = Path("capture.bin");
+  const pid_t tap = Run("remote", {build_ + "/test/two_sites_attacker", "capture", "--port",
+                                   std::to_string(kBridgePort), "--out", capture}, "capture.log");
+  const int n = 60;
+  ASSERT_EQ(Send("master", kLocalUrl, "HAPTIC_LEFT_STATE,TP_ESTOP", n, 50, "genuine1"), 0);
+  ASSERT_TRUE(WaitFor([&] { return Get(ParseReport(at_remote), "channel HAPTIC_LEFT_STATE@1", "count") >= n; }, 15));
+  Stop(tap);
+  ASSERT_GT(fs::file_size(capture), 1000u) << Log("capture.log");
+  const double rejected_before = [&] {
+    const Report r = ParseReport(at_remote);
+    return Get(r, "bridge tp-bridge-teleoperator", "rx_auth_failed") +
+           Get(r, "bridge tp-bridge-teleoperator", "rx_replayed") +
+           Get(r, "bridge tp-bridge-teleoperator", "rx_unknown_key");
+  }();
+  std::thread genuine([&] { Send("master", kLocalUrl, "HAPTIC_LEFT_STATE,TP_ESTOP", n, 50, "genuine2"); });
+  const int rc = RunToEnd("attacker",
+                          {build_ + "/test/two_sites_attacker", "attack", "--capture", capture, "--target",
+                           "10.77.0.2", "--spoof", "10.77.0.1", "--bridge-port", std::to_string(kBridgePort),
+                           "--lcm-host", "10.77.1.2", "--lcm-port", "7811", "--robot-key", PublicKey("remote")},
+                          "attack.log", 60);
+  genuine.join();
+  ASSERT_EQ(rc, 0) << Log("attack.log");
+  const std::string attack = Log("attack.log");
+  int replayed = 0, altered = 0, forged = 0;
+  std::sscanf(attack.c_str() + attack.find("replayed"), "replayed %d", &replayed);
+  std::sscanf(attack.c_str() + attack.find("altered"), "altered %d", &altered);
+  std::sscanf(attack.c_str() + attack.find("forged"), "forged %d", &forged);
+  const int to_bridge = replayed + altered + forged + 2;
+  ASSERT_GT(replayed, 50);
+  // Every forged bridge datagram arrived and was dropped by the authentication (counted).
+  ASSERT_TRUE(WaitFor([&] {
+    const Report r = ParseReport(at_remote);
+    return Get(r, "bridge tp-bridge-teleoperator", "rx_auth_failed") +
+               Get(r, "bridge tp-bridge-teleoperator", "rx_replayed") +
+               Get(r, "bridge tp-bridge-teleoperator", "rx_unknown_key") - rejected_before >= to_bridge &&
+           Get(r, "channel HAPTIC_LEFT_STATE@1", "count") >= 2 * n;
+  }, 20)) << Log("recv_remote.txt");
+  const Report r = ParseReport(at_remote);
+  EXPECT_EQ(r.count("channel HAPTIC_LEFT_STATE@9"), 0u) << "a forged hand target reached the robot's LCM";
+  EXPECT_EQ(r.count("channel TP_ESTOP@attacker"), 0u) << "a forged e-stop release reached the robot's LCM";
+  EXPECT_EQ(Get(r, "channel HAPTIC_LEFT_STATE@1", "count"), 2 * n) << "genuine traffic was lost or doubled";
+  EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "link_up"), 1);
+  EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "secure"), 1);
+  EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "rx_peer_restarts"), 0);
+  ASSERT_EQ(RunToEnd("remote", {"nft", "list", "table", "inet", "tp_lcm"}, "nft.log", 10), 0);
+  const std::string fw = Log("nft.log");
+  // The firewall dropped the unicast datagrams to LCM's port (upstream LCM's socket would take them).
+  const size_t unicast = fw.find("counter packets", fw.find("udp dport"));
+  ASSERT_NE(unicast, std::string::npos) << fw;
+  EXPECT_GT(std::atoi(fw.c_str() + unicast + std::strlen("counter packets")), 0) << fw;
+  std::cout << "[ measured ] attacker: " << replayed << " replays, " << altered << " altered, " << forged
+            << " forged, 2 plain to the bridge; all dropped and counted; the firewall:\n" << fw;
 }
 
 TEST_F(TwoSitesTest, BridgeCountsEmulatedLossExactly) {

@@ -163,6 +163,8 @@ void Bridge::Transmit(int size) {
     case SendResult::kError:
       ++c_.tx_errors;
       break;
+    case SendResult::kUnkeyed:  // counted by the secure link
+      break;
   }
 }
 

@@ -18,7 +18,7 @@
 
 namespace tp::bridge {
 
-enum class SendResult { kSent, kEmulatedLoss, kError };
+enum class SendResult { kSent, kEmulatedLoss, kError, kUnkeyed /* no session key with the peer yet */ };
 // Hands one datagram to the link (socket or emulator).
 using SendFn = std::function<SendResult(const uint8_t* data, int size)>;
 // Publishes a message on the local LCM; false if the transport refused it.

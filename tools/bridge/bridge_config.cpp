@@ -36,12 +36,12 @@ bool ChannelPattern::Matches(const std::string& channel) const {
 }
 
 void ParseHostPort(const ConfigNode& node, const std::string& key, const std::string& text,
-                   const std::string& default_host, std::string* host, int* port) {
+                   const std::string& default_host, std::string* host, int* port, bool host_optional) {
   const auto colon = text.rfind(':');
   std::string h = colon == std::string::npos ? "" : text.substr(0, colon);
   const std::string p = colon == std::string::npos ? text : text.substr(colon + 1);
   if (h.empty()) h = default_host;
-  if (h.empty()) node.Fail(key, "value '" + text + "' is not host:port (e.g. 10.77.0.2:17667)");
+  if (h.empty() && !host_optional) node.Fail(key, "value '" + text + "' is not host:port (e.g. 10.77.0.2:17667)");
   size_t pos = 0;
   int v = 0;
   try {
@@ -77,7 +77,7 @@ BridgeConfig LoadBridgeConfig(const ConfigNode& root) {
   c.local_url = root.Get<std::string>("local_url", c.local_url);
   if (root.Has("listen")) {
     ParseHostPort(root, "listen", root.Get<std::string>("listen", ""), c.listen_address,
-                  &c.listen_address, &c.listen_port);
+                  &c.listen_address, &c.listen_port, /*host_optional=*/true);
   }
   ParseHostPort(root, "peer", root.Require<std::string>("peer"), "", &c.peer_host, &c.peer_port);
 
@@ -125,6 +125,12 @@ BridgeConfig LoadBridgeConfig(const ConfigNode& root) {
   c.emulation.jitter_ms = e.Get<double>("jitter_ms", 0.0, {0, 10000});
   c.emulation.loss = e.Get<double>("loss", 0.0, {0, 1});
   c.emulation.seed = static_cast<uint64_t>(e.Get<int64_t>("seed", 1, {0, 9.0e18}));
+  const ConfigNode sec = root.Child("security");
+  c.security.insecure = sec.Get<bool>("insecure", false);
+  c.security.private_key = sec.Get<std::string>("private_key", "");
+  c.security.peer_public_key = sec.Get<std::string>("peer_public_key", "");
+  c.security.rekey_period_s = sec.Get<double>("rekey_period_s", c.security.rekey_period_s, {10, 86400});
+  c.security.hello_period_s = sec.Get<double>("hello_period_s", c.security.hello_period_s, {0.05, 10});
   root.CheckAllKeysUsed();
   ValidateBridgeConfig(c, root.file());
   return c;
@@ -139,6 +145,7 @@ void ValidateBridgeConfig(const BridgeConfig& c, const std::string& origin) {
   if (c.emulation.delay_ms < 0 || c.emulation.jitter_ms < 0) {
     fail("emulation delay_ms and jitter_ms must be >= 0");
   }
+
 }
 
 }  // namespace tp::bridge

@@ -46,10 +46,20 @@ struct EmulationConfig {
   bool enabled() const { return delay_ms > 0 || jitter_ms > 0 || loss > 0; }
 };
 
+// The authenticated link (tools/bridge/secure_link.hpp, docs/security.md).
+struct SecurityConfig {
+  bool insecure = false;          // no authentication at all (trusted test networks only)
+  std::string private_key;        // this site's key file (`tools/tp keys --out FILE`)
+  std::string peer_public_key;    // the other site's public key, 64 hex digits
+  double rekey_period_s = 300;    // new session keys this often
+  double hello_period_s = 1.0;    // key announcements (a restarted peer resyncs within this)
+};
+
 struct BridgeConfig {
   std::string name = "tp-bridge";           // process name in TP_HEARTBEAT / TP_BRIDGE_STATS
   std::string local_url;                    // local LCM; "" = --lcm-url / $TP_LCM_URL / default
-  std::string listen_address = "0.0.0.0";   // local address of the UDP socket
+  std::string listen_address;               // local address of the UDP socket; "": the address
+                                            // of the interface towards the peer (0.0.0.0: every one)
   int listen_port = 17667;                  // UDP port this bridge receives on (and sends from)
   std::string peer_host;                    // the other bridge (IPv4 address or host name)
   int peer_port = 17667;
@@ -63,14 +73,16 @@ struct BridgeConfig {
   double rate_window_s = 1.0;               // window of tx/rx rates and loss ratio
   int max_datagram_bytes = 65507;           // larger messages are not sent (counted)
   EmulationConfig emulation;
+  SecurityConfig security;
 
   std::string peer() const { return peer_host + ":" + std::to_string(peer_port); }
 };
 
-// Parses "host:port" (or "port" / ":port" when `default_host` is given). Throws ConfigError via
-// `node.Fail(key, ...)` when malformed.
+// Parses "host:port" (or "port" / ":port", taking `default_host`, which may be "" when
+// `host_optional`). Throws ConfigError via `node.Fail(key, ...)` when malformed.
 void ParseHostPort(const ConfigNode& node, const std::string& key, const std::string& text,
-                   const std::string& default_host, std::string* host, int* port);
+                   const std::string& default_host, std::string* host, int* port,
+                   bool host_optional = false);
 
 // Reads a bridge configuration; every value range-checked; unknown keys are errors.
 // Throws ConfigError naming the file and key.

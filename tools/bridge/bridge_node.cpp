@@ -11,6 +11,31 @@
 
 namespace tp::bridge {
 
+namespace {
+
+std::unique_ptr<SecureLink> MakeSecureLink(const SecurityConfig& sc) {
+  if (sc.private_key.empty() || sc.peer_public_key.empty()) {
+    throw ConfigError("tp-bridge: security.private_key and security.peer_public_key are not set: "
+                      "the link would carry commands unauthenticated. Make a key pair per site "
+                      "(`tools/tp keys --out FILE`), give each bridge its own key file (--key) and "
+                      "the other site's public key (--peer-key), or pass --insecure on a trusted "
+                      "test network");
+  }
+  const SiteKeys mine = LoadSiteKeys(sc.private_key);
+  PublicKey peer;
+  try {
+    peer = ParsePublicKey(sc.peer_public_key, "security.peer_public_key");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  SecureLinkConfig c;
+  c.rekey_period_s = sc.rekey_period_s;
+  c.hello_period_s = sc.hello_period_s;
+  return std::make_unique<SecureLink>(mine, peer, c, NowUtime(), MonotonicSeconds());
+}
+
+}  // namespace
+
 uint32_t RandomSenderId() {
   std::random_device rd;
   uint32_t id = 0;
@@ -30,6 +55,7 @@ BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
             return bus_.Publish(channel, d, n);
           },
           RandomSenderId()),
+      secure_(config.security.insecure ? nullptr : MakeSecureLink(config.security)),
       estop_(bus, config.name),
       heartbeat_(bus, config.name, config.heartbeat_rate_hz),
       stats_pub_(bus, kStatsChannel) {
@@ -38,13 +64,20 @@ BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
     subscription_ = bus_.Subscribe(regex, [this](const std::string& channel, const void* d, int n,
                                                  double t) { bridge_.OnLocal(channel, d, n, t); });
   }
+  sealed_.resize(kMaxDatagramBytes + SecureLink::kDataOverhead);
+  if (!secure_) {
+    spdlog::error("{}: INSECURE: --insecure given: datagrams are neither authenticated nor "
+                  "encrypted; anyone who can reach UDP {}:{} can command the other site",
+                  config.name, link_.listen_address(), link_.local_port());
+  }
   if (emulator_) {
     spdlog::warn("{}: link emulation on: delay {} ms, jitter {} ms, loss {} (seed {})", config.name,
                  config.emulation.delay_ms, config.emulation.jitter_ms, config.emulation.loss,
                  config.emulation.seed);
   }
-  spdlog::info("{}: local {} <-> peer {} (UDP port {}), {} rule(s) to the peer, {} from it",
-               config.name, bus_.url(), config.peer(), link_.local_port(), config.to_peer.size(),
+  spdlog::info("{}: local {} <-> peer {} (UDP {}:{}, {}), {} rule(s) to the peer, {} from it",
+               config.name, bus_.url(), config.peer(), link_.listen_address(), link_.local_port(),
+               secure_ ? "authenticated and encrypted" : "INSECURE", config.to_peer.size(),
                config.from_peer.size());
 }
 
@@ -53,6 +86,15 @@ BridgeNode::~BridgeNode() {
 }
 
 SendResult BridgeNode::SendToLink(const uint8_t* data, int size) {
+  if (!secure_) return SendSealed(data, size);
+  std::lock_guard<std::mutex> lock(secure_mutex_);
+  const int n = secure_->Seal(data, size, sealed_.data(), static_cast<int>(sealed_.size()));
+  if (n == 0) return SendResult::kUnkeyed;
+  if (n < 0) return SendResult::kError;
+  return SendSealed(sealed_.data(), n);
+}
+
+SendResult BridgeNode::SendSealed(const uint8_t* data, int size) {
   if (emulator_) {
     return emulator_->Submit(data, size, MonotonicSeconds()) ? SendResult::kSent
                                                               : SendResult::kEmulatedLoss;
@@ -67,24 +109,13 @@ int BridgeNode::Run() {
   // The link loop is not a control loop: a slow cycle delays datagrams but is never a fault.
   lc.max_consecutive_overruns = 1 << 30;
   PeriodicLoop loop(lc);
-  std::vector<uint8_t> rx(kMaxDatagramBytes + 1);
+  std::vector<uint8_t> rx(kMaxDatagramBytes + 1), plain(kMaxDatagramBytes + 1);
   const auto send_now = [this](const uint8_t* d, int n) {
     if (!link_.Send(d, n)) ++deferred_send_errors_;
   };
   loop.Run([&](const LoopTick&) {
     if (stop_.load()) return false;
-    for (int i = 0; i < 100000; ++i) {
-      bool from_peer = false;
-      const int n = link_.Receive(rx.data(), static_cast<int>(rx.size()), &from_peer);
-      if (n < 0) break;
-      if (!from_peer) {
-        bridge_.OnRejectedDatagram(true);
-      } else if (n >= static_cast<int>(rx.size())) {
-        bridge_.OnRejectedDatagram(false);
-      } else {
-        bridge_.OnDatagram(rx.data(), n, MonotonicSeconds(), NowUtime());
-      }
-    }
+    ReceiveDatagrams(rx, plain);
     const double now = MonotonicSeconds();
     if (emulator_) emulator_->Release(now, send_now);
     bridge_.Poll(now);
@@ -100,6 +131,45 @@ int BridgeNode::Run() {
   return 0;
 }
 
+void BridgeNode::ReceiveDatagrams(std::vector<uint8_t>& rx, std::vector<uint8_t>& plain) {
+  for (int i = 0;; ++i) {
+    if (i == kMaxDatagramsPerCycle) {
+      ++rx_rate_limited_;  // the rest waits for the next cycle
+      break;
+    }
+    bool from_peer = false;
+    const int n = link_.Receive(rx.data(), static_cast<int>(rx.size()), &from_peer);
+    if (n < 0) break;
+    if (!from_peer) {
+      bridge_.OnRejectedDatagram(true);
+      continue;
+    }
+    if (n >= static_cast<int>(rx.size())) {
+      bridge_.OnRejectedDatagram(false);
+      continue;
+    }
+    if (!secure_) {
+      bridge_.OnDatagram(rx.data(), n, MonotonicSeconds(), NowUtime());
+      continue;
+    }
+    int plain_size = 0;
+    SecureLink::Result r;
+    {
+      std::lock_guard<std::mutex> lock(secure_mutex_);
+      r = secure_->Open(rx.data(), n, MonotonicSeconds(), plain.data(), static_cast<int>(plain.size()),
+                        &plain_size);
+    }
+    if (r == SecureLink::Result::kData) {
+      bridge_.OnDatagram(plain.data(), plain_size, MonotonicSeconds(), NowUtime());
+    }
+  }
+  if (secure_) {
+    std::lock_guard<std::mutex> lock(secure_mutex_);
+    const int h = secure_->Hello(MonotonicSeconds(), sealed_.data(), static_cast<int>(sealed_.size()));
+    if (h > 0) SendSealed(sealed_.data(), h);
+  }
+}
+
 bridge_stats_t BridgeNode::Stats() const {
   const BridgeCounters c = bridge_.counters();
   bridge_stats_t s{};
@@ -113,8 +183,10 @@ bridge_stats_t BridgeNode::Stats() const {
   s.tx_oversized = c.tx_oversized;
   s.tx_errors = c.tx_errors + deferred_send_errors_.load() +
                 (emulator_ ? emulator_->overflowed() : 0);
-  // Overflowed datagrams are reported as send errors, not as emulated loss.
-  s.tx_emulated_lost = emulator_ ? emulator_->lost() : 0;
+  // The bridge's own datagrams that the emulation dropped (the secure link's HELLOs it drops are
+  // not counted: the peer's sequence tracking never sees them either). Overflowed datagrams are
+  // reported as send errors, not as emulated loss.
+  s.tx_emulated_lost = c.tx_emulated_lost;
   s.echo_suppressed = c.echo_suppressed;
   s.rx_datagrams = c.rx_datagrams;
   s.rx_messages = c.rx_messages;
@@ -134,6 +206,17 @@ bridge_stats_t BridgeNode::Stats() const {
   s.rtt_ms = c.rtt_ms;
   s.rtt_last_ms = c.rtt_last_ms;
   s.one_way_delay_ms = c.one_way_delay_ms;
+  if (secure_) {
+    std::lock_guard<std::mutex> lock(secure_mutex_);
+    const SecureLinkCounters& k = secure_->counters();
+    s.secure = true;
+    s.tx_unkeyed = k.unkeyed;
+    s.rx_auth_failed = k.auth_failed + k.malformed;
+    s.rx_unknown_key = k.unknown_key;
+    s.rx_replayed = k.replayed + k.stale_hellos;
+    s.rekeys = k.rekeys;
+  }
+  s.rx_rate_limited = rx_rate_limited_.load();
   s.flags = Flags(c);
   return s;
 }
@@ -142,7 +225,8 @@ int32_t BridgeNode::Flags(const BridgeCounters& c) const {
   return (c.link_up ? 0 : bridge_stats_t::FLAG_LINK_DOWN) |
          (c.peer_seen ? 0 : bridge_stats_t::FLAG_NO_PEER_YET) |
          (emulator_ ? bridge_stats_t::FLAG_EMULATION : 0) |
-         (estop_.engaged() ? bridge_stats_t::FLAG_ESTOP : 0);
+         (estop_.engaged() ? bridge_stats_t::FLAG_ESTOP : 0) |
+         (secure_ ? 0 : bridge_stats_t::FLAG_INSECURE);
 }
 
 void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
@@ -162,6 +246,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     } else {
       status_.clear();
     }
+    if (!secure_) status_ = "INSECURE link (--insecure: nothing authenticated)" + (status_.empty() ? "" : "; " + status_);
   }
   if (estop_.engaged()) {
     state = heartbeat_t::ESTOPPED;
@@ -173,6 +258,11 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
   RxCounters rx;
   rx.accepted = c.rx_messages;
   rx.rejected = c.rx_malformed + c.rx_foreign + c.rx_rejected_channel;
+  if (secure_) {
+    std::lock_guard<std::mutex> lock(secure_mutex_);
+    const SecureLinkCounters& k = secure_->counters();
+    rx.rejected += k.auth_failed + k.malformed + k.unknown_key + k.replayed + k.stale_hellos;
+  }
   rx.lost = c.rx_lost;
   rx.reordered = c.rx_reordered;
   heartbeat_.Update(now_s, state, status_, loop_stats, rx, c.link_down_events, Flags(c));

@@ -3,12 +3,14 @@
 // emulation), TP_HEARTBEAT, TP_BRIDGE_STATS and TP_ESTOP.
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "common/runtime/bus.hpp"
 #include "common/runtime/node.hpp"
 #include "tools/bridge/bridge.hpp"
 #include "tools/bridge/link_emulator.hpp"
+#include "tools/bridge/secure_link.hpp"
 #include "tools/bridge/udp_link.hpp"
 #include "tp/bridge_stats_t.hpp"
 
@@ -33,6 +35,8 @@ class BridgeNode {
 
  private:
   SendResult SendToLink(const uint8_t* data, int size);
+  SendResult SendSealed(const uint8_t* data, int size);
+  void ReceiveDatagrams(std::vector<uint8_t>& rx, std::vector<uint8_t>& plain);
   void Report(double now_s, const LoopStats& loop_stats);
   int32_t Flags(const BridgeCounters& c) const;
 
@@ -40,6 +44,12 @@ class BridgeNode {
   Bus& bus_;
   UdpLink link_;
   std::unique_ptr<LinkEmulator> emulator_;
+  // The authenticated link (null with --insecure). The bus thread seals (through the bridge's
+  // sends), the link thread opens and says hello: secure_mutex_ keeps them apart.
+  std::unique_ptr<SecureLink> secure_;
+  mutable std::mutex secure_mutex_;
+  std::vector<uint8_t> sealed_;
+  std::atomic<int64_t> rx_rate_limited_{0};
   std::atomic<int64_t> deferred_send_errors_{0};
   Bridge bridge_;
   EstopLatch estop_;
@@ -53,5 +63,9 @@ class BridgeNode {
 
 // A random sender id for the datagram header (never 0).
 uint32_t RandomSenderId();
+
+// At most this many datagrams are read per link cycle (bounded work per tick under a flood; the
+// rest waits in the socket's queue, which the kernel bounds).
+inline constexpr int kMaxDatagramsPerCycle = 256;
 
 }  // namespace tp::bridge

@@ -11,6 +11,27 @@
 #include <stdexcept>
 
 namespace tp::bridge {
+namespace {
+
+// The address of the interface the kernel routes `peer` through (a connected UDP socket sends
+// nothing, it only picks the route).
+std::string RouteAddressTo(const sockaddr_in& peer) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in local{};
+  socklen_t len = sizeof(local);
+  const bool ok = fd >= 0 && connect(fd, reinterpret_cast<const sockaddr*>(&peer), sizeof(peer)) == 0 &&
+                  getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0;
+  const std::string err = strerror(errno);
+  if (fd >= 0) close(fd);
+  char text[INET_ADDRSTRLEN] = {};
+  if (!ok || inet_ntop(AF_INET, &local.sin_addr, text, sizeof(text)) == nullptr) {
+    throw std::runtime_error("tp-bridge: no route to the peer to choose a listen address from (" + err +
+                             "): set `listen: ADDRESS:PORT`");
+  }
+  return text;
+}
+
+}  // namespace
 
 UdpLink::UdpLink(const std::string& listen_address, int listen_port, const std::string& peer_host,
                  int peer_port) {
@@ -42,15 +63,22 @@ UdpLink::UdpLink(const std::string& listen_address, int listen_port, const std::
   sockaddr_in local{};
   local.sin_family = AF_INET;
   local.sin_port = htons(static_cast<uint16_t>(listen_port));
-  if (inet_pton(AF_INET, listen_address.c_str(), &local.sin_addr) != 1) {
+  try {
+    listen_address_ = listen_address.empty() ? RouteAddressTo(peer_) : listen_address;
+  } catch (...) {
     close(fd_);
-    throw std::runtime_error("tp-bridge: listen address '" + listen_address +
-                             "' is not an IPv4 address (use 0.0.0.0 for all interfaces)");
+    throw;
+  }
+  if (inet_pton(AF_INET, listen_address_.c_str(), &local.sin_addr) != 1) {
+    close(fd_);
+    throw std::runtime_error("tp-bridge: listen address '" + listen_address_ +
+                             "' is not an IPv4 address (leave it out to bind the interface towards "
+                             "the peer; 0.0.0.0 binds every interface)");
   }
   if (bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local)) != 0) {
     const std::string err = strerror(errno);
     close(fd_);
-    throw std::runtime_error("tp-bridge: cannot bind UDP " + listen_address + ":" +
+    throw std::runtime_error("tp-bridge: cannot bind UDP " + listen_address_ + ":" +
                              std::to_string(listen_port) + ": " + err +
                              " (another bridge on this port? choose another `listen` port)");
   }

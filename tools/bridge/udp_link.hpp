@@ -10,7 +10,8 @@ namespace tp::bridge {
 
 class UdpLink {
  public:
-  // Binds listen_address:listen_port (port 0: any free port) and resolves the peer. Throws
+  // Resolves the peer and binds listen_address:listen_port (port 0: any free port; address "":
+  // the address of the interface the peer is routed through, never every interface). Throws
   // std::runtime_error naming the address and the fix when either fails.
   UdpLink(const std::string& listen_address, int listen_port, const std::string& peer_host,
           int peer_port);
@@ -26,11 +27,13 @@ class UdpLink {
   // whether it came from the peer's address and port.
   int Receive(uint8_t* buf, int capacity, bool* from_peer);
   int local_port() const { return local_port_; }
+  const std::string& listen_address() const { return listen_address_; }
 
  private:
   int fd_ = -1;
   sockaddr_in peer_{};
   int local_port_ = 0;
+  std::string listen_address_;
 };
 
 }  // namespace tp::bridge

@@ -128,22 +128,33 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
       next_manifest = now + 5.0;
       m.events = rec.events();
       m.bytes = rec.bytes();
-      tp::log::WriteManifest(manifest_path, m);
+      try {
+        tp::log::WriteManifest(manifest_path, m);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "tp-log: error: %s\n", e.what());
+        write_failed = true;
+      }
     }
   }
   m.end_utime = tp::NowUtime();
   m.clean_stop = !write_failed;
   m.events = rec.events();
   m.bytes = rec.bytes();
-  tp::log::WriteManifest(manifest_path, m);
+  try {
+    tp::log::WriteManifest(manifest_path, m);
+  } catch (const std::exception& e) {  // the log itself is complete up to its last event
+    std::fprintf(stderr, "tp-log: error: the final manifest was not written: %s\n", e.what());
+    write_failed = true;
+  }
   if (tty) std::fprintf(stderr, "\n");
   std::fprintf(stderr, "tp-log: recorded %lld events on %zu channels (%s) in %.1f s into %s\n",
                static_cast<long long>(rec.events()), rec.per_channel().size(), Mb(rec.bytes()).c_str(),
                tp::MonotonicSeconds() - start_mono, folder.c_str());
   std::printf("%s\n", folder.c_str());
   if (write_failed) {
-    std::fprintf(stderr, "tp-log: error: cannot write %s (disk full?); the log is readable up to "
-                         "the last event written\n", rec.path().c_str());
+    std::fprintf(stderr, "tp-log: error: recording stopped: cannot write %s (disk full?); it holds "
+                         "every complete event written (%lld) and ends with the last of them\n",
+                 rec.path().c_str(), static_cast<long long>(rec.events()));
     return 1;
   }
   return 0;

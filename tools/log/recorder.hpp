@@ -24,7 +24,8 @@ class Recorder {
   Recorder& operator=(const Recorder&) = delete;
 
   // Appends one event with receive time `utime` [us since Unix epoch]. Returns false when the
-  // write or the flush failed (disk full, I/O error); the log stays readable up to the event before.
+  // write or the flush failed (disk full, I/O error): the file is then cut back to the last
+  // complete event and nothing more is written (every later call returns false).
   bool Write(const std::string& channel, const void* data, int size, int64_t utime);
 
   int64_t events() const { return events_; }
@@ -37,6 +38,8 @@ class Recorder {
   std::string path_;
   std::unique_ptr<lcm::LogFile> file_;
   int64_t events_ = 0, bytes_ = 0, write_errors_ = 0;
+  long good_bytes_ = 0;  // file size after the last complete event
+  bool full_ = false;
   std::map<std::string, int64_t> per_channel_;
 };
 

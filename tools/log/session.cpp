@@ -85,7 +85,11 @@ void WriteManifest(const std::string& path, const Manifest& m) {
   {
     std::ofstream f(tmp, std::ios::trunc);
     f << "# tp-log session manifest (see tools/README.md)\n" << out.c_str() << "\n";
-    if (!f) throw std::runtime_error(tmp + ": cannot write");
+    f.close();  // a full disk often shows only here
+    if (!f) {
+      fs::remove(tmp);
+      throw std::runtime_error(tmp + ": cannot write (disk full?)");
+    }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);

@@ -88,6 +88,25 @@ TEST(MemoryBus, CountsSeqGapsAsLostMessages) {
   EXPECT_EQ(sub.counters().accepted, 6);
 }
 
+// Hostile seq values (the extremes of int64) neither overflow (UBSan would say so) nor drive the
+// counters negative; the counts are what the gaps are, saturated at INT64_MAX.
+TEST(SeqCount, ExtremeSeqValuesOverflowNothing) {
+  RxCounters c;
+  SeqCount s;
+  s.Take(INT64_MIN, &c);
+  s.Take(INT64_MAX, &c);  // a gap of 2^64 - 2: saturates
+  EXPECT_EQ(c.lost, INT64_MAX);
+  s.Take(INT64_MIN, &c);
+  EXPECT_EQ(c.reordered, 1);
+  s.Take(INT64_MAX, &c);
+  EXPECT_EQ(c.lost, INT64_MAX);
+  RxCounters d;
+  SeqCount t;
+  for (int64_t seq : {int64_t{5}, int64_t{9}, int64_t{7}, int64_t{8}}) t.Take(seq, &d);
+  EXPECT_EQ(d.lost, 3 + 0);  // 6, 7, 8 missing after 9; 7 -> 8 is no gap
+  EXPECT_EQ(d.reordered, 1);
+}
+
 TEST(MemoryBus, RejectsUndecodableAndInvalidMessages) {
   MemoryBus bus;
   Subscriber<wrench_t> sub(bus, "W", [](const wrench_t& w) -> std::string {
@@ -391,6 +410,27 @@ TEST(LcmBus, ALaneIsReadOnTheDispatchingThreadAndSpeaksLcmsOwnDatagrams) {
 // Datagrams on a lane's port that are not LCM messages (bad magic, too short, no channel name,
 // fragments out of range, of a message that never completes or that do not add up to it) are dropped without a crash and
 // without delivering anything; the next proper message still arrives.
+// Sends raw datagrams to a lane's multicast port on this host (ttl 0).
+class RawLaneSender {
+ public:
+  explicit RawLaneSender(int port) : fd_(socket(AF_INET, SOCK_DGRAM, 0)) {
+    const unsigned char ttl = 0, loop = 1;
+    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof(ttl));
+    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof(loop));
+    to_.sin_family = AF_INET;
+    to_.sin_port = htons(static_cast<uint16_t>(port));
+    inet_pton(AF_INET, "239.255.76.67", &to_.sin_addr);
+  }
+  ~RawLaneSender() { close(fd_); }
+  void Send(const std::vector<uint8_t>& d) {
+    sendto(fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof(to_));
+  }
+
+ private:
+  int fd_;
+  sockaddr_in to_{};
+};
+
 TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   const int base_port = 7718;
   const std::string channel = "REMOTE_LEFT_WRENCH";
@@ -400,18 +440,8 @@ TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   laned->Subscribe(".*", [&](const std::string&, const void* d, int n, double) {
     got.emplace_back(static_cast<const uint8_t*>(d), static_cast<const uint8_t*>(d) + n);
   });
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
-  const unsigned char ttl = 0, loop = 1;
-  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof(ttl));
-  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof(loop));
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<uint16_t>(port));
-  inet_pton(AF_INET, "239.255.76.67", &to.sin_addr);
-  auto send = [&](std::vector<uint8_t> bytes) {
-    sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof(to));
-  };
+  RawLaneSender raw(port);
+  const auto send = [&](const std::vector<uint8_t>& bytes) { raw.Send(bytes); };
   const std::vector<uint8_t> name(channel.begin(), channel.end());
   std::vector<uint8_t> no_nul = {'L', 'C', '0', '2', 0, 0, 0, 1};
   no_nul.insert(no_nul.end(), 80, 'A');  // a "channel name" longer than LCM allows, never ended
@@ -427,7 +457,15 @@ TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   gap0.insert(gap0.end(), name.begin(), name.end());
   gap0.insert(gap0.end(), {0, 7, 7});
   const std::vector<uint8_t> gap1 = {'L', 'C', '0', '3', 0, 0, 0, 5, 0, 0, 0, 6, 0, 0, 0, 4, 0, 1, 0, 2, 8};
+  // LC03: seqno 6, size 6, fragments of 4 and 2 bytes at offsets 0 and 2: they add up to 6 but
+  // overlap, and bytes 4..5 would be left from an earlier message.
+  std::vector<uint8_t> overlap0 = {'L', 'C', '0', '3', 0, 0, 0, 6, 0, 0, 0, 6, 0, 0, 0, 0, 0, 0, 0, 2};
+  overlap0.insert(overlap0.end(), name.begin(), name.end());
+  overlap0.insert(overlap0.end(), {0, 1, 1, 1, 1});
+  const std::vector<uint8_t> overlap1 = {'L', 'C', '0', '3', 0, 0, 0, 6, 0, 0, 0, 6, 0, 0, 0, 2, 0, 1, 0, 2, 2, 2};
   for (int i = 0; i < 3; ++i) {
+    send(overlap0);
+    send(overlap1);
     send(gap0);
     send(gap1);
     send({1, 2, 3});
@@ -443,9 +481,29 @@ TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   good.insert(good.end(), {42, 43, 44});
   send(good);
   HandleUntil(*laned, [&] { return !got.empty(); });
-  close(fd);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0], (std::vector<uint8_t>{42, 43, 44}));
+}
+
+// A duplicate first fragment that names another channel renames nothing: the message is
+// delivered once, on the channel of the first copy.
+TEST(LcmBus, ADuplicateFirstFragmentDoesNotRenameTheMessage) {
+  const int base_port = 7717;
+  const std::string channel = "REMOTE_LEFT_WRENCH";
+  auto laned = MakeLcmBus("udpm://239.255.76.67:" + std::to_string(base_port) + "?ttl=0&lanes=1", false);
+  std::vector<std::string> got;
+  laned->Subscribe(".*", [&](const std::string& c, const void*, int n, double) { got.push_back(c + ":" + std::to_string(n)); });
+  RawLaneSender raw(LanePort(base_port, channel));
+  auto first = [&](const std::string& name) {  // LC03 seqno 8, size 4, fragment 0 of 2: 2 bytes
+    std::vector<uint8_t> f = {'L', 'C', '0', '3', 0, 0, 0, 8, 0, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0, 2};
+    f.insert(f.end(), name.begin(), name.end());
+    f.insert(f.end(), {0, 5, 6});
+    return f;
+  };
+  const std::vector<uint8_t> second = {'L', 'C', '0', '3', 0, 0, 0, 8, 0, 0, 0, 4, 0, 0, 0, 2, 0, 1, 0, 2, 7, 8};
+  for (const auto& d : {first(channel), first("HAPTIC_LEFT_STATE"), second}) raw.Send(d);
+  HandleUntil(*laned, [&] { return !got.empty(); });
+  ASSERT_EQ(got, (std::vector<std::string>{channel + ":4"}));
 }
 
 extern "C" void IgnoreSignal(int) {}

@@ -123,7 +123,7 @@ emulation: {delay_ms: 50, jitter_ms: 5, loss: 0.1, seed: 9}
 TEST(BridgeConfigTest, ListenTakesABarePort) {
   const BridgeConfig c = LoadBridgeConfig(
       ConfigNode::LoadString("listen: 9000\npeer: 'h:1'\nfrom_peer: [{channel: X}]\n"));
-  EXPECT_EQ(c.listen_address, "0.0.0.0");
+  EXPECT_EQ(c.listen_address, "");  // the interface that routes to the peer, not every interface
   EXPECT_EQ(c.listen_port, 9000);
 }
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -22,6 +23,7 @@ namespace {
 
 // Ports of the bridge range (DEVELOPING.md), one pair per test so ctest may run them in parallel.
 constexpr int kPortA = 7826, kPortB = 7827, kPortLone = 7828, kPortFake = 7829;
+constexpr int kPortMitmA = 7822, kPortMitmB = 7823, kPortTap = 7824;  // 7825: the refused start
 
 // Runs a node on its own thread; stops and joins it on scope exit (also when an assertion fails).
 class Running {
@@ -48,6 +50,22 @@ bool WaitFor(const std::function<bool()>& cond, double timeout_s = 10.0) {
 
 BridgeConfig Config(const std::string& yaml) {
   return LoadBridgeConfig(ConfigNode::LoadString(yaml));
+}
+
+// Gives two bridge configs key pairs of their own (files in a folder of this process) and each
+// the other's public key.
+void PairKeys(BridgeConfig* a, BridgeConfig* b) {
+  static int n = 0;
+  const std::string dir = "/tmp/tp_bridge_node_test_keys_" + std::to_string(getpid()) + "_" + std::to_string(n++);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const SiteKeys ka = GenerateSiteKeys(), kb = GenerateSiteKeys();
+  WriteSiteKeys(ka, dir + "/a.key");
+  WriteSiteKeys(kb, dir + "/b.key");
+  a->security.private_key = dir + "/a.key";
+  a->security.peer_public_key = KeyToHex(kb.public_key);
+  b->security.private_key = dir + "/b.key";
+  b->security.peer_public_key = KeyToHex(ka.public_key);
 }
 
 // Latest heartbeat per process seen on a bus.
@@ -92,6 +110,7 @@ from_peer: [{channel: STATE_X}, {channel: TP_HEARTBEAT}]
 )");
   ASSERT_EQ(ca.listen_port, kPortA);
   ASSERT_EQ(cb.listen_port, kPortB);
+  PairKeys(&ca, &cb);
   Subscriber<wrench_t> rx(net_b, "STATE_X");
   HeartbeatWatch hb_a(net_a);
   BridgeNode a(ca, net_a), b(cb, net_b);
@@ -125,6 +144,9 @@ from_peer: [{channel: STATE_X}, {channel: TP_HEARTBEAT}]
   EXPECT_GE(sa.rtt_last_ms, 20.0);
   EXPECT_LT(sa.rtt_last_ms, 60.0);
   EXPECT_TRUE(sa.flags & bridge_stats_t::FLAG_EMULATION);
+  EXPECT_TRUE(sa.secure && sb.secure);
+  EXPECT_FALSE(sa.flags & bridge_stats_t::FLAG_INSECURE);
+  EXPECT_EQ(sb.rx_auth_failed + sb.rx_replayed + sb.rx_unknown_key, 0);
   EXPECT_FALSE(sb.flags & bridge_stats_t::FLAG_EMULATION);
   EXPECT_EQ(sb.rx_malformed, 0);
   EXPECT_EQ(sb.rx_foreign, 0);
@@ -151,6 +173,7 @@ name: lone
 listen: "127.0.0.1:7828"
 peer: "127.0.0.1:7829"
 from_peer: [{channel: GOOD}]
+security: {insecure: true}
 )"),
                   net);
   Running running(node);
@@ -204,8 +227,147 @@ from_peer: [{channel: GOOD}]
   EXPECT_EQ(s.rx_messages, 1);
   EXPECT_EQ(s.rx_lost, 0);
   EXPECT_TRUE(s.link_up);
+  EXPECT_FALSE(s.secure);
+  EXPECT_TRUE(s.flags & bridge_stats_t::FLAG_INSECURE);
+  ASSERT_TRUE(WaitFor([&] { auto h = hb.Get("lone"); return h && h->status.find("INSECURE") != std::string::npos; }));
   close(peer_fd);
   close(other_fd);
+}
+
+TEST(BridgeNodeTest, RefusesToStartWithoutKeysUnlessInsecure) {
+  MemoryBus net;
+  const std::string yaml = "name: k\nlisten: \"127.0.0.1:7825\"\npeer: \"127.0.0.1:7829\"\nfrom_peer: [{channel: GOOD}]\n";
+  try {
+    BridgeNode node(Config(yaml), net);
+    FAIL() << "a bridge started without keys";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--insecure"), std::string::npos) << e.what();
+  }
+}
+
+// A man in the middle between two bridges: it relays their datagrams (so both see it as their
+// peer, the strongest position an attacker on the path has), and replays, alters and forges
+// datagrams to B. B republishes exactly the genuine messages, counts the rest, and the link stays up.
+TEST(BridgeNodeTest, AManInTheMiddleGetsNothingPastTheAuthenticatedLink) {
+  constexpr int kTap = kPortTap;
+  MemoryBus net_a, net_b;
+  BridgeConfig ca = Config("name: a\nlisten: \"127.0.0.1:7822\"\npeer: \"127.0.0.1:7824\"\n"
+                           "to_peer: [{channel: CMD, kind: event}]\nfrom_peer: [{channel: NONE}]\n");
+  BridgeConfig cb = Config("name: b\nlisten: \"127.0.0.1:7823\"\npeer: \"127.0.0.1:7824\"\n"
+                           "to_peer: [{channel: NONE, kind: event}]\nfrom_peer: [{channel: CMD}]\n");
+  PairKeys(&ca, &cb);
+  std::atomic<int> republished{0};
+  net_b.Subscribe("CMD", [&](const std::string&, const void*, int, double) { ++republished; });
+  BridgeNode a(ca, net_a), b(cb, net_b);
+
+  const int tap = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+  sockaddr_in at{};
+  at.sin_family = AF_INET;
+  at.sin_port = htons(kTap);
+  inet_pton(AF_INET, "127.0.0.1", &at.sin_addr);
+  ASSERT_EQ(bind(tap, reinterpret_cast<sockaddr*>(&at), sizeof(at)), 0);
+  auto to = [](int port) {
+    sockaddr_in d{};
+    d.sin_family = AF_INET;
+    d.sin_port = htons(static_cast<uint16_t>(port));
+    inet_pton(AF_INET, "127.0.0.1", &d.sin_addr);
+    return d;
+  };
+  const sockaddr_in to_a = to(kPortMitmA), to_b = to(kPortMitmB);
+  std::mutex m;
+  std::vector<std::vector<uint8_t>> from_a;  // what the tap saw A send
+  std::atomic<bool> relay{true};
+  std::thread tap_thread([&] {
+    std::vector<uint8_t> buf(70000);
+    while (relay.load()) {
+      sockaddr_in from{};
+      socklen_t len = sizeof(from);
+      const ssize_t n = recvfrom(tap, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &len);
+      if (n <= 0) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      const bool is_a = ntohs(from.sin_port) == kPortMitmA;
+      const sockaddr_in& dst = is_a ? to_b : to_a;
+      sendto(tap, buf.data(), static_cast<size_t>(n), 0, reinterpret_cast<const sockaddr*>(&dst), sizeof(dst));
+      if (is_a) {
+        std::lock_guard<std::mutex> lock(m);
+        from_a.emplace_back(buf.begin(), buf.begin() + n);
+      }
+    }
+  });
+  {
+    Running run_a(a), run_b(b);
+    ASSERT_TRUE(WaitFor([&] { return a.Stats().link_up && b.Stats().link_up; }));
+    Publisher<wrench_t> cmd(net_a, "CMD");
+    const int n = 50;
+    for (int i = 0; i < n; ++i) {
+      wrench_t w{};
+      w.force[0] = i;
+      cmd.Publish(w);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ASSERT_TRUE(WaitFor([&] { return republished.load() == n; })) << republished.load();
+    // The attack, from the tap (B's configured peer address): every captured datagram of A
+    // replayed, each once more with one bit flipped, and a plain (unauthenticated) bridge
+    // datagram carrying a command.
+    std::vector<std::vector<uint8_t>> captured;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      captured = from_a;
+    }
+    int64_t altered = 0;
+    for (auto d : captured) {
+      sendto(tap, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+      d[d.size() / 2] ^= 0x10;
+      sendto(tap, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+      ++altered;
+    }
+    uint8_t plain[128];
+    DatagramHeader h;
+    h.sender_id = 77;
+    h.link_seq = 1u << 30;
+    const uint8_t payload[5] = {1, 2, 3, 4, 5};
+    const int pn = EncodeDatagram(h, "CMD", payload, 5, plain, sizeof(plain));
+    sendto(tap, plain, static_cast<size_t>(pn), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+    ASSERT_TRUE(WaitFor([&] {
+      const bridge_stats_t s = b.Stats();
+      return s.rx_replayed + s.rx_auth_failed + s.rx_unknown_key >= 2 * static_cast<int64_t>(captured.size()) + 1;
+    })) << b.Stats().rx_replayed << " " << b.Stats().rx_auth_failed;
+    // Genuine traffic still flows after the attack.
+    wrench_t w{};
+    cmd.Publish(w);
+    ASSERT_TRUE(WaitFor([&] { return republished.load() == n + 1; }));
+    const bridge_stats_t s = b.Stats();
+    EXPECT_EQ(republished.load(), n + 1) << "a replayed, altered or forged datagram was republished";
+    // Every injected datagram was dropped and counted once (an altered copy of a datagram already
+    // seen is dropped by the replay window before its tag is even checked).
+    EXPECT_EQ(s.rx_replayed + s.rx_auth_failed + s.rx_unknown_key, 2 * static_cast<int64_t>(captured.size()) + 1);
+    EXPECT_GE(s.rx_replayed, static_cast<int64_t>(captured.size()));
+    EXPECT_GE(s.rx_auth_failed, 1);
+    EXPECT_TRUE(s.link_up);
+    EXPECT_EQ(s.rx_peer_restarts, 0) << "a forged sender id reset the peer's state";
+    std::printf("[ measured ] man in the middle: %zu replays, %ld altered, 1 plain forgery -> replayed %ld, "
+                "auth failed %ld, unknown key %ld; republished only the %d genuine\n",
+                captured.size(), static_cast<long>(altered), static_cast<long>(s.rx_replayed),
+                static_cast<long>(s.rx_auth_failed), static_cast<long>(s.rx_unknown_key), n + 1);
+  }
+  relay = false;
+  tap_thread.join();
+  close(tap);
+}
+
+}  // namespace
+}  // namespace tp::bridge
+
+namespace tp::bridge {
+namespace {
+
+// Without an address, `listen` binds the interface the peer is routed through, not every one.
+TEST(UdpLinkTest, AListenWithoutAnAddressBindsTheInterfaceTowardsThePeer) {
+  UdpLink link("", 0, "127.0.0.1", 9);
+  EXPECT_EQ(link.listen_address(), "127.0.0.1");
+  EXPECT_GT(link.local_port(), 0);
 }
 
 }  // namespace
