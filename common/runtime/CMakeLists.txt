@@ -1,5 +1,5 @@
 add_library(tp_runtime
-  bus.cpp lcm_bus.cpp memory_bus.cpp clock.cpp loop.cpp config.cpp node.cpp cli.cpp)
+  bus.cpp lcm_bus.cpp lcm_datagram.cpp memory_bus.cpp clock.cpp loop.cpp config.cpp node.cpp cli.cpp)
 add_library(tp::runtime ALIAS tp_runtime)
 target_include_directories(tp_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_runtime PUBLIC tp::lcmtypes lcm yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt

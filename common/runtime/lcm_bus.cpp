@@ -19,6 +19,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lcm_datagram.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/node.hpp"
 
@@ -221,13 +222,6 @@ class UdpmLane final : public BusPart {
 
  private:
   static constexpr size_t kMaxDatagram = 65536;
-  static constexpr uint32_t kMagicShort = 0x4c433032;  // "LC02"
-  static constexpr uint32_t kMagicLong = 0x4c433033;   // "LC03"
-  static constexpr size_t kMaxChannel = 63;            // LCM_MAX_CHANNEL_NAME_LENGTH
-  // A lane carries small fixed-size messages (at most about 1 kB); these bounds keep what a forged
-  // fragment can cost the control loop that reads the lane small.
-  static constexpr uint32_t kMaxMessage = 256u << 10;
-  static constexpr uint16_t kMaxFragments = 256;
   static constexpr int kMaxDrain = 64;
 
   struct Sub {
@@ -236,25 +230,6 @@ class UdpmLane final : public BusPart {
     std::regex re;
     RawHandler handler;
   };
-  // A long message being put together from its fragments (one at a time per lane: a lane has one
-  // publisher; a fragment of another message from anywhere starts over).
-  struct Partial {
-    bool active = false;
-    uint32_t seqno = 0, size = 0;
-    uint16_t fragments = 0, received = 0;
-    in_addr_t addr = 0;
-    in_port_t port = 0;
-    std::string channel;
-    std::vector<uint8_t> data;
-    std::vector<bool> have;
-    std::vector<uint32_t> offset, length;  // of each fragment received, by index
-  };
-
-  static uint32_t U32(const uint8_t* p) {
-    return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-  }
-  static uint16_t U16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
-
   // Like LCM's udpm receive side: the port shared with every other process on this host
   // (SO_REUSEADDR/SO_REUSEPORT), joined to the group; but bound to the group's address, with
   // IP_MULTICAST_ALL off, so the socket takes only datagrams sent to the group it joined, never
@@ -293,7 +268,7 @@ class UdpmLane final : public BusPart {
   void DiscardQueued() {
     while (::recv(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT) >= 0) {
     }
-    partial_.active = false;
+    assembler_.Reset();
   }
   void Reject(const char* why) {
     if (rejected_++ == 0) {
@@ -303,73 +278,14 @@ class UdpmLane final : public BusPart {
   }
   // One datagram; returns the number of messages it completed (0 or 1).
   int Datagram(const uint8_t* p, size_t n, const sockaddr_in& from, double t) {
-    if (n < 8) return Reject("shorter than a header"), 0;
-    const uint32_t magic = U32(p);
-    const uint32_t seqno = U32(p + 4);
-    if (magic == kMagicShort) {
-      const uint8_t* name = p + 8;
-      const size_t room = std::min(n - 8, kMaxChannel + 1);
-      const void* nul = std::memchr(name, 0, room);
-      if (nul == nullptr) return Reject("no channel name"), 0;
-      const size_t len = static_cast<const uint8_t*>(nul) - name;
-      channel_.assign(reinterpret_cast<const char*>(name), len);
-      Deliver(channel_, name + len + 1, static_cast<int>(n - 8 - len - 1), t);
-      return 1;
+    LcmDatagramAssembler::Message m;
+    const char* why = nullptr;
+    if (!assembler_.Take(p, n, from.sin_addr.s_addr, from.sin_port, &m, &why)) {
+      if (why != nullptr) Reject(why);
+      return 0;
     }
-    if (magic != kMagicLong) return Reject("bad magic"), 0;
-    if (n < 20) return Reject("fragment shorter than its header"), 0;
-    const uint32_t size = U32(p + 8), offset = U32(p + 12);
-    const uint16_t index = U16(p + 16), count = U16(p + 18);
-    if (size > kMaxMessage || count == 0 || count > kMaxFragments || index >= count) {
-      return Reject("fragment header out of range"), 0;
-    }
-    Partial& m = partial_;
-    if (!m.active || m.seqno != seqno || m.addr != from.sin_addr.s_addr || m.port != from.sin_port ||
-        m.size != size || m.fragments != count) {
-      m.active = true;
-      m.seqno = seqno;
-      m.addr = from.sin_addr.s_addr;
-      m.port = from.sin_port;
-      m.size = size;
-      m.fragments = count;
-      m.received = 0;
-      m.channel.clear();
-      if (m.data.size() < size) m.data.resize(size);  // grows once; no clearing per message
-      m.have.assign(count, false);
-      m.offset.assign(count, 0);
-      m.length.assign(count, 0);
-    }
-    if (m.have[index]) return 0;  // a duplicate (also of the first fragment: it renames nothing)
-    const uint8_t* body = p + 20;
-    size_t body_n = n - 20;
-    if (index == 0) {
-      const void* nul = std::memchr(body, 0, std::min(body_n, kMaxChannel + 1));
-      if (nul == nullptr) return m.active = false, Reject("first fragment without a channel name"), 0;
-      const size_t len = static_cast<const uint8_t*>(nul) - body;
-      m.channel.assign(reinterpret_cast<const char*>(body), len);
-      body += len + 1;
-      body_n -= len + 1;
-    }
-    if (offset > size || body_n > size - offset) return m.active = false, Reject("fragment beyond the message"), 0;
-    std::memcpy(m.data.data() + offset, body, body_n);
-    m.have[index] = true;
-    m.offset[index] = offset;
-    m.length[index] = static_cast<uint32_t>(body_n);
-    if (++m.received < m.fragments) return 0;
-    m.active = false;
-    if (!Tiles(m)) return Reject("fragments that overlap or leave a gap"), 0;
-    Deliver(m.channel, m.data.data(), static_cast<int>(m.size), t);
+    Deliver(*m.channel, m.data, m.size, t);
     return 1;
-  }
-  // The fragments, in index order (LCM's order), cover [0, size) exactly once: no byte of the
-  // buffer comes from an earlier message, none is written twice.
-  static bool Tiles(const Partial& m) {
-    uint64_t next = 0;
-    for (uint16_t i = 0; i < m.fragments; ++i) {
-      if (m.offset[i] != next) return false;
-      next += m.length[i];
-    }
-    return next == m.size;
   }
   void Deliver(const std::string& channel, const void* data, int size, double t) {
     for (auto& [id, sub] : subs_) {
@@ -385,8 +301,7 @@ class UdpmLane final : public BusPart {
   std::map<int, Sub> subs_;
   int next_id_ = 1;
   std::vector<uint8_t> buffer_;
-  std::string channel_;
-  Partial partial_;
+  LcmDatagramAssembler assembler_;
   int64_t rejected_ = 0;  // datagrams that were not LCM messages (the first one is logged)
 };
 

@@ -265,7 +265,10 @@ TEST_F(TwoSitesTest, BridgeRateLimitKeepsTheLatestValueAndEventsPassInFull) {
   EXPECT_EQ(sent, n);
   // At most 500 per second of the receive span (+2: both ends of the span, + receive jitter).
   EXPECT_LE(got, 500 * span + 3);
-  EXPECT_GE(got, 0.5 * 500 * span);  // and the limiter does not starve the stream
+  // And the limiter does not starve the stream (a limiter that waits for the stream to pause would
+  // forward a handful). How close to 500 Hz it gets depends on how evenly the messages reach the
+  // bridge on a loaded machine (121 Hz seen beside stress-ng --cpu 1, 480-500 Hz on a quiet one).
+  EXPECT_GE(got, 10 * span);
   EXPECT_LT(got, n);
   EXPECT_EQ(Get(r, "channel HAPTIC_LEFT_STATE@1", "reordered"), 0);
   EXPECT_GT(Get(m, "bridge tp-bridge-master", "tx_coalesced"), 0);
