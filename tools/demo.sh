@@ -33,9 +33,12 @@ case "$STRATEGY" in
   both) STRATEGIES=(manipulability arm_workspace) ;;
   *) echo "tp demo: --strategy must be manipulability, arm_workspace or both (got '$STRATEGY')" >&2; exit 2 ;;
 esac
-SCENARIO_FILE="$SCENARIO"
-[ -f "$SCENARIO_FILE" ] || SCENARIO_FILE="$ROOT/config/scenarios/$SCENARIO.yaml"
-[ -f "$SCENARIO_FILE" ] || { echo "tp demo: no scenario '$SCENARIO' (see config/scenarios/)" >&2; exit 2; }
+# A path (with a '/' or ending in .yaml) is used as given; a bare name is one of config/scenarios/.
+case "$SCENARIO" in
+  */*|*.yaml) SCENARIO_FILE="$SCENARIO" ;;
+  *) SCENARIO_FILE="$ROOT/config/scenarios/$SCENARIO.yaml" ;;
+esac
+[ -f "$SCENARIO_FILE" ] || { echo "tp demo: scenario '$SCENARIO': no file $SCENARIO_FILE (a path is used as given; names: $(cd "$ROOT/config/scenarios" && ls *.yaml | sed 's/\.yaml$//' | tr '\n' ' '))" >&2; exit 2; }
 OUT="${OUT:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
 mkdir -p "$OUT"
 # Everything on one machine: the high-rate streams on lanes of their own (README "Lanes"; on one

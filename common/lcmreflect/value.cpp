@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace tp::lcmreflect {
 namespace {
@@ -407,22 +408,46 @@ std::optional<double> AsNumber(const Value& v) {
   }
 }
 
-std::optional<int64_t> ReadLeadingInteger(const StructDef& def, std::string_view member,
-                                          const void* data, size_t size) {
+namespace {
+
+// The member named `member` and its byte offset in an encoded message, when every member before
+// it has a fixed size.
+std::optional<std::pair<const Member*, size_t>> LeadingMember(const StructDef& def,
+                                                             std::string_view member) {
   size_t offset = 8;
   for (const Member& m : def.members) {
-    if (m.name == member) {
-      const int n = PrimitiveSize(m.type);
-      if (!IsInteger(m.type) || !m.dims.empty() || size < offset + n) return std::nullopt;
-      const uint64_t raw = LoadBigEndian(static_cast<const uint8_t*>(data) + offset, n);
-      return m.type == Primitive::kByte ? static_cast<int64_t>(raw) : SignExtend(raw, n);
-    }
+    if (m.name == member) return std::make_pair(&m, offset);
     size_t n = static_cast<size_t>(PrimitiveSize(m.type));  // 0: string or struct
     for (const Dim& d : m.dims) n = d.variable ? 0 : n * static_cast<size_t>(d.size);
     if (n == 0) return std::nullopt;  // a member of variable size comes first
     offset += n;
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<int64_t> ReadLeadingInteger(const StructDef& def, std::string_view member,
+                                          const void* data, size_t size) {
+  const auto found = LeadingMember(def, member);
+  if (!found) return std::nullopt;
+  const auto [m, offset] = *found;
+  const int n = PrimitiveSize(m->type);
+  if (!IsInteger(m->type) || !m->dims.empty() || size < offset + n) return std::nullopt;
+  const uint64_t raw = LoadBigEndian(static_cast<const uint8_t*>(data) + offset, n);
+  return m->type == Primitive::kByte ? static_cast<int64_t>(raw) : SignExtend(raw, n);
+}
+
+std::optional<std::string> ReadLeadingString(const StructDef& def, std::string_view member,
+                                             const void* data, size_t size) {
+  const auto found = LeadingMember(def, member);
+  if (!found) return std::nullopt;
+  const auto [m, offset] = *found;
+  if (m->type != Primitive::kString || !m->dims.empty() || size < offset + 4) return std::nullopt;
+  const auto* p = static_cast<const uint8_t*>(data) + offset;
+  const int64_t len = SignExtend(LoadBigEndian(p, 4), 4);  // with the terminating NUL
+  if (len < 1 || static_cast<uint64_t>(len) > size - offset - 4 || p[4 + len - 1] != 0) return std::nullopt;
+  return std::string(reinterpret_cast<const char*>(p + 4), static_cast<size_t>(len - 1));
 }
 
 std::string FingerprintHex(uint64_t fingerprint) {

@@ -67,6 +67,11 @@ std::optional<double> AsNumber(const Value& v);
 std::optional<int64_t> ReadLeadingInteger(const StructDef& def, std::string_view member,
                                           const void* data, size_t size);
 
+// Reads string member `member` the same way (LCM strings: int32 length with the NUL, bytes, NUL).
+// nullopt when absent, not a string scalar, behind a variable-size member, or malformed.
+std::optional<std::string> ReadLeadingString(const StructDef& def, std::string_view member,
+                                             const void* data, size_t size);
+
 // "0x0123456789abcdef"
 std::string FingerprintHex(uint64_t fingerprint);
 // The fingerprint of an encoded message (its first 8 bytes, big-endian); nullopt when shorter.

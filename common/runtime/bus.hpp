@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tp {
@@ -51,6 +52,10 @@ std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test = true);
 
 // The channels that travel on lanes of their own with lanes=1, in port order.
 const std::vector<std::string>& LaneChannels();
+
+// For a lanes=1 URL, each lane's channel and the plain LCM URL of its port, in port order (what an
+// upstream LCM client opens to hear that channel); empty without lanes. Throws like MakeLcmBus.
+std::vector<std::pair<std::string, std::string>> LaneUrls(const std::string& url);
 
 // In-memory bus for tests: Publish() queues, Handle() delivers queued messages in order to every
 // matching subscriber. Thread-safe. Several MemoryBus handles may share one Medium to emulate

@@ -1,5 +1,7 @@
 #include "common/runtime/config.hpp"
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -156,6 +158,29 @@ void ConfigNode::CheckAllKeysUsed() const {
   for (const auto& u : unused) list += (list.empty() ? "'" : ", '") + u + "'";
   throw ConfigError(state_->file + ": unknown key(s) " + list +
                     " (misspelt? see the documented keys in the default config)");
+}
+
+std::string ResolveNamedFile(const std::string& name_or_path, const std::string& folder) {
+  namespace fs = std::filesystem;
+  const bool is_path = name_or_path.find('/') != std::string::npos ||
+                       (name_or_path.size() >= 5 &&
+                        name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
+  std::error_code ec;
+  if (is_path) {
+    if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
+    throw ConfigError(name_or_path + ": no such file (a path is used as given; a bare name such as "
+                      "'loopback' is looked up in config/" + folder + "/)");
+  }
+  const char* root = std::getenv("TP_ROOT");
+  const fs::path dir = fs::path(root && *root ? root : ".") / "config" / folder;
+  const fs::path file = dir / (name_or_path + ".yaml");
+  if (fs::is_regular_file(file, ec)) return file.string();
+  std::string names;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".yaml") names += (names.empty() ? "" : ", ") + e.path().stem().string();
+  }
+  throw ConfigError("'" + name_or_path + "': no " + file.string() + " (names in " + dir.string() +
+                    ": " + (names.empty() ? "none" : names) + "; or give a path)");
 }
 
 }  // namespace tp

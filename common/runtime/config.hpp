@@ -82,6 +82,12 @@ class ConfigNode {
   std::string prefix_;
 };
 
+// A stack, scenario or config file named on a command line. A path (it contains '/' or ends in
+// ".yaml") is used as given; only a bare name is looked up, as
+// $TP_ROOT/config/<folder>/<name>.yaml (./config/... when TP_ROOT is unset). Throws ConfigError
+// naming the argument, the file looked for and the fix when it does not exist.
+std::string ResolveNamedFile(const std::string& name_or_path, const std::string& folder);
+
 }  // namespace tp
 
 #include "common/runtime/config_impl.hpp"

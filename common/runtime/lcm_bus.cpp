@@ -391,6 +391,12 @@ ParsedUrl ParseUrl(const std::string& url) {
   return p;
 }
 
+// The plain LCM URL of lane i.
+std::string LaneUrl(const ParsedUrl& parsed, size_t i) {
+  return "udpm://" + parsed.address + ":" + std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
+         (parsed.options.empty() ? "" : "?" + parsed.options);
+}
+
 // Lanes: each high-rate point-to-point stream on a multicast port of its own, so the kernel hands
 // a packet only to the processes that subscribed to it (on one shared port every process wakes
 // for every packet of the stack and throws most away). Channel i of LaneChannels() travels on
@@ -402,9 +408,7 @@ class LanedBus final : public Bus {
   LanedBus(std::string url, const ParsedUrl& parsed) : url_(std::move(url)) {
     base_ = std::make_unique<LcmBus>(parsed.lcm_url);
     for (size_t i = 0; i < LaneChannels().size(); ++i) {
-      const std::string lane_url = "udpm://" + parsed.address + ":" +
-                                   std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
-                                   (parsed.options.empty() ? "" : "?" + parsed.options);
+      const std::string lane_url = LaneUrl(parsed, i);
       lanes_.push_back(std::make_unique<UdpmLane>(lane_url, parsed.address,
                                                   parsed.port + 1000 * static_cast<int>(i + 1)));
       lane_of_[LaneChannels()[i]] = lanes_.back().get();
@@ -526,6 +530,14 @@ std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test) {
   }
   if (self_test && url.rfind("udpm://", 0) == 0) SelfTest(*bus);
   return bus;
+}
+
+std::vector<std::pair<std::string, std::string>> LaneUrls(const std::string& url) {
+  const ParsedUrl parsed = ParseUrl(url);
+  std::vector<std::pair<std::string, std::string>> out;
+  if (!parsed.lanes) return out;
+  for (size_t i = 0; i < LaneChannels().size(); ++i) out.emplace_back(LaneChannels()[i], LaneUrl(parsed, i));
+  return out;
 }
 
 }  // namespace tp

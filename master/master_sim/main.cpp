@@ -7,6 +7,7 @@
 
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
+#include "common/runtime/config.hpp"
 #include "common/tracking/udp.hpp"
 #include "master/master_sim/master_sim.hpp"
 
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   std::optional<uint32_t> seed;
   bool exit_when_done = false;
   app.add_option("--config", config_path, "simulation configuration (YAML)");
-  app.add_option("--scenario", scenario_path, "scenario file (config/scenarios/*.yaml)")->required();
+  app.add_option("--scenario", scenario_path, "a scenario name in config/scenarios/ or a file")->required();
   app.add_option("--style", style, "walking style preset (overrides config and scenario)")
       ->check(CLI::IsMember({"nominal", "unexperienced", "experienced"}));
   app.add_option("--dtrack-port", dtrack_port, "UDP port of tp-tracking (overrides tracker.port)")
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
                  "(0: never)")
       ->check(CLI::Range(0.0, 1e6));
   return tp::RunMain(app, argc, argv, &options, [&] {
-    const tp::Scenario scenario = tp::LoadScenarioFile(scenario_path);
+    const tp::Scenario scenario = tp::LoadScenarioFile(tp::ResolveNamedFile(scenario_path, "scenarios"));
     const tp::ConfigNode root = tp::ConfigNode::LoadFile(config_path);
     tp::MasterSimConfig config = tp::LoadMasterSimConfig(root, scenario, style);
     if (dtrack_port) config.tracker.port = *dtrack_port;

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/cli.hpp"
+#include "common/runtime/config.hpp"
 #include "tools/launch/launcher.hpp"
 
 int main(int argc, char** argv) {
@@ -11,7 +12,7 @@ int main(int argc, char** argv) {
   std::string stack_file, group;
   std::vector<std::string> var_args;
   bool no_prefix = false;
-  app.add_option("stack", stack_file, "stack file (config/stacks/*.yaml)")->required();
+  app.add_option("stack", stack_file, "a stack name in config/stacks/ (loopback, master, teleoperator) or a file")->required();
   app.add_option("--group", group, "start only this group (master, teleoperator)");
   app.add_option("--var", var_args, "NAME=VALUE for ${NAME} in the stack file (repeatable)");
   app.add_flag("--no-prefix", no_prefix, "do not prefix output lines with the process name");
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
       if (eq == std::string::npos) throw std::runtime_error("--var '" + v + "': expected NAME=VALUE");
       vars[v.substr(0, eq)] = v.substr(eq + 1);
     }
-    tp::StackSpec stack = tp::LoadStack(stack_file, vars);
+    tp::StackSpec stack = tp::LoadStack(tp::ResolveNamedFile(stack_file, "stacks"), vars);
     if (app.count("--lcm-url")) stack.lcm_url = common.lcm_url;
     tp::Launcher launcher(std::move(stack), {group, !no_prefix});
     return launcher.Run();

@@ -36,18 +36,14 @@ void WriteFile(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-// The scenario named in a session's manifest: a path, or a name under $TP_ROOT/config/scenarios/.
+// The scenario named in a session's manifest (a path, or a name in config/scenarios/), if it exists.
 std::optional<std::string> ScenarioFileFor(const std::string& name) {
   if (name.empty()) return std::nullopt;
-  std::vector<fs::path> candidates{name};
-  if (const char* root = std::getenv("TP_ROOT")) {
-    candidates.push_back(fs::path(root) / "config" / "scenarios" / name);
-    candidates.push_back(fs::path(root) / "config" / "scenarios" / (name + ".yaml"));
+  try {
+    return tp::ResolveNamedFile(name, "scenarios");
+  } catch (const tp::ConfigError&) {
+    return std::nullopt;
   }
-  std::error_code ec;
-  for (const auto& c : candidates)
-    if (fs::is_regular_file(c, ec)) return c.string();
-  return std::nullopt;
 }
 
 }  // namespace
@@ -66,8 +62,9 @@ int main(int argc, char** argv) {
   app.add_option("inputs", inputs,
                  "session folders or .lcm logs, one run each (with --merge: report.json files)");
   app.add_option("--out", out_dir, "output folder (default: the session folder, or the log's folder)");
-  app.add_option("--scenario", scenario_file, "scenario YAML whose path is drawn and whose end is the box goal")
-      ->check(CLI::ExistingFile);
+  app.add_option("--scenario", scenario_file,
+                 "scenario (a name in config/scenarios/ or a file) whose path is drawn and whose end "
+                 "is the box goal");
   app.add_option("--config", config_file, "report configuration YAML (see tools/report/report.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--strategy", strategies, "label of each run (default: from PLATFORM_TARGET or the manifest)");
@@ -83,7 +80,7 @@ int main(int argc, char** argv) {
                                               : LoadReportConfig(tp::ConfigNode::LoadFile(config_file));
     std::optional<ScenarioPath> scenario;
     if (!scenario_file.empty()) {
-      scenario = LoadScenarioPath(scenario_file);
+      scenario = LoadScenarioPath(tp::ResolveNamedFile(scenario_file, "scenarios"));
       if (!scenario->note.empty()) spdlog::warn("{}", scenario->note);
     }
 

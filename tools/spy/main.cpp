@@ -215,5 +215,12 @@ int main(int argc, char** argv) {
   app.add_option("--types", o.types, "extra .lcm files or folders to decode (replace built-in types "
                                      "of the same name)");
   app.add_flag("--all", o.all, "also show the bus self-test channels (LCM_SELF_TEST, TP_SELFTEST_*)");
-  return tp::RunMain(app, argc, argv, &common, [&] { return Run(o, common); });
+  bool lanes = false;
+  app.add_flag("--lanes", lanes,
+               "print each lane's channel and plain LCM URL for --lcm-url (lanes=1) and exit");
+  return tp::RunMain(app, argc, argv, &common, [&] {
+    if (!lanes) return Run(o, common);
+    for (const auto& [channel, url] : tp::LaneUrls(common.lcm_url)) std::printf("%s %s\n", channel.c_str(), url.c_str());
+    return 0;
+  });
 }

@@ -101,6 +101,7 @@ std::vector<ChannelRow> TrafficMonitor::Snapshot(double now_s) const {
     r.type = r.known ? c.stream.type()->full_name : "unknown";
     r.count = c.count;
     r.lost = c.stream.lost();
+    r.publishers = static_cast<int64_t>(c.stream.publishers());
     r.reordered = c.stream.reordered();
     r.errors = c.stream.errors();
     r.age_s = now_s - c.latest.receive_time_s;
@@ -197,7 +198,7 @@ std::string SnapshotJson(const std::vector<ChannelRow>& rows, const std::string&
       << ",\"period_mean_s\":" << lr::JsonNumber(r.period_mean_s)
       << ",\"jitter_s\":" << lr::JsonNumber(r.jitter_s)
       << ",\"period_max_s\":" << lr::JsonNumber(r.period_max_s)
-      << ",\"bandwidth_Bps\":" << lr::JsonNumber(r.bandwidth_Bps) << ",\"lost\":" << r.lost
+      << ",\"bandwidth_Bps\":" << lr::JsonNumber(r.bandwidth_Bps) << ",\"lost\":" << r.lost << ",\"publishers\":" << r.publishers
       << ",\"reordered\":" << r.reordered << ",\"errors\":" << r.errors
       << ",\"age_s\":" << lr::JsonNumber(r.age_s) << ",\"size_bytes\":" << r.size_bytes << "}";
   }

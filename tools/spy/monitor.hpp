@@ -25,7 +25,8 @@ struct ChannelRow {
   double jitter_s = 0;         // standard deviation of the time between messages in the window
   double period_max_s = 0;     // longest time between messages in the window
   double bandwidth_Bps = 0;    // payload bytes per second over the window
-  int64_t lost = 0;            // messages missing according to seq gaps, since the start
+  int64_t lost = 0;            // messages missing according to seq gaps per publisher, since the start
+  int64_t publishers = 0;      // publishers told apart by their process/source field (1 without)
   int64_t reordered = 0;       // seq went backwards (publisher restart or reordering)
   int64_t errors = 0;          // known fingerprint but the payload does not decode
   double age_s = 0;            // time since the latest message

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 
+#include "tp/estop_t.hpp"
 #include "tp/haptic_state_t.hpp"
+#include "tp/heartbeat_t.hpp"
 #include "tp/remote_state_t.hpp"
 #include "tp/wrench_t.hpp"
 
@@ -86,6 +88,61 @@ TEST(TrafficMonitor, SeqGapsAreLostMessagesAndBackwardsSeqIsCounted) {
   EXPECT_EQ(r.lost, expected_lost);
   EXPECT_EQ(r.reordered, 1);
   EXPECT_EQ(r.count, 100 - expected_lost + 2);
+}
+
+std::vector<uint8_t> Heartbeat(const std::string& process, int64_t seq) {
+  tp::heartbeat_t h{};
+  h.seq = seq;
+  h.process = process;
+  return Bytes(h);
+}
+
+TEST(TrafficMonitor, PublishersWithTheirOwnSeqOnOneChannelLoseNothing) {
+  // Ten processes on TP_HEARTBEAT, each counting from its own start, interleaved.
+  TrafficMonitor m(Reg(), 2.0);
+  double t = 0;
+  for (int64_t k = 0; k < 50; ++k)
+    for (int p = 0; p < 10; ++p) {
+      const auto b = Heartbeat("tp-" + std::to_string(p), 1000 * p + k);
+      m.Add("TP_HEARTBEAT", b.data(), b.size(), t += 0.001);
+    }
+  const ChannelRow r = m.Snapshot(t)[0];
+  EXPECT_EQ(r.count, 500);
+  EXPECT_EQ(r.lost, 0);
+  EXPECT_EQ(r.reordered, 0);
+  EXPECT_EQ(r.publishers, 10);
+}
+
+TEST(TrafficMonitor, OneDroppedMessageOfOnePublisherIsOneLost) {
+  TrafficMonitor m(Reg(), 2.0);
+  double t = 0;
+  for (int64_t k = 0; k < 20; ++k) {
+    for (const char* p : {"tp-a", "tp-b"}) {
+      if (k == 7 && p[3] == 'b') continue;  // tp-b's seq 107 never arrives
+      const auto b = Heartbeat(p, (p[3] == 'b' ? 100 : 0) + k);
+      m.Add("TP_HEARTBEAT", b.data(), b.size(), t += 0.001);
+    }
+  }
+  const ChannelRow r = m.Snapshot(t)[0];
+  EXPECT_EQ(r.lost, 1);
+  EXPECT_EQ(r.reordered, 0);
+  EXPECT_EQ(r.publishers, 2);
+}
+
+TEST(TrafficMonitor, EstopSendersAreToldApartByTheirSource) {
+  TrafficMonitor m(Reg(), 2.0);
+  double t = 0;
+  for (int64_t k = 0; k < 5; ++k)
+    for (const char* source : {"tp estop", "tp-bridge-master"}) {
+      tp::estop_t e{};
+      e.seq = (source[0] == 't' && source[2] == ' ' ? 0 : 500) + k;
+      e.source = source;
+      const auto b = Bytes(e);
+      m.Add("TP_ESTOP", b.data(), b.size(), t += 0.01);
+    }
+  const ChannelRow r = m.Snapshot(t)[0];
+  EXPECT_EQ(r.lost, 0);
+  EXPECT_EQ(r.publishers, 2);
 }
 
 TEST(TrafficMonitor, UnknownTypesShortAndGarbagePayloadsAreShownNotFatal) {
