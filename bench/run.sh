@@ -57,12 +57,16 @@ export TP_ROOT="$ROOT"
 PY="$ROOT/.venv/bin/python"
 [ -x "$PY" ] || PY=python3
 
+[ "$MODE" != full ] || say "full run: about 17 minutes on a 2-core VM (--quick for a short one)"
+
 MSG_URL_PORT=$PORT_BASE                       # messaging: P (ours) and P+1 (raw LCM)
 LOOP_URL="udpm://239.255.76.67:$((PORT_BASE + 2))?ttl=0"   # heartbeats of our loop
 STACK_URL="udpm://239.255.76.67:$((PORT_BASE + 3))?ttl=0"  # the loopback stack under test
 UDP_PORT=$((15100 + PORT_BASE - 7790))
 
-note() { echo "bench: $*" >&2; echo "$*" >>"$PARTS/notes.txt"; }
+# Progress: every step says what runs and how long the whole run has taken so far.
+say() { printf 'bench [%d:%02d]: %s\n' $((SECONDS / 60)) $((SECONDS % 60)) "$*" >&2; }
+note() { say "$*"; echo "$*" >>"$PARTS/notes.txt"; }
 : >"$PARTS/notes.txt"
 cut -d' ' -f1-3 /proc/loadavg >"$PARTS/loadavg_start.txt"
 if chrt -f 1 true 2>/dev/null; then echo yes >"$PARTS/fifo.txt"; else echo no >"$PARTS/fifo.txt"; fi
@@ -76,7 +80,7 @@ for dir in "$BUILD/bin" "$BUILD/bench"; do
     name="$(basename "$bin")"
     [[ "$name" =~ $BIN_REGEX ]] || continue
     found=1
-    echo "bench: $name ($REPS repetitions)" >&2
+    say "$name ($REPS repetitions)" >&2
     args=(--benchmark_repetitions="$REPS" --benchmark_report_aggregates_only=true --benchmark_format=json)
     [ -n "$MIN_TIME" ] && args+=(--benchmark_min_time="$MIN_TIME")
     if ! "$bin" "${args[@]}" >"$PARTS/gbench_$name.json" 2>"$PARTS/gbench_$name.err"; then
@@ -94,7 +98,7 @@ done
 # ---- Messaging: our layer vs raw LCM vs raw UDP, normal scheduling and SCHED_FIFO
 if command -v tp-bench-messaging >/dev/null; then
   for rt in 0 "$RT_PRIORITY"; do
-    echo "bench: messaging, rt priority $rt (${MSG_S} s per variant and message)" >&2
+    say "messaging, rt priority $rt (${MSG_S} s per variant and message)" >&2
     tp-bench-messaging --duration "$MSG_S" --block "$MSG_BLOCK" --rate 1000 --rt-priority "$rt" \
       --port-base "$MSG_URL_PORT" --udp-port "$UDP_PORT" --out "$PARTS/messaging_rt$rt.json" \
       || note "messaging (rt $rt) failed"
@@ -106,7 +110,7 @@ fi
 # ---- Loop jitter
 loop_run() {  # loop_run NAME LCM_URL ARGS...
   local name="$1" url="$2"; shift 2
-  echo "bench: loop '$name' (${LOOP_S} s)" >&2
+  say "loop '$name' (${LOOP_S} s)" >&2
   tp-bench-loop --duration "$LOOP_S" --warmup "$WARM" --rate 1000 --label "$name" \
     --lcm-url "$url" --out "$PARTS/loop_$name.json" "$@" || note "loop '$name' failed"
 }
@@ -157,24 +161,24 @@ fi
 # ---- End to end: the haptic round trip of the loopback stack, the operator standing still
 E2E_SCENARIO="$ROOT/bench/e2e/stand_still_long.yaml"
 if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != smoke ]; then
-  echo "bench: end to end, loopback stack (${E2E_S} s)" >&2
+  say "end to end, loopback stack (${E2E_S} s)" >&2
   stack="TP_LCM_URL='$STACK_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$STACK_URL" \
     --out "$PARTS/e2e.json" || note "end to end failed"
   # The same stack with lanes=1 (each high-rate stream on a multicast port of its own, see
   # MakeLcmBus): on one shared port every process wakes for every packet of the stack.
-  echo "bench: end to end, loopback stack on lanes (${E2E_S} s)" >&2
+  say "end to end, loopback stack on lanes (${E2E_S} s)" >&2
   LANES_URL="$STACK_URL&lanes=1"
   stack_lanes="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack_lanes" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$LANES_URL" \
     --out "$PARTS/e2e_lanes.json" || note "end to end (lanes) failed"
   # Only the processes of the left arm's haptic loop (bench/e2e/haptic_loop.yaml), on lanes: what
   # the other six processes of the stack cost the round trip on this machine.
-  echo "bench: end to end, the one-arm haptic loop alone on lanes (${E2E_S} s)" >&2
+  say "end to end, the one-arm haptic loop alone on lanes (${E2E_S} s)" >&2
   stack_loop="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/bench/e2e/haptic_loop.yaml --var SCENARIO=$E2E_SCENARIO"
   tp-bench-e2e --spawn "$stack_loop" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$LANES_URL" \
     --out "$PARTS/e2e_loop.json" || note "end to end (one-arm loop) failed"
-  echo "bench: end to end, loopback stack at SCHED_FIFO $RT_PRIORITY (${E2E_S} s)" >&2
+  say "end to end, loopback stack at SCHED_FIFO $RT_PRIORITY (${E2E_S} s)" >&2
   tp-bench-e2e --spawn "$stack --var RT_PRIORITY=$RT_PRIORITY" --settle "$((SETTLE + 2))" --duration "$E2E_S" \
     --lcm-url "$STACK_URL" --out "$PARTS/e2e_fifo.json" || note "end to end (SCHED_FIFO) failed"
 elif [ "$MODE" = smoke ]; then
@@ -186,3 +190,4 @@ fi
 cut -d' ' -f1-3 /proc/loadavg >"$PARTS/loadavg_end.txt"
 "$PY" "$ROOT/bench/results.py" --parts "$PARTS" --out "$OUT" --mode "$MODE" --repetitions "$REPS" \
   --root "$ROOT"
+say "done: $OUT"

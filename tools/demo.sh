@@ -82,4 +82,4 @@ for strategy in "${STRATEGIES[@]}"; do
   reports+=("$session/report.json")
 done
 tp-report --merge "${reports[@]}" --out "$OUT"
-echo "tp demo: report in $OUT/report.json, pictures in ${reports[0]%/report.json}/*.png"
+echo "tp demo: report in $OUT/report.html (open it in a browser; data in report.json), pictures in ${reports[0]%/report.json}/*.png"

@@ -393,7 +393,8 @@ ParsedUrl ParseUrl(const std::string& url) {
 
 // The plain LCM URL of lane i.
 std::string LaneUrl(const ParsedUrl& parsed, size_t i) {
-  return "udpm://" + parsed.address + ":" + std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
+  return "udpm://" + parsed.address + ":" +
+         std::to_string(parsed.port + 1000 * static_cast<int>(i + 1)) +
          (parsed.options.empty() ? "" : "?" + parsed.options);
 }
 
@@ -536,7 +537,8 @@ std::vector<std::pair<std::string, std::string>> LaneUrls(const std::string& url
   const ParsedUrl parsed = ParseUrl(url);
   std::vector<std::pair<std::string, std::string>> out;
   if (!parsed.lanes) return out;
-  for (size_t i = 0; i < LaneChannels().size(); ++i) out.emplace_back(LaneChannels()[i], LaneUrl(parsed, i));
+  for (size_t i = 0; i < LaneChannels().size(); ++i)
+    out.emplace_back(LaneChannels()[i], LaneUrl(parsed, i));
   return out;
 }
 

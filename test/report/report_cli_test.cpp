@@ -118,6 +118,51 @@ TEST_F(ReportCli, WritesTheReportTheTableAndThePictures) {
   }
 }
 
+// Occurrences of `needle` in `text`.
+size_t Count(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// Tested as a person sees it: headless Chromium (Debian's `chromium`, in tools/tp's DEB_PACKAGES)
+// loads report.html from disk, with a probe script appended to a copy that puts into the title how
+// many pictures the browser decoded (naturalWidth > 0) of how many there are; and a screenshot.
+TEST_F(ReportCli, WritesAReportHtmlThatABrowserShowsWithEveryPicture) {
+  const Result r = RunCommand("tp-report " + Path("session") + " --scenario " + Path("line.yaml") + " --out " +
+                                  Path("out"),
+                              dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string html = ReadText(dir_ / "out" / "report.html");
+  size_t pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) pngs += e.path().extension() == ".png";
+  ASSERT_EQ(pngs, 3u);
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,"), pngs);   // self-contained: every picture inside
+  EXPECT_EQ(Count(html, "src=\"http"), 0u);
+  EXPECT_NE(html.find("<td>21.2 / 16.0</td>"), std::string::npos);          // the paper's column
+  EXPECT_NE(html.find("<td>tp-platform</td>"), std::string::npos);          // loop statistics
+  EXPECT_NE(html.find("stack: loopback"), std::string::npos);               // the run's settings
+
+  std::ofstream(dir_ / "probe.html")
+      << html
+      << "<script>window.addEventListener('load', () => { const i = [...document.images];"
+         " document.title = 'decoded ' + i.filter(x => x.complete && x.naturalWidth > 0).length +"
+         " ' of ' + i.length; });</script>\n";
+  const std::string chromium = "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage "
+                               "--user-data-dir=" + Path("chromium-profile") + " --virtual-time-budget=10000 ";
+  const Result dom = RunCommand(chromium + "--dump-dom file://" + Path("probe.html"), dir_);
+  ASSERT_EQ(dom.exit_code, 0) << dom.err;
+  EXPECT_NE(dom.out.find("<title>decoded 3 of 3</title>"), std::string::npos) << dom.out.substr(0, 400);
+
+  const Result shot = RunCommand(chromium + "--window-size=1200,2400 --screenshot=" + Path("shot.png") +
+                                     " file://" + Path("out/report.html"),
+                                 dir_);
+  ASSERT_EQ(shot.exit_code, 0) << shot.err;
+  const cv::Mat img = cv::imread(Path("shot.png"));
+  ASSERT_FALSE(img.empty());
+  EXPECT_GT(NonWhiteShare(img), 0.05);   // tables and pictures, not a blank page
+}
+
 TEST_F(ReportCli, JsonOnlyPrintsTheReportAndDrawsNothing) {
   const Result r = RunCommand("tp-report " + Path("session/log.lcm") + " --json-only --out " + Path("out"), dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,5 +1,6 @@
 // tp-report: evaluates recorded sessions (report.json, summary table, PNG pictures), merges reports,
 // or shows the running system live (--live). See tools/report/README.md.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/config.hpp"
+#include "tools/report/html.hpp"
 #include "tools/report/live.hpp"
 #include "tools/report/pictures.hpp"
 #include "tools/report/report.hpp"
@@ -112,6 +114,22 @@ int main(int argc, char** argv) {
       const std::string dir = out_dir.empty() ? "." : out_dir;
       fs::create_directories(dir);
       WriteFile((fs::path(dir) / "report.json").string(), merged.Dump() + "\n");
+      // The page embeds the pictures and shows the manifest found beside each merged report.
+      std::vector<std::string> pictures;
+      std::vector<HtmlSection> settings;
+      for (const auto& in : inputs) {
+        const fs::path parent = fs::path(in).parent_path();
+        const fs::path folder = parent.empty() ? fs::path(".") : parent;
+        std::vector<std::string> pngs;
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(folder, ec))
+          if (e.path().extension() == ".png") pngs.push_back(e.path().string());
+        std::sort(pngs.begin(), pngs.end());
+        pictures.insert(pictures.end(), pngs.begin(), pngs.end());
+        const std::string manifest = (folder / "manifest.yaml").string();
+        if (fs::is_regular_file(manifest, ec)) settings.push_back({manifest, ReadFile(manifest)});
+      }
+      WriteFile((fs::path(dir) / "report.html").string(), FormatHtml(merged, pictures, settings));
       std::cout << (json_only ? merged.Dump() + "\n" : FormatSummary(merged));
       return 0;
     }
@@ -158,14 +176,27 @@ int main(int argc, char** argv) {
     const std::string json_path = (fs::path(dir) / "report.json").string();
     WriteFile(json_path, report.Dump() + "\n");
     spdlog::info("wrote {}", json_path);
+    std::vector<std::string> picture_files;
     if (!json_only) {
       std::vector<Session> active;
       for (const Session& s : sessions) active.push_back(ActivePart(s));
       std::vector<RunInput> pictures;
       for (size_t i = 0; i < sessions.size(); ++i)
         pictures.push_back(RunInput{&active[i], &metrics[i], scenarios[i] ? &*scenarios[i] : nullptr});
-      for (const auto& f : WritePictures(pictures, config, dir)) spdlog::info("wrote {}", f);
+      picture_files = WritePictures(pictures, config, dir);
+      for (const auto& f : picture_files) spdlog::info("wrote {}", f);
     }
+    std::vector<HtmlSection> settings;
+    for (size_t i = 0; i < sessions.size(); ++i) {
+      const fs::path manifest = fs::path(sessions[i].folder) / "manifest.yaml";
+      std::error_code ec;
+      if (!sessions[i].folder.empty() && fs::is_regular_file(manifest, ec))
+        settings.push_back(
+            {metrics[i].strategy + ": " + manifest.string(), ReadFile(manifest.string())});
+    }
+    const std::string html_path = (fs::path(dir) / "report.html").string();
+    WriteFile(html_path, FormatHtml(report, picture_files, settings));
+    spdlog::info("wrote {}", html_path);
     std::cout << (json_only ? report.Dump() + "\n" : FormatSummary(report));
     return 0;
   });

@@ -362,7 +362,8 @@ std::string Ms(const Json& proc, const char* key) {
 
 }  // namespace
 
-std::string FormatSummary(const Json& report) {
+SummaryTables MakeSummaryTables(const Json& report) {
+  SummaryTables t;
   const auto& runs = report.Get("runs").as_array();
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head{"key"};
@@ -397,7 +398,7 @@ std::string FormatSummary(const Json& report) {
     line.push_back(row.paper);
     rows.push_back(line);
   }
-  std::string out = Table(rows);
+  t.runs = std::move(rows);
 
   std::vector<std::vector<std::string>> procs{
       {"run", "process", "state", "period p50 [ms]", "p99 [ms]", "max [ms]", "overruns", "rejected", "lost"}};
@@ -410,8 +411,8 @@ std::string FormatSummary(const Json& report) {
                        Num(p.Find("rx_rejected"), 0), Num(p.Find("rx_lost"), 0)});
     }
   }
-  if (procs.size() > 1) out += "\n" + Table(procs);
-  std::vector<std::string> notes;
+  if (procs.size() > 1) t.processes = std::move(procs);
+  std::vector<std::string>& notes = t.notes;
   for (const Json& run : runs) {
     const Json* missing = run.Find("missing");
     if (!missing || !missing->is_array() || missing->as_array().empty()) continue;
@@ -419,9 +420,16 @@ std::string FormatSummary(const Json& report) {
     for (const Json& m : missing->as_array()) line += " " + m.as_string();
     notes.push_back(line);
   }
-  if (!notes.empty()) {
+  return t;
+}
+
+std::string FormatSummary(const Json& report) {
+  const SummaryTables t = MakeSummaryTables(report);
+  std::string out = Table(t.runs);
+  if (!t.processes.empty()) out += "\n" + Table(t.processes);
+  if (!t.notes.empty()) {
     out += "\n";
-    for (const auto& n : notes) out += n + "\n";
+    for (const auto& n : t.notes) out += n + "\n";
   }
   return out;
 }

@@ -84,8 +84,16 @@ Json MakeReport(const std::vector<Json>& runs);
 // not a report.
 Json MergeReports(const std::vector<Json>& reports);
 
-// Summary table of every run side by side, with the paper's reference values; then the loop
-// statistics of each process.
+// The summary as tables of cells (first row: the header): every run side by side with the paper's
+// reference values; the loop statistics of each process (empty when no run has any); notes.
+struct SummaryTables {
+  std::vector<std::vector<std::string>> runs;
+  std::vector<std::vector<std::string>> processes;
+  std::vector<std::string> notes;
+};
+SummaryTables MakeSummaryTables(const Json& report);
+
+// The summary tables as text, columns aligned.
 std::string FormatSummary(const Json& report);
 
 }  // namespace tp::report

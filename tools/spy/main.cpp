@@ -220,7 +220,8 @@ int main(int argc, char** argv) {
                "print each lane's channel and plain LCM URL for --lcm-url (lanes=1) and exit");
   return tp::RunMain(app, argc, argv, &common, [&] {
     if (!lanes) return Run(o, common);
-    for (const auto& [channel, url] : tp::LaneUrls(common.lcm_url)) std::printf("%s %s\n", channel.c_str(), url.c_str());
+    for (const auto& [channel, url] : tp::LaneUrls(common.lcm_url))
+      std::printf("%s %s\n", channel.c_str(), url.c_str());
     return 0;
   });
 }

@@ -3,9 +3,7 @@ speaks the Foxglove protocol: advertised channels, decoded messages, the per-cha
 Runs on its own LCM port (7780); multicast tests belong in a network namespace of their own."""
 import asyncio
 import json
-import os
 import re
-import struct
 import subprocess
 import sys
 import threading
@@ -13,9 +11,9 @@ import time
 import unittest
 
 import lcm
-import websockets
 
 import tp
+from tp_foxglove import wsclient
 
 URL = "udpm://239.255.76.67:7780?ttl=0&lanes=1"
 MAX_RATE_HZ = 20.0
@@ -78,39 +76,26 @@ class FoxgloveServer(unittest.TestCase):
 
     @classmethod
     async def client(cls):
-        channels, messages = {}, {}
-        async with websockets.connect(cls.ws_url, subprotocols=["foxglove.websocket.v1"],
-                                      max_size=None) as ws:
+        channels, messages, topic_of = {}, {}, {}
+        end = time.monotonic() + DEADLINE_S
+        want = {"TP_HEARTBEAT", "HAPTIC_LEFT_STATE", "/tf", "/scene"}
+        window = None
+        async with await wsclient.connect(cls.ws_url, end) as ws:
             protocol = ws.subprotocol
-            end = time.monotonic() + DEADLINE_S
-            want = {"TP_HEARTBEAT", "HAPTIC_LEFT_STATE", "/tf", "/scene"}
-            subscribed = {}
-            window = None
-            while time.monotonic() < end:
-                try:
-                    raw = await asyncio.wait_for(ws.recv(), timeout=1.0)
-                except asyncio.TimeoutError:
-                    continue
-                if isinstance(raw, str):
-                    msg = json.loads(raw)
-                    if msg.get("op") == "advertise":
-                        for c in msg["channels"]:
+            async for kind, frame in wsclient.frames(ws, end):
+                if kind == "json":
+                    if frame.get("op") == "advertise":
+                        for c in frame["channels"]:
                             channels[c["topic"]] = c
-                    missing = [t for t in want if t in channels and t not in subscribed]
+                    missing = [t for t in want if t in channels and t not in topic_of.values()]
                     if missing:
-                        subs = [{"id": len(subscribed) + k + 1, "channelId": channels[t]["id"]}
-                                for k, t in enumerate(missing)]
-                        for s, t in zip(subs, missing):
-                            subscribed[t] = s["id"]
-                        await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+                        ids = await wsclient.subscribe(ws, [channels[t]["id"] for t in missing],
+                                                       first_id=len(topic_of) + 1)
+                        topic_of.update(zip(ids, missing))
                     continue
-                if raw[0] != 1:   # 1: message data
-                    continue
-                sub_id, t_ns = struct.unpack_from("<IQ", raw, 1)
-                topic = next(t for t, i in subscribed.items() if i == sub_id)
-                messages.setdefault(topic, []).append((t_ns, raw[13:]))
-                lanes = messages.get("HAPTIC_LEFT_STATE", [])
-                if window is None and len(lanes) >= 1:
+                sub_id, t_ns, payload = frame
+                messages.setdefault(topic_of[sub_id], []).append((t_ns, payload))
+                if window is None and "HAPTIC_LEFT_STATE" in messages:
                     window = time.monotonic()
                 if (window is not None and time.monotonic() - window > 3.0
                         and {"TP_HEARTBEAT", "/tf"} <= set(messages)):
@@ -118,7 +103,8 @@ class FoxgloveServer(unittest.TestCase):
         return protocol, channels, messages
 
     def test_speaks_the_foxglove_subprotocol(self):
-        self.assertEqual(self.result[0], "foxglove.websocket.v1")
+        # The SDK's name for the protocol (the same as foxglove.websocket.v1 in everything else).
+        self.assertEqual(self.result[0], "foxglove.sdk.v1")
 
     def test_advertises_the_lcm_channels_with_their_schemas_and_the_scene(self):
         channels = self.result[1]

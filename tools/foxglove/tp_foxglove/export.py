@@ -71,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     w = export(log_path, args.mcap, args.channels, scene)
     for topic, c in sorted(w.counts.items()):
         print(f"{topic}  {c.logged} messages  ({c.type_name})")
+        if c.other_type:
+            print(f"tp-log: warning: {topic}: {c.other_type} messages of another type than "
+                  f"{c.type_name} left out", file=sys.stderr)
     for topic, n in sorted(w.decoder.unknown.items()):
         print(f"tp-log: warning: {topic}: {n} messages of an unknown type left out", file=sys.stderr)
     for topic, n in sorted(w.decoder.failed.items()):

@@ -99,12 +99,17 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     fds = {b.fileno(): b for b in buses}
-    end = time.monotonic() + args.duration if args.duration > 0 else None
+    start = time.monotonic()
+    end = start + args.duration if args.duration > 0 else None
     while not stop and (end is None or time.monotonic() < end):
         ready, _, _ = select.select(list(fds), [], [], 0.1)
         for fd in ready:
             fds[fd].handle_timeout(0)
     server.stop()
+    cpu, wall = sum(os.times()[:2]), time.monotonic() - start
+    sent = sum(c.logged for c in writer.counts.values())
+    print(f"tp foxglove: stopped after {wall:.1f} s: {sent} messages logged, CPU {cpu:.1f} s "
+          f"({100 * cpu / max(wall, 1e-9):.0f} % of a core)", file=sys.stderr, flush=True)
     return 0
 
 

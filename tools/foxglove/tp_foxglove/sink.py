@@ -21,6 +21,7 @@ class ChannelCount:
     type_name: str
     logged: int = 0
     dropped_rate: int = 0   # left out by max_rate_hz
+    other_type: int = 0     # messages of another type than the channel's first (left out)
 
 
 @dataclass
@@ -66,6 +67,9 @@ class Writer:
             return
         ch = self._channel(channel, cls)
         count = self.counts[channel]
+        if count.type_name != lcm_json.type_name(cls):  # one type per channel: the first one seen
+            count.other_type += 1
+            return
         want_channel = not self.only_when_subscribed or ch.has_sinks()
         if want_channel and self.max_rate_hz > 0:
             if log_time_ns < self._next_ns.get(channel, 0):
@@ -73,11 +77,13 @@ class Writer:
                 want_channel = False
             else:
                 self._next_ns[channel] = log_time_ns + int(1e9 / self.max_rate_hz)
-        # The scene needs each input at most at its own rate (HAPTIC_*_STATE comes at 1 kHz).
-        want_scene = (self._scene_wanted() and self.scene.wants(count.type_name)
-                      and log_time_ns >= self._next_scene_ns.get(channel, 0))
-        if want_scene:
-            self._next_scene_ns[channel] = log_time_ns + self.scene.period_ns
+        # A message decoded anyway goes to the scene; otherwise the scene takes each input at most
+        # at its own rate (HAPTIC_*_STATE comes at 1 kHz; decoding is the cost).
+        want_scene = self._scene_wanted() and self.scene.wants(count.type_name)
+        if want_scene and not want_channel:
+            want_scene = log_time_ns >= self._next_scene_ns.get(channel, 0)
+            if want_scene:
+                self._next_scene_ns[channel] = log_time_ns + self.scene.period_ns
         if not (want_channel or want_scene):
             return
         decoded = self.decoder.decode(channel, data)

@@ -4,6 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <utility>
+#include <vector>
 
 #include "tp/estop_t.hpp"
 #include "tp/haptic_state_t.hpp"
@@ -97,16 +99,23 @@ std::vector<uint8_t> Heartbeat(const std::string& process, int64_t seq) {
   return Bytes(h);
 }
 
-TEST(TrafficMonitor, PublishersWithTheirOwnSeqOnOneChannelLoseNothing) {
-  // Ten processes on TP_HEARTBEAT, each counting from its own start, interleaved.
+// The one row after TP_HEARTBEAT messages (process, seq), in order, 1 ms apart.
+ChannelRow FeedHeartbeats(const std::vector<std::pair<std::string, int64_t>>& messages) {
   TrafficMonitor m(Reg(), 2.0);
   double t = 0;
+  for (const auto& [process, seq] : messages) {
+    const auto b = Heartbeat(process, seq);
+    m.Add("TP_HEARTBEAT", b.data(), b.size(), t += 0.001);
+  }
+  return m.Snapshot(t)[0];
+}
+
+TEST(TrafficMonitor, PublishersWithTheirOwnSeqOnOneChannelLoseNothing) {
+  // Ten processes on TP_HEARTBEAT, each counting from its own start, interleaved.
+  std::vector<std::pair<std::string, int64_t>> messages;
   for (int64_t k = 0; k < 50; ++k)
-    for (int p = 0; p < 10; ++p) {
-      const auto b = Heartbeat("tp-" + std::to_string(p), 1000 * p + k);
-      m.Add("TP_HEARTBEAT", b.data(), b.size(), t += 0.001);
-    }
-  const ChannelRow r = m.Snapshot(t)[0];
+    for (int p = 0; p < 10; ++p) messages.emplace_back("tp-" + std::to_string(p), 1000 * p + k);
+  const ChannelRow r = FeedHeartbeats(messages);
   EXPECT_EQ(r.count, 500);
   EXPECT_EQ(r.lost, 0);
   EXPECT_EQ(r.reordered, 0);
@@ -114,16 +123,12 @@ TEST(TrafficMonitor, PublishersWithTheirOwnSeqOnOneChannelLoseNothing) {
 }
 
 TEST(TrafficMonitor, OneDroppedMessageOfOnePublisherIsOneLost) {
-  TrafficMonitor m(Reg(), 2.0);
-  double t = 0;
+  std::vector<std::pair<std::string, int64_t>> messages;
   for (int64_t k = 0; k < 20; ++k) {
-    for (const char* p : {"tp-a", "tp-b"}) {
-      if (k == 7 && p[3] == 'b') continue;  // tp-b's seq 107 never arrives
-      const auto b = Heartbeat(p, (p[3] == 'b' ? 100 : 0) + k);
-      m.Add("TP_HEARTBEAT", b.data(), b.size(), t += 0.001);
-    }
+    messages.emplace_back("tp-a", k);
+    if (k != 7) messages.emplace_back("tp-b", 100 + k);  // tp-b's seq 107 never arrives
   }
-  const ChannelRow r = m.Snapshot(t)[0];
+  const ChannelRow r = FeedHeartbeats(messages);
   EXPECT_EQ(r.lost, 1);
   EXPECT_EQ(r.reordered, 0);
   EXPECT_EQ(r.publishers, 2);
@@ -133,9 +138,9 @@ TEST(TrafficMonitor, EstopSendersAreToldApartByTheirSource) {
   TrafficMonitor m(Reg(), 2.0);
   double t = 0;
   for (int64_t k = 0; k < 5; ++k)
-    for (const char* source : {"tp estop", "tp-bridge-master"}) {
+    for (const auto& [source, first_seq] : {std::pair{"tp estop", 0}, std::pair{"tp-bridge-master", 500}}) {
       tp::estop_t e{};
-      e.seq = (source[0] == 't' && source[2] == ' ' ? 0 : 500) + k;
+      e.seq = first_seq + k;
       e.source = source;
       const auto b = Bytes(e);
       m.Add("TP_ESTOP", b.data(), b.size(), t += 0.01);
