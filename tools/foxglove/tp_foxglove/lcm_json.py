@@ -7,6 +7,7 @@ __dimensions__, so a field added to a .lcm file appears here without a change. N
 """
 from __future__ import annotations
 
+import functools
 import importlib
 import math
 import pkgutil
@@ -99,6 +100,20 @@ def _value(v: Any) -> Any:
 def to_dict(msg: Any) -> dict[str, Any]:
     """The decoded LCM message `msg` as a JSON-ready dict, fields in declaration order."""
     return {f: _value(getattr(msg, f)) for f in msg.__slots__}
+
+
+PUBLISHER_FIELDS = ("process", "source")   # as tp-spy's StreamTracker (kPublisherMembers)
+
+
+@functools.lru_cache(maxsize=None)
+def publisher_field(cls: type) -> str | None:
+    """The string field that names a message's publisher (several processes publish on one
+    channel, e.g. TP_HEARTBEAT), or None."""
+    for name in PUBLISHER_FIELDS:
+        for f, t, d in zip(cls.__slots__, cls.__typenames__, cls.__dimensions__):
+            if f == name and t == "string" and not d:
+                return name
+    return None
 
 
 class Decoder:

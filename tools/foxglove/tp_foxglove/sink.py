@@ -2,7 +2,8 @@
 
 The same writer feeds an MCAP file (export) and the live WebSocket server (server): the context
 decides where the messages go. Live, a channel is decoded only while some sink subscribes to it
-(Channel.has_sinks), and `max_rate_hz` keeps at most that many messages a second per channel.
+(Channel.has_sinks), and `max_rate_hz` keeps at most that many messages a second per channel and
+publisher (lcm_json.publisher_field).
 """
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ class Writer:
     only_when_subscribed: bool = False  # live: skip channels no client subscribes to
     counts: dict[str, ChannelCount] = field(default_factory=dict)
     _channels: dict[str, foxglove.Channel] = field(default_factory=dict)
-    _next_ns: dict[str, int] = field(default_factory=dict)
+    _next_ns: dict[tuple[str, str], int] = field(default_factory=dict)
     _next_scene_ns: dict[str, int] = field(default_factory=dict)
     _tf: object = None
     _entities: object = None
@@ -59,6 +60,12 @@ class Writer:
         return self.scene is not None and (not self.only_when_subscribed or self._tf.has_sinks()
                                            or self._entities.has_sinks())
 
+    def _rate_ok(self, key: tuple[str, str], log_time_ns: int) -> bool:
+        if log_time_ns < self._next_ns.get(key, 0):
+            return False
+        self._next_ns[key] = log_time_ns + int(1e9 / self.max_rate_hz)
+        return True
+
     def add(self, channel: str, data: bytes, log_time_ns: int) -> None:
         """Takes one LCM event (raw payload, receive time in ns since the epoch)."""
         cls = self.decoder.types.get(bytes(data[:8]))
@@ -71,12 +78,12 @@ class Writer:
             count.other_type += 1
             return
         want_channel = not self.only_when_subscribed or ch.has_sinks()
-        if want_channel and self.max_rate_hz > 0:
-            if log_time_ns < self._next_ns.get(channel, 0):
-                count.dropped_rate += 1
-                want_channel = False
-            else:
-                self._next_ns[channel] = log_time_ns + int(1e9 / self.max_rate_hz)
+        # The rate limit holds per publisher where a type names its publisher (TP_HEARTBEAT: ten
+        # processes on one channel); that takes a decode first, so only for such types.
+        publisher_field = lcm_json.publisher_field(cls)
+        if want_channel and self.max_rate_hz > 0 and publisher_field is None:
+            want_channel = self._rate_ok((channel, ""), log_time_ns)
+            count.dropped_rate += not want_channel
         # A message decoded anyway goes to the scene; otherwise the scene takes each input at most
         # at its own rate (HAPTIC_*_STATE comes at 1 kHz; decoding is the cost).
         want_scene = self._scene_wanted() and self.scene.wants(count.type_name)
@@ -90,6 +97,9 @@ class Writer:
         if decoded is None:
             return
         _, msg = decoded
+        if want_channel and self.max_rate_hz > 0 and publisher_field is not None:
+            want_channel = self._rate_ok((channel, str(getattr(msg, publisher_field))), log_time_ns)
+            count.dropped_rate += not want_channel
         if want_channel:
             ch.log(json.dumps(lcm_json.to_dict(msg), allow_nan=False).encode(), log_time=log_time_ns)
             count.logged += 1
