@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace tp {
@@ -168,17 +169,18 @@ std::string ResolveNamedFile(const std::string& name_or_path, const std::string&
   std::error_code ec;
   if (is_path) {
     if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
-    throw ConfigError(name_or_path + ": no such file (a path is used as given; a bare name such as "
-                      "'loopback' is looked up in config/" + folder + "/)");
+    throw ConfigError(name_or_path + ": no such file (a path is used as given; only a bare name is "
+                      "looked up in config/" + folder + "/)");
   }
   const char* root = std::getenv("TP_ROOT");
   const fs::path dir = fs::path(root && *root ? root : ".") / "config" / folder;
   const fs::path file = dir / (name_or_path + ".yaml");
   if (fs::is_regular_file(file, ec)) return file.string();
+  std::set<std::string> stems;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".yaml") stems.insert(e.path().stem().string());
   std::string names;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".yaml") names += (names.empty() ? "" : ", ") + e.path().stem().string();
-  }
+  for (const auto& n : stems) names += (names.empty() ? "" : ", ") + n;
   throw ConfigError("'" + name_or_path + "': no " + file.string() + " (names in " + dir.string() +
                     ": " + (names.empty() ? "none" : names) + "; or give a path)");
 }

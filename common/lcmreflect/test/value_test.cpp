@@ -233,6 +233,19 @@ TEST(Decode, ElementsOfZeroSizeAreBoundedByTheWorkLimit) {
   EXPECT_NE(d.error.find("too many elements"), std::string::npos) << d.error;
 }
 
+TEST(Decode, ReadsALeadingStringWithoutDecodingAndRejectsABadLength) {
+  auto hb_msg = SampleHeartbeat();
+  hb_msg.process = "tp-platform";
+  auto bytes = EncodeGenerated(hb_msg);
+  const StructDef* hb = Reg().FindByName("tp.heartbeat_t");
+  EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), "tp-platform");
+  EXPECT_EQ(ReadLeadingString(*hb, "status", bytes.data(), bytes.size()), std::nullopt);  // after a string
+  EXPECT_EQ(ReadLeadingString(*hb, "seq", bytes.data(), bytes.size()), std::nullopt);     // not a string
+  EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), 30), std::nullopt);           // too short
+  bytes[8 + 16 + 3] = 0x7f;  // the length says 127 bytes, the NUL is not where it says
+  EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), std::nullopt);
+}
+
 TEST(Decode, ReadsLeadingIntegersWithoutDecoding) {
   const auto bytes = EncodeGenerated(SampleHeartbeat());
   const StructDef* hb = Reg().FindByName("tp.heartbeat_t");

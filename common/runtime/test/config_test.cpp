@@ -1,6 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <optional>
+#include <string>
 
 #include "common/runtime/config.hpp"
 
@@ -102,6 +108,47 @@ TEST(Config, AnEmptyFileGivesAllDefaults) {
   auto c = ConfigNode::LoadString("", "empty.yaml");
   EXPECT_DOUBLE_EQ(c.Get("x", 3.0), 3.0);
   c.CheckAllKeysUsed();
+}
+
+// A scratch TP_ROOT with config/scenarios/walk.yaml (restores TP_ROOT afterwards).
+class NamedFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (const char* r = std::getenv("TP_ROOT")) old_root_ = r;
+    root_ = std::filesystem::temp_directory_path() / ("tp_named_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(root_ / "config" / "scenarios");
+    std::ofstream(root_ / "config" / "scenarios" / "walk.yaml") << "name: walk\n";
+    std::ofstream(root_ / "here.yaml") << "name: here\n";
+    ::setenv("TP_ROOT", root_.c_str(), 1);
+  }
+  void TearDown() override {
+    if (old_root_) ::setenv("TP_ROOT", old_root_->c_str(), 1);
+    else ::unsetenv("TP_ROOT");
+    std::filesystem::remove_all(root_);
+  }
+  std::filesystem::path root_;
+  std::optional<std::string> old_root_;
+};
+
+TEST_F(NamedFiles, ABareNameIsLookedUpInItsConfigFolder) {
+  EXPECT_EQ(ResolveNamedFile("walk", "scenarios"), (root_ / "config/scenarios/walk.yaml").string());
+}
+
+TEST_F(NamedFiles, APathIsUsedAsGivenAndNamedWhenMissing) {
+  const std::string here = (root_ / "here.yaml").string();
+  EXPECT_EQ(ResolveNamedFile(here, "scenarios"), here);
+  const std::string e = ErrorOf([] { ResolveNamedFile("/some/dir/missing.yaml", "stacks"); });
+  EXPECT_NE(e.find("/some/dir/missing.yaml: no such file"), std::string::npos) << e;
+  EXPECT_EQ(e.find(".yaml.yaml"), std::string::npos) << e;
+  // Ends in .yaml: a path relative to the working directory, not a name.
+  EXPECT_NE(ErrorOf([] { ResolveNamedFile("walk.yaml", "scenarios"); }).find("walk.yaml: no such file"),
+            std::string::npos);
+}
+
+TEST_F(NamedFiles, AnUnknownNameListsTheNamesThereAre) {
+  const std::string e = ErrorOf([] { ResolveNamedFile("run", "scenarios"); });
+  EXPECT_NE(e.find("config/scenarios/run.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("walk"), std::string::npos) << e;
 }
 
 }  // namespace

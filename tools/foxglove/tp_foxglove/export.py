@@ -48,7 +48,8 @@ def export(log_path: str, out_path: str, channels: str = ".*", scene: Scene | No
     mcap = foxglove.open_mcap(out_path, allow_overwrite=True, context=ctx)
     try:
         for event in log:
-            if not pattern.fullmatch(event.channel):
+            channel = event.channel
+            if not pattern.fullmatch(channel) or lcm_json.SELF_TEST.fullmatch(channel):
                 continue
             last_ns = event.timestamp * 1000
             writer.add(event.channel, event.data, last_ns)

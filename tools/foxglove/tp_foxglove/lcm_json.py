@@ -11,7 +11,11 @@ import functools
 import importlib
 import math
 import pkgutil
+import re
 from typing import Any
+
+# Bus self-test channels (LCM's own and MakeLcmBus's): plumbing, not traffic (as tp-spy and tp-log).
+SELF_TEST = re.compile(r"LCM_SELF_TEST|TP_SELFTEST_.*")
 
 _INTEGERS = {"int8_t", "int16_t", "int32_t", "int64_t", "byte"}
 _REALS = {"float", "double"}

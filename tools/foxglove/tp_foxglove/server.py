@@ -25,7 +25,6 @@ from .scene import Scene
 from .sink import Writer
 
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
-SELF_TEST = re.compile(r"LCM_SELF_TEST|TP_SELFTEST_.*")
 
 
 def bus_urls(url: str) -> list[str]:
@@ -76,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
             raise SystemExit(f"tp foxglove: cannot open LCM on {url} ({e})")
 
         def handler(channel: str, data: bytes) -> None:
-            if not SELF_TEST.fullmatch(channel):
+            if not lcm_json.SELF_TEST.fullmatch(channel):
                 writer.add(channel, data, time.time_ns())
 
         bus.subscribe(".*", handler)
