@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The loopback stack's loop statistics without and with `tp foxglove` and a client (README
-# "Foxglove"): tp-bench-loop reads every process' TP_HEARTBEAT for SECONDS in three runs of the
-# stack standing still on lanes: alone; with the server and a client subscribed to every channel;
-# with the server and a slow client (reads one message a second). Prints them side by side and
+# "Foxglove"): tp-bench-loop reads every process' TP_HEARTBEAT for SECONDS in four runs of the
+# stack standing still on lanes: alone; with the server and no client; with the server and a client
+# subscribed to every channel; with the server and a slow client (reads one message a second).
+# Prints them side by side (overruns count from each process' start) with the server's CPU, and
 # writes build/bench/foxglove/*.json. Multicast: run it in a network namespace of its own.
 #   tools/tp run bench/foxglove/run.sh [SECONDS]
 set -euo pipefail
@@ -14,7 +15,7 @@ URL="${TP_BENCH_URL:-udpm://239.255.76.67:7667?ttl=0&lanes=1}"
 PY="$ROOT/.venv/bin/python"
 stack="TP_LCM_URL='$URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$ROOT/bench/e2e/stand_still_long.yaml"
 server="exec $PY -m tp_foxglove.server --lcm-url '$URL' --port 8765 2>$OUT/server-\$\$.err"
-client="exec $PY $ROOT/bench/foxglove/client.py ws://127.0.0.1:8765 --duration $((S + 40))"
+client="exec $PY $ROOT/bench/foxglove/client.py ws://127.0.0.1:8765 --duration $((S + 40)) >/dev/null"
 beats='haptic-arm|platform|tracking|master-sim|remote-sim|teleop'
 run() {  # run NAME [--spawn CMD ...]
   local name="$1"; shift
@@ -25,12 +26,13 @@ run() {  # run NAME [--spawn CMD ...]
   cat "$OUT"/server-*.err 2>/dev/null | grep stopped >"$OUT/$name-server.txt" || true
 }
 run alone
-run fast-client --spawn "$server" --spawn "sleep 5; $client >$OUT/fast-client.out"
-run slow-client --spawn "$server" --spawn "sleep 5; $client --slow >$OUT/slow-client.out"
+run server-only --spawn "$server"
+run fast-client --spawn "$server" --spawn "sleep 5; $client"
+run slow-client --spawn "$server" --spawn "sleep 5; $client --slow"
 "$PY" - "$OUT" <<'PY'
 import json, sys, os
 out = sys.argv[1]
-runs = ["alone", "fast-client", "slow-client"]
+runs = ["alone", "server-only", "fast-client", "slow-client"]
 data = {r: {p["process"]: p for p in json.load(open(f"{out}/{r}.json"))["heartbeat"]["processes"]}
         for r in runs}
 print("process | " + " | ".join(f"{r}: period p99 / max [us], overruns" for r in runs))
@@ -42,7 +44,7 @@ for proc in sorted(data["alone"]):
                      f"{p['window_period_p99_us']['p50']:.0f} / {p['window_period_max_us']['max']:.0f}, {p['overruns']}")
     print(f"{proc} | " + " | ".join(cells))
 for r in runs[1:]:
-    for f in (f"{out}/{r}-server.txt", f"{out}/{r.split('-')[0]}-client.out"):
-        if os.path.exists(f):
-            print(r, open(f).read().strip())
+    f = f"{out}/{r}-server.txt"
+    if os.path.exists(f):
+        print(r, open(f).read().strip())
 PY
