@@ -242,7 +242,10 @@ TEST(Decode, ReadsALeadingStringWithoutDecodingAndRejectsABadLength) {
   EXPECT_EQ(ReadLeadingString(*hb, "status", bytes.data(), bytes.size()), std::nullopt);  // after a string
   EXPECT_EQ(ReadLeadingString(*hb, "seq", bytes.data(), bytes.size()), std::nullopt);     // not a string
   EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), 30), std::nullopt);           // too short
-  bytes[8 + 16 + 3] = 0x7f;  // the length says 127 bytes, the NUL is not where it says
+  bytes[8 + 16 + 3] = 13;  // one byte longer than "tp-platform" and its NUL: no NUL at its end
+  EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), std::nullopt);
+  bytes[8 + 16 + 3] = 0x7f;
+  bytes[8 + 16 + 2] = 0x7f;  // longer than the message
   EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), std::nullopt);
 }
 

@@ -271,6 +271,19 @@ int LanePort(int base_port, const std::string& channel) {
   return base_port + 1000 * static_cast<int>(std::find(lanes.begin(), lanes.end(), channel) - lanes.begin() + 1);
 }
 
+// What tp-spy --lanes prints for upstream clients (tp foxglove listens on these).
+TEST(LcmBus, LaneUrlsNameEachLaneChannelWithItsPlainUrl) {
+  EXPECT_TRUE(LaneUrls("udpm://239.255.76.67:7713?ttl=0").empty());
+  const auto urls = LaneUrls("udpm://239.255.76.67:7713?ttl=0&lanes=1");
+  ASSERT_EQ(urls.size(), LaneChannels().size());
+  for (size_t i = 0; i < urls.size(); ++i) {
+    EXPECT_EQ(urls[i].first, LaneChannels()[i]);
+    EXPECT_EQ(urls[i].second, "udpm://239.255.76.67:" +
+                                  std::to_string(LanePort(7713, LaneChannels()[i])) + "?ttl=0");
+  }
+  EXPECT_THROW(LaneUrls("udpm://239.255.76.67:65000?ttl=0&lanes=1"), std::invalid_argument);
+}
+
 // lanes=1: each lane channel travels on PORT + 1000 * (i + 1), the rest on PORT. Checked against
 // plain LCM buses opened on those ports (what any other LCM program would see).
 TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
