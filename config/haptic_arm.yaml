@@ -83,6 +83,11 @@ timeouts:
   platform_s: 0.05          # stale PLATFORM_STATE: keep the last pose, zero platform velocity
   feedback_s: 0.05          # stale REMOTE_<S>_WRENCH: drop the feedback term
 
+passivity:                  # time-domain passivity of the channel to the remote hand (common/tdpa)
+  enabled: true             # impedance passivity controller: scales the rendered remote wrench down per
+                            # axis of W where it would give the handle more energy than the remote side
+                            # put into the channel (REMOTE_<S>_WRENCH energy_in_J)
+
 device: sim                 # HAPTIC_<S>_SENSOR / HAPTIC_<S>_COMMAND over LCM
 
 loop:

@@ -20,3 +20,10 @@ contact_yield:                  # contact force limit of the remote hand (0: off
 base_lag_max_m: 0.15            # the hand follows the handle in the world, but at most this far from the
                                 # handle's place on the platform mapped onto the measured remote base: a
                                 # lagging base carries the hands along (0: world only)
+passivity:                      # time-domain passivity of the channel to the handle (common/tdpa)
+  enabled: true                 # admittance passivity controller: the hand target's motion is shortened per
+                                # axis of W where it would give the environment more energy than the
+                                # operator side put into the channel (false: energies observed only)
+  drift_time_s: 0.5             # the target's drift from the handle returns with this time constant,
+  drift_max_rate_mps: 0.1       # no faster than this, and only with energy the channel holds
+  drift_max_rate_radps: 0.5

@@ -148,6 +148,8 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
     flags |= F::FLAG_FEEDBACK_STALE;
   }
 
+  ObservePassivity(in);
+
   // Mode.
   const ArmMode previous = mode_;
   if (in.estop) {
@@ -257,6 +259,7 @@ void HapticArmController::RunAdmittance(const ControllerInput& in, int32_t* flag
                                                          m.torque_pitch_yaw_max));
   tau_env_W_ = admittance_.R_WE() * tau_env_E;
   if (force_limited) *flags |= F::FLAG_FORCE_LIMIT;
+  ApplyPassivity(flags);
 
   // Walls from the reference of the last cycle, seen from the base now.
   {
@@ -352,6 +355,38 @@ void HapticArmController::RunAdmittance(const ControllerInput& in, int32_t* flag
   v_ref_N_ = v_N;
 }
 
+void HapticArmController::ObservePassivity(const ControllerInput& in) {
+  if (in.feedback != nullptr) tdpa_peer_.Receive(in.feedback->seq, in.feedback->energy_in_J);
+  tdpa_dx_.setZero();
+  if (!measured_) {
+    tdpa_have_pose_ = false;  // no motion known: none counted; restart from the next measurement
+    return;
+  }
+  const Eigen::Isometry3d X_WE = X_WP_ * X_PN_ * X_NE_meas_;
+  if (tdpa_have_pose_) {
+    tdpa_dx_.head<3>() = X_WE.translation() - tdpa_p_WE_;
+    const Eigen::AngleAxisd turn(X_WE.linear() * tdpa_R_WE_.transpose());  // rotation in W
+    tdpa_dx_.tail<3>() = turn.angle() * turn.axis();
+  }
+  tdpa_p_WE_ = X_WE.translation();
+  tdpa_R_WE_ = X_WE.linear();
+  tdpa_have_pose_ = true;
+}
+
+void HapticArmController::ApplyPassivity(int32_t* flags) {
+  tdpa::Axes f;
+  f << f_env_W_, tau_env_W_;
+  if (!config_.passivity.enabled) {  // observed only: the ledger shows what the channel generates
+    tdpa::Observe(tdpa_dx_, f, &tdpa_ledger_);
+    return;
+  }
+  if (tdpa::ImpedanceStep(tdpa_peer_, tdpa_dx_, &f, &tdpa_ledger_) != 0) {
+    *flags |= F::FLAG_PASSIVITY;
+  }
+  f_env_W_ = f.head<3>();
+  tau_env_W_ = f.tail<3>();
+}
+
 void HapticArmController::FillState(const ControllerInput& in, int32_t flags, ControllerOutput* out) {
   (void)in;
   const Vishard7Model& m = config_.model;
@@ -387,6 +422,11 @@ void HapticArmController::FillState(const ControllerInput& in, int32_t flags, Co
   Copy3(X_PN_.translation(), s.p_PN_P);
   Copy3(X_PN_ * p_NE, s.p_PE_P);
   s.grip = measured_ ? std::clamp(in.sensor->grip, 0.0, 1.0) : 0.0;
+  for (int i = 0; i < tdpa::kAxes; ++i) {
+    s.energy_in_J[i] = tdpa_ledger_.in[i];
+    s.energy_out_J[i] = tdpa_ledger_.out[i];
+    s.energy_dissipated_J[i] = tdpa_ledger_.dissipated[i];
+  }
   s.flags = flags;
 }
 

@@ -12,6 +12,11 @@
 //    Pushing into a remote wall with F gives f_H = F, f_environment = -F, net force 0: the
 //    handle stops and the operator feels F.
 //  - The admittance is driven by f_operator + f_environment + wall forces.
+//  - Passivity (common/tdpa, operator side, impedance type): before f_environment drives the
+//    admittance, each axis of it (force along x, y, z of W; torque about x, y, z of W) is scaled
+//    down where its work on the measured handle motion would exceed the energy the remote side put
+//    into the channel (REMOTE_<S>_WRENCH energy_in_J). The handle's own energy goes out in
+//    HAPTIC_<S>_STATE energy_in_J.
 #include <cstdint>
 #include <string>
 
@@ -22,6 +27,7 @@
 #include "master/haptic_arm/haptic_arm_config.hpp"
 #include "master/haptic_arm/walls.hpp"
 #include "common/runtime/node.hpp"
+#include "common/tdpa/tdpa.hpp"
 #include "tp/haptic_command_t.hpp"
 #include "tp/haptic_sensor_t.hpp"
 #include "tp/haptic_state_t.hpp"
@@ -83,6 +89,7 @@ class HapticArmController {
     return sensor_watch_.stale_events() + platform_watch_.stale_events() +
            feedback_watch_.stale_events();
   }
+  const tdpa::Ledger& passivity() const { return tdpa_ledger_; }
   const Eigen::Vector3d& ft_offset_force() const { return offset_f_; }
   const Eigen::Vector3d& ft_offset_torque() const { return offset_tau_; }
 
@@ -90,6 +97,8 @@ class HapticArmController {
   double StepLength(double dt_s) const;
   void UpdatePlatform(const ControllerInput& in, int32_t* flags);
   void RunAdmittance(const ControllerInput& in, int32_t* flags, Vector7d* q_cmd, Vector7d* qd_cmd);
+  void ObservePassivity(const ControllerInput& in);
+  void ApplyPassivity(int32_t* flags);
   void FillState(const ControllerInput& in, int32_t flags, ControllerOutput* out);
 
   HapticArmConfig config_;
@@ -123,6 +132,15 @@ class HapticArmController {
   Eigen::Vector3d p_ref_N_ = Eigen::Vector3d::Zero(), v_ref_N_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_ref_N_ = Eigen::Matrix3d::Identity();
   double manipulability_ = 0;
+
+  // Passivity of the channel: the remote side's energy, this side's ledger, the handle's motion
+  // since the last cycle (W).
+  tdpa::PeerEnergy tdpa_peer_;
+  tdpa::Ledger tdpa_ledger_;
+  tdpa::Axes tdpa_dx_ = tdpa::Axes::Zero();
+  bool tdpa_have_pose_ = false;
+  Eigen::Vector3d tdpa_p_WE_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d tdpa_R_WE_ = Eigen::Matrix3d::Identity();
 
   const std::string kStatusRunning{""}, kStatusWaiting, kStatusTare{"taring force sensor"},
       kStatusStale, kStatusFault{"device fault: holding"},

@@ -75,6 +75,10 @@ HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& s
   c.timeouts.platform_s = t.Get("platform_s", c.timeouts.platform_s, {0.001, 1.0});
   c.timeouts.feedback_s = t.Get("feedback_s", c.timeouts.feedback_s, {0.001, 1.0});
 
+  if (root.Has("passivity")) {
+    c.passivity.enabled = root.Child("passivity").Get("enabled", c.passivity.enabled);
+  }
+
   c.device = root.GetChoice("device", c.device, {"sim"});
   const ConfigNode l = root.Child("loop");
   c.period_s = l.Get("period_s", c.period_s, {1e-4, 0.01});

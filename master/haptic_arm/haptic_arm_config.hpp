@@ -48,6 +48,12 @@ struct TimeoutConfig {
   double feedback_s = 0.05;   // REMOTE_<S>_WRENCH older than this: drop the feedback term
 };
 
+// Time-domain passivity of the channel to the remote hand (common/tdpa): the rendered remote wrench
+// is scaled down per axis where it would give out more energy than the remote side put in.
+struct PassivityConfig {
+  bool enabled = true;
+};
+
 // Pose of the arm base N in the platform frame P (axes parallel to P by default).
 struct MountingConfig {
   Eigen::Vector3d p_PN_P = Eigen::Vector3d::Zero();
@@ -63,6 +69,7 @@ struct HapticArmConfig {
   WallConfig walls;
   SensorConfig sensor;
   TimeoutConfig timeouts;
+  PassivityConfig passivity;
   MountingConfig mounting;          // of this side
   std::string device = "sim";       // device implementation: "sim"
   double period_s = 0.001;          // control period (1 kHz)

@@ -2,7 +2,7 @@
 add_library(tp_teleop teleop.cpp)
 add_library(tp::teleop ALIAS tp_teleop)
 target_include_directories(tp_teleop PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_teleop PUBLIC tp::remote_model tp::runtime tp::geometry)
+target_link_libraries(tp_teleop PUBLIC tp::remote_model tp::runtime tp::geometry tp::tdpa)
 
 add_executable(tp-teleop-arm arm_main.cpp)
 target_link_libraries(tp-teleop-arm PRIVATE tp::teleop)

@@ -68,6 +68,14 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
   c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
   c.force_feedback_gain = root.Get<double>("force_feedback_gain", c.force_feedback_gain, Range{0.0, 1.0});
   c.base_lag_max_m = root.Get<double>("base_lag_max_m", c.base_lag_max_m, Range{0.0, 10.0});
+  if (root.Has("passivity")) {
+    const ConfigNode p = root.Child("passivity");
+    c.passivity = p.Get<bool>("enabled", c.passivity);
+    c.drift.time_s = p.Get<double>("drift_time_s", c.drift.time_s, Range{0.01, 100});
+    c.drift.max_rate_mps = p.Get<double>("drift_max_rate_mps", c.drift.max_rate_mps, Range{0.0, 2.0});
+    c.drift.max_rate_radps =
+        p.Get<double>("drift_max_rate_radps", c.drift.max_rate_radps, Range{0.0, 10.0});
+  }
   if (root.Has("contact_yield")) {
     const ConfigNode y = root.Child("contact_yield");
     c.yield.force_limit_n = y.Get<double>("force_limit_n", c.yield.force_limit_n, Range{0.0, 5000});
@@ -166,6 +174,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const bool estop = estop_.engaged();
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
   const bool handle_holding = have_handle && (handle_.msg.flags & hold_bits) != 0;
+  if (have_handle) tdpa_peer_.Receive(handle_.msg.seq, handle_.msg.energy_in_J);
 
   flags_ = 0;
   if (!handle_fresh) flags_ |= kArmHandleStale;
@@ -192,6 +201,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
     X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
     X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
+    X_WE = PassiveTarget(X_WE, dt_s);
     const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
     Eigen::Isometry3d X_RH = c_.site.X_RW() * X_WE;
     if (c_.base_lag_max_m > 0) {
@@ -224,6 +234,8 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     status_.clear();
   } else {
     engaged_ = false;
+    tdpa_have_pose_ = false;  // no motion commanded while holding; the drift restarts from zero
+    tdpa_drift_.setZero();
     qd_ref_.setZero();
     yield_offset_.setZero();
     if (remote_fresh)
@@ -282,6 +294,12 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     wrench_.force[i] = f[i];
     wrench_.torque[i] = t[i];
   }
+  for (int i = 0; i < tdpa::kAxes; ++i) {
+    wrench_.energy_in_J[i] = tdpa_ledger_.in[i];
+    wrench_.energy_out_J[i] = tdpa_ledger_.out[i];
+    wrench_.energy_dissipated_J[i] = tdpa_ledger_.dissipated[i];
+  }
+  wrench_.drift_m = tdpa_drift_.head<3>().norm();
   wrench_.valid = remote_fresh;
   if (timer || (have_remote && remote_.receive_time_s != sent_remote_t_) || now_s - sent_wrench_s_ >= 0.99 * slot) {
     wrench_pub_.Publish(wrench_);
@@ -295,6 +313,35 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
                                      : heartbeat_t::STARTING;
   heartbeat_.Update(now_s, state, status_, stats, handle_sub_.counters() + remote_sub_.counters(),
                     handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
+Eigen::Isometry3d TeleopArmNode::PassiveTarget(const Eigen::Isometry3d& X_WE, double dt_s) {
+  tdpa::Axes dx = tdpa::Axes::Zero();
+  if (tdpa_have_pose_) {
+    dx.head<3>() = X_WE.translation() - tdpa_X_WE_.translation();
+    const Eigen::AngleAxisd turn(X_WE.linear() * tdpa_X_WE_.linear().transpose());  // in W
+    dx.tail<3>() = turn.angle() * turn.axis();
+  } else {
+    tdpa_drift_.setZero();
+  }
+  tdpa_X_WE_ = X_WE;
+  tdpa_have_pose_ = true;
+  // The wrench fed back last (hand on environment, scaled by the gain, W).
+  tdpa::Axes f;
+  f << Eigen::Vector3d(wrench_.force[0], wrench_.force[1], wrench_.force[2]),
+      Eigen::Vector3d(wrench_.torque[0], wrench_.torque[1], wrench_.torque[2]);
+  if (!c_.passivity) {
+    tdpa::Observe(dx, f, &tdpa_ledger_);
+  } else if (tdpa::AdmittanceStep(tdpa_peer_, c_.drift, dt_s, f, &dx, &tdpa_drift_, &tdpa_ledger_) != 0) {
+    flags_ |= kArmPassivity;
+  }
+  // Rotation drift as a rotation vector in W applied on the left (small: the sum of shortened
+  // per-cycle rotations, which commute to first order).
+  Eigen::Isometry3d X = X_WE;
+  X.translation() += tdpa_drift_.head<3>();
+  const Eigen::Vector3d r = tdpa_drift_.tail<3>();
+  if (r.norm() > 0) X.linear() = Eigen::AngleAxisd(r.norm(), r / r.norm()).toRotationMatrix() * X_WE.linear();
+  return X;
 }
 
 void TeleopArmNode::SendHold() {

@@ -17,6 +17,12 @@
 // velocity as feed-forward plus a P term on the pose error of the measured base, within the base's
 // speed and acceleration limits.
 //
+// Passivity (common/tdpa, remote side, admittance type): the hand target moves by the received
+// handle displacement (W), shortened per axis where its work against the fed-back wrench would
+// exceed the energy the operator side put into the channel (HAPTIC_<S>_STATE energy_in_J); the
+// shortfall is a drift of the target from the handle that returns when the channel's energy
+// allows. This side's energies go back in REMOTE_<S>_WRENCH.
+//
 // Safe behaviour: stale inputs (handle state older than handle_stale_s, platform state older than
 // platform_stale_s, remote state older than remote_stale_s), a latched e-stop, or a handle in its
 // hold state send enable = false: the robot decelerates at its limits and holds with power kept. On
@@ -32,6 +38,7 @@
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
+#include "common/tdpa/tdpa.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/platform_state_t.hpp"
@@ -93,6 +100,8 @@ struct TeleopArmConfig {
   // base lagging the platform (its acceleration bounds, a simulation behind real time) carries the
   // hands along instead of stretching the arms across the base. 0: world only. [m]
   double base_lag_max_m = 0.15;
+  bool passivity = true;            // false: the energies are observed only
+  tdpa::DriftConfig drift;
 };
 
 struct TeleopBaseConfig {
@@ -126,6 +135,7 @@ enum TeleopArmFlag : int32_t {
   kArmWrenchLimited = 64,
   kArmContactYielding = 128,  // the wrist force exceeds the contact force limit: the hand yields
   kArmBaseLagClamped = 256,   // the world target was more than base_lag_max_m off the base-relative one
+  kArmPassivity = 512,        // the passivity controller shortened the commanded motion this cycle
 };
 
 class TeleopArmNode {
@@ -144,8 +154,13 @@ class TeleopArmNode {
   bool engaged() const { return engaged_; }
   const Eigen::Vector3d& yield_offset() const { return yield_offset_; }  // hand target - handle (W)
   const std::string& status() const { return status_; }
+  const tdpa::Ledger& passivity() const { return tdpa_ledger_; }
+  const tdpa::Axes& drift() const { return tdpa_drift_; }  // hand target - handle pose (W)
 
  private:
+  // The handle pose X_WE with the passivity drift applied; updates the channel's ledger.
+  Eigen::Isometry3d PassiveTarget(const Eigen::Isometry3d& X_WE, double dt_s);
+
   TeleopArmConfig c_;
   remote::Side side_;
   Subscriber<haptic_state_t> handle_sub_;
@@ -162,6 +177,11 @@ class TeleopArmNode {
   remote::ArmVector q_ref_ = remote::ArmVector::Zero(), qd_ref_ = remote::ArmVector::Zero();
   Eigen::Matrix<double, 6, 1> wrench_filtered_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Vector3d yield_offset_ = Eigen::Vector3d::Zero();
+  tdpa::PeerEnergy tdpa_peer_;
+  tdpa::Ledger tdpa_ledger_;
+  tdpa::Axes tdpa_drift_ = tdpa::Axes::Zero();
+  bool tdpa_have_pose_ = false;
+  Eigen::Isometry3d tdpa_X_WE_ = Eigen::Isometry3d::Identity();  // the handle pose of the last cycle
   bool engaged_ = false;   // references are following the handle
   bool have_wrench_ = false;
   // Input-clocked: what was last sent, so each output goes out once per new input of its own.

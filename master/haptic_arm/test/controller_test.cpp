@@ -174,6 +174,39 @@ TEST(HapticArmController, RendersTheNegativeOfTheRemoteWrenchAndDropsItWhenStale
   EXPECT_GT(rig.p_WE_true().y() - p1.y(), 0.05);
 }
 
+// Passivity (common/tdpa): a remote wrench that would push the free handle gives it energy; the
+// handle may take no more than the remote side has put into the channel (energy_in_J).
+TEST(HapticArmController, RendersAPushingRemoteWrenchOnlyWithTheRemoteSidesEnergy) {
+  for (const double remote_energy_J : {0.0, 100.0}) {
+    Rig rig;
+    rig.StartRunning();
+    rig.feedback.force[1] = 10.0;  // the environment pushes the handle -y, the operator lets go
+    rig.feedback.valid = true;
+    rig.feedback.seq = 1;
+    rig.feedback_on = true;
+    rig.Step();  // the first message sets the baseline
+    rig.feedback.seq = 2;
+    rig.feedback.energy_in_J[1] = remote_energy_J;
+    const Eigen::Vector3d p0 = rig.p_WE_true();
+    rig.Run(0.5);
+    const double moved = p0.y() - rig.p_WE_true().y();
+    const haptic_state_t& s = rig.out.state;
+    if (remote_energy_J == 0) {
+      EXPECT_LT(moved, 0.005);  // a cycle's push at most, then the force is scaled to 0
+      EXPECT_NEAR(s.f_environment_W[1], 0.0, 0.5);
+      EXPECT_GT(s.energy_dissipated_J[1], 0.0);
+      EXPECT_LT(s.energy_out_J[1], 1e-9);
+    } else {
+      EXPECT_GT(moved, 0.1);  // 10 N on 3 kg with 25 N s/m: 0.4 m/s within 0.2 s
+      EXPECT_NEAR(s.f_environment_W[1], -10.0, 1e-12);
+      EXPECT_EQ(s.energy_dissipated_J[1], 0.0);
+      // The handle got what the force did on it: 10 N over the distance moved.
+      EXPECT_NEAR(s.energy_out_J[1], 10.0 * moved, 0.01 * 10.0 * moved);
+      EXPECT_FALSE(s.flags & S::FLAG_PASSIVITY);
+    }
+  }
+}
+
 TEST(HapticArmController, LimitsTheRenderedEnvironmentWrenchToTheTable2PeakValues) {
   Rig rig;
   rig.StartRunning();

@@ -98,6 +98,55 @@ TEST(TeleopArm, RemoteHandReachesTheHandlePose) {
   EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::RUNNING});
 }
 
+// Passivity (common/tdpa): the hand pushes its environment along +x with 20 N; a handle moving
+// into that force asks for work the operator side must have put into the channel first.
+TEST(TeleopArm, ShortensTheHandMotionIntoAForceToTheHandlesEnergyAndReturnsTheDriftWithIt) {
+  ArmRig rig;
+  rig.remote.wrench_left[0] = 20.0;
+  const Eigen::Isometry3d start = rig.HandleFor(rig.q_robot);
+  rig.SetHandle(start);
+  for (int i = 0; i < 200; ++i) rig.Cycle();  // engaged, the fed-back wrench settled
+  const double gain = rig.cfg.force_feedback_gain;
+  EXPECT_NEAR(rig.wrench.force[0], 20.0 * gain, 1e-6);
+  // The handle moves 3 cm into the force over 0.3 s; the operator side has put nothing in.
+  Eigen::Isometry3d X = start;
+  for (int i = 0; i < 300; ++i) {
+    X.translation().x() += 1e-4;
+    rig.SetHandle(X);
+    rig.Cycle();
+  }
+  for (int i = 0; i < 300; ++i) rig.Cycle();
+  EXPECT_LT(rig.HandInW().x() - start.translation().x(), 0.002);
+  EXPECT_NEAR(rig.wrench.drift_m, 0.03, 0.002);
+  EXPECT_GT(rig.wrench.energy_dissipated_J[0], 0.9 * 20.0 * gain * 0.03);
+  EXPECT_LT(rig.wrench.energy_out_J[0], 1e-3);
+  // Now the operator side has put energy in: the drift returns and the hand reaches the handle.
+  rig.handle.energy_in_J[0] = 10.0;
+  for (int i = 0; i < 3000; ++i) rig.Cycle();
+  EXPECT_LT((rig.HandInW() - X.translation()).norm(), 1e-4);
+  EXPECT_LT(rig.wrench.drift_m, 1e-4);
+  EXPECT_NEAR(rig.wrench.energy_out_J[0], 20.0 * gain * 0.03, 0.05 * 20.0 * gain * 0.03);
+}
+
+TEST(TeleopArm, FollowsMotionAgainstTheForceWithoutEnergyAndCountsItAsInput) {
+  ArmRig rig;
+  rig.remote.wrench_left[0] = 20.0;
+  const Eigen::Isometry3d start = rig.HandleFor(rig.q_robot);
+  rig.SetHandle(start);
+  for (int i = 0; i < 200; ++i) rig.Cycle();
+  Eigen::Isometry3d X = start;
+  X.translation().x() -= 0.03;  // backing away from the environment gives energy to the channel
+  for (int i = 0; i < 300; ++i) {
+    rig.SetHandle(Eigen::Translation3d(-1e-4 * (i + 1), 0, 0) * start);
+    rig.Cycle();
+  }
+  for (int i = 0; i < 2000; ++i) rig.Cycle();
+  EXPECT_LT((rig.HandInW() - X.translation()).norm(), 1e-4);
+  EXPECT_EQ(rig.wrench.drift_m, 0.0);
+  EXPECT_NEAR(rig.wrench.energy_in_J[0], 20.0 * rig.cfg.force_feedback_gain * 0.03, 1e-3);
+  EXPECT_EQ(rig.wrench.energy_dissipated_J[0], 0.0);
+}
+
 TEST(TeleopArm, ReferencesRespectTheJointSpeedAndAccelerationLimits) {
   ArmRig rig;
   ArmVector q_goal = rig.q_robot;
