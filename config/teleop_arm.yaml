@@ -5,6 +5,9 @@ rate_hz: 1000
 clock: input                    # input: a cycle starts as a handle state or remote state arrives (the
                                 # round trip waits for no timer slot here); timer: cycles at rate_hz
 handle_stale_s: 0.02            # HAPTIC_<S>_STATE older than this: the remote arm holds
+handle_max_age_s: 1.0           # HAPTIC_<S>_STATE sent longer ago than this (its utime through the clock
+                                # offset tp-bridge estimates, less its uncertainty): the remote arm holds;
+                                # without a bridge (one host, one LAN) there is no estimate and no check
 remote_stale_s: 0.05            # REMOTE_STATE older than this: hold, feedback marked invalid
 wrench_cutoff_hz: 40            # low-pass of the fed-back wrist wrench
 wrench_force_max_n: 400         # bound of the fed-back force (the haptic arm bounds it again)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "common/geometry/geometry.hpp"
 #include "teleoperator/remote_model/motion_limits.hpp"
 
@@ -60,6 +62,7 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
   c.rate_hz = root.Get<double>("rate_hz", c.rate_hz, Range{10, 10000});
   c.clock = root.GetChoice("clock", c.clock, {"timer", "input"});
   c.handle_stale_s = root.Get<double>("handle_stale_s", c.handle_stale_s, Range{1e-3, 10});
+  c.handle_max_age_s = root.Get<double>("handle_max_age_s", c.handle_max_age_s, Range{0.01, 60});
   c.remote_stale_s = root.Get<double>("remote_stale_s", c.remote_stale_s, Range{1e-3, 10});
   c.wrench_cutoff_hz = root.Get<double>("wrench_cutoff_hz", c.wrench_cutoff_hz, Range{0, 1000});
   c.wrench_force_max_n = root.Get<double>("wrench_force_max_n", c.wrench_force_max_n, Range{0, 5000});
@@ -94,6 +97,7 @@ TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root) {
   c.limits = c.robot.base_limits;
   c.rate_hz = root.Get<double>("rate_hz", c.rate_hz, Range{10, 10000});
   c.platform_stale_s = root.Get<double>("platform_stale_s", c.platform_stale_s, Range{1e-3, 10});
+  c.platform_max_age_s = root.Get<double>("platform_max_age_s", c.platform_max_age_s, Range{0.01, 60});
   c.remote_stale_s = root.Get<double>("remote_stale_s", c.remote_stale_s, Range{1e-3, 10});
   c.gain_translation = root.Get<double>("gain_translation", c.gain_translation, Range{0, 100});
   c.gain_rotation = root.Get<double>("gain_rotation", c.gain_rotation, Range{0, 100});
@@ -148,6 +152,27 @@ std::string ValidateRemoteState(const remote_state_t& m) {
 
 // ---------------------------------------------------------------------------------------------
 
+RemoteClock::RemoteClock(Bus& bus)
+    : sub_(bus, "TP_BRIDGE_STATS", [](const bridge_stats_t& m) {
+        return std::isfinite(m.clock_offset_ms) && std::isfinite(m.clock_offset_uncertainty_ms)
+                   ? std::string()
+                   : std::string("non-finite clock offset");
+      }) {}
+
+void RemoteClock::Update(double now_s, int64_t now_utime) {
+  valid_ = sub_.Get(&stats_) && stats_.Age(now_s) < 5.0 && stats_.msg.clock_offset_uncertainty_ms >= 0;
+  now_utime_ = now_utime != 0 ? now_utime : NowUtime();
+}
+
+double RemoteClock::Age(int64_t peer_utime) const {
+  if (!valid_) return NAN;
+  const double sent_local_us = static_cast<double>(peer_utime) - 1e3 * stats_.msg.clock_offset_ms;
+  return (static_cast<double>(now_utime_) - sent_local_us) * 1e-6 -
+         1e-3 * stats_.msg.clock_offset_uncertainty_ms;
+}
+
+// ---------------------------------------------------------------------------------------------
+
 TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side)
     : c_(config),
       side_(side),
@@ -158,14 +183,17 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
                     return r;
                   }),
       remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
+      clock_(bus),
       estop_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
       cmd_pub_(bus, channels::RemoteArmCommand(remote::ChannelSide(side))),
       wrench_pub_(bus, channels::RemoteWrench(remote::ChannelSide(side))),
       heartbeat_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
       handle_watch_(config.handle_stale_s),
-      remote_watch_(config.remote_stale_s) {}
+      remote_watch_(config.remote_stale_s),
+      status_too_old_(fmt::format("handle state older than {:g} s (handle_max_age_s): remote arm holding",
+                                  config.handle_max_age_s)) {}
 
-void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
+void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
   const int s = remote::Index(side_);
   const bool have_handle = handle_sub_.Get(&handle_);
   const bool have_remote = remote_sub_.Get(&remote_);
@@ -175,16 +203,20 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
   const bool handle_holding = have_handle && (handle_.msg.flags & hold_bits) != 0;
   if (have_handle) tdpa_peer_.Receive(handle_.msg.seq, handle_.msg.energy_in_J);
+  clock_.Update(now_s, now_utime);
+  handle_age_s_ = have_handle ? clock_.Age(handle_.msg.utime) : NAN;
+  const bool handle_too_old = handle_age_s_ > c_.handle_max_age_s;
 
   flags_ = 0;
   if (!handle_fresh) flags_ |= kArmHandleStale;
   if (!remote_fresh) flags_ |= kArmRemoteStale;
   if (estop) flags_ |= kArmEstop;
   if (handle_holding) flags_ |= kArmHolding;
+  if (handle_too_old) flags_ |= kArmHandleTooOld;
 
   const remote_state_t& r = remote_.msg;
   const double* q_meas = s == 0 ? r.q_left : r.q_right;
-  const bool follow = handle_fresh && remote_fresh && !estop && !handle_holding;
+  const bool follow = handle_fresh && remote_fresh && !estop && !handle_holding && !handle_too_old;
   dt_s = std::clamp(dt_s, 0.0, 0.05);
 
   if (follow) {
@@ -242,6 +274,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats) {
       for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
     status_ = estop ? "e-stop latched: remote arm holding"
               : !handle_fresh ? "handle state stale: remote arm holding"
+              : handle_too_old ? status_too_old_
               : !remote_fresh ? "remote state stale: remote arm holding"
                               : "handle holding: remote arm holding";
   }
@@ -356,24 +389,28 @@ TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config)
     : c_(config),
       platform_sub_(bus, channels::kPlatformState, ValidatePlatformState),
       remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
+      clock_(bus),
       estop_(bus, "tp-teleop-base"),
       cmd_pub_(bus, channels::kRemoteBaseCommand),
       heartbeat_(bus, "tp-teleop-base"),
       platform_watch_(config.platform_stale_s),
       remote_watch_(config.remote_stale_s) {}
 
-void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats) {
+void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
   const bool have_platform = platform_sub_.Get(&platform_);
   const bool have_remote = remote_sub_.Get(&remote_);
   const bool platform_fresh =
       platform_watch_.Update(have_platform ? platform_.Age(now_s) : INFINITY);
   const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
   const bool estop = estop_.engaged();
+  clock_.Update(now_s, now_utime);
+  const bool too_old = have_platform && clock_.Age(platform_.msg.utime) > c_.platform_max_age_s;
   flags_ = 0;
   if (!platform_fresh) flags_ |= kBasePlatformStale;
+  if (too_old) flags_ |= kBasePlatformTooOld;
   if (!remote_fresh) flags_ |= kBaseRemoteStale;
   if (estop) flags_ |= kBaseEstop;
-  const bool follow = platform_fresh && remote_fresh && !estop;
+  const bool follow = platform_fresh && remote_fresh && !estop && !too_old;
   dt_s = std::clamp(dt_s, 0.0, 0.05);
 
   remote::PlanarVelocity desired{};
@@ -392,6 +429,7 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   } else {
     status_ = estop             ? "e-stop latched: remote base stopping"
               : !platform_fresh ? "platform state stale: remote base stopping"
+              : too_old         ? "platform state older than platform_max_age_s: remote base stopping"
                                 : "remote state stale: remote base stopping";
   }
   unsigned lf = 0;

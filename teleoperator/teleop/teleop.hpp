@@ -23,6 +23,9 @@
 // shortfall is a drift of the target from the handle that returns when the channel's energy
 // allows. This side's energies go back in REMOTE_<S>_WRENCH.
 //
+// Bounded age: a handle state certainly older than handle_max_age_s (its utime, the bridge's
+// clock offset estimate and the local wall clock) makes the arm hold like a stale one.
+//
 // Safe behaviour: stale inputs (handle state older than handle_stale_s, platform state older than
 // platform_stale_s, remote state older than remote_stale_s), a latched e-stop, or a handle in its
 // hold state send enable = false: the robot decelerates at its limits and holds with power kept. On
@@ -40,6 +43,7 @@
 #include "common/runtime/node.hpp"
 #include "common/tdpa/tdpa.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
+#include "tp/bridge_stats_t.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/platform_state_t.hpp"
 #include "tp/remote_arm_command_t.hpp"
@@ -85,6 +89,11 @@ struct TeleopArmConfig {
   // was), at most 2 / rate_hz apart.
   std::string clock = "input";
   double handle_stale_s = 0.02;     // HAPTIC_<S>_STATE older than this: hold
+  // HAPTIC_<S>_STATE whose age exceeds this: hold. The age counts from the handle's utime (the
+  // operator site's clock) through the clock offset the site's tp-bridge estimates
+  // (TP_BRIDGE_STATS clock_offset_ms, less its uncertainty: only a state certainly older holds);
+  // without a bridge (one host or one LAN) there is no offset estimate and no check.
+  double handle_max_age_s = 1.0;
   double remote_stale_s = 0.05;     // REMOTE_STATE older than this: hold, feedback invalid
   double wrench_cutoff_hz = 40.0;   // first-order low-pass on the fed-back wrist wrench
   double wrench_force_max_n = 400;  // fed-back force bound (norm) [N]
@@ -109,6 +118,9 @@ struct TeleopBaseConfig {
   SiteOffset site;
   double rate_hz = 200.0;
   double platform_stale_s = 0.1;
+  // PLATFORM_STATE certainly older than this (through the bridge's clock offset, as
+  // TeleopArmConfig::handle_max_age_s): the base stops; no check without a bridge.
+  double platform_max_age_s = 1.0;
   double remote_stale_s = 0.1;
   double gain_translation = 2.0;  // [1/s]
   double gain_rotation = 2.0;     // [1/s]
@@ -125,6 +137,24 @@ std::string ValidatePlatformState(const platform_state_t& m);
 std::string ValidateRemoteState(const remote_state_t& m);
 
 // Flags in the heartbeat of tp-teleop-arm.
+// The age of messages from the other site [s] from their utime and the site's tp-bridge estimate of
+// the other site's clock (TP_BRIDGE_STATS): its lower bound (estimate less uncertainty), so a bound
+// on it holds only what is certainly too old. NaN without an estimate (no bridge: one host or one
+// LAN), or when the last TP_BRIDGE_STATS is older than 5 s.
+class RemoteClock {
+ public:
+  explicit RemoteClock(Bus& bus);
+  // Reads the latest TP_BRIDGE_STATS; call once per cycle before Age().
+  void Update(double now_s, int64_t now_utime);
+  double Age(int64_t peer_utime) const;
+
+ private:
+  Subscriber<bridge_stats_t> sub_;
+  Sample<bridge_stats_t> stats_{};
+  bool valid_ = false;
+  int64_t now_utime_ = 0;
+};
+
 enum TeleopArmFlag : int32_t {
   kArmHandleStale = 1,
   kArmRemoteStale = 2,
@@ -136,15 +166,17 @@ enum TeleopArmFlag : int32_t {
   kArmContactYielding = 128,  // the wrist force exceeds the contact force limit: the hand yields
   kArmBaseLagClamped = 256,   // the world target was more than base_lag_max_m off the base-relative one
   kArmPassivity = 512,        // the passivity controller shortened the commanded motion this cycle
+  kArmHandleTooOld = 1024,    // the handle state is older than handle_max_age_s (bounded age)
 };
 
 class TeleopArmNode {
  public:
   TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side);
-  // One cycle at monotonic time now_s with step dt_s. With clock "input" the command is
-  // published when the handle state is new (or a period passed without one) and the wrench when
-  // the remote state is new (likewise); with "timer" both every cycle.
-  void Step(double now_s, double dt_s, const LoopStats& stats = {});
+  // One cycle at monotonic time now_s with step dt_s (now_utime: the wall clock [us], 0: read it).
+  // With clock "input" the command is published when the handle state is new (or a period passed
+  // without one) and the wrench when the remote state is new (likewise); with "timer" both every
+  // cycle.
+  void Step(double now_s, double dt_s, const LoopStats& stats = {}, int64_t now_utime = 0);
   // Sends enable = false once (on shutdown).
   void SendHold();
 
@@ -156,6 +188,9 @@ class TeleopArmNode {
   const std::string& status() const { return status_; }
   const tdpa::Ledger& passivity() const { return tdpa_ledger_; }
   const tdpa::Axes& drift() const { return tdpa_drift_; }  // hand target - handle pose (W)
+  // Age of the latest handle state from its utime and the bridge's clock offset [s] (its lower
+  // bound: estimate less uncertainty); NaN without an offset estimate.
+  double handle_age_s() const { return handle_age_s_; }
 
  private:
   // The handle pose X_WE with the passivity drift applied; updates the channel's ledger.
@@ -165,6 +200,7 @@ class TeleopArmNode {
   remote::Side side_;
   Subscriber<haptic_state_t> handle_sub_;
   Subscriber<remote_state_t> remote_sub_;
+  RemoteClock clock_;
   EstopLatch estop_;
   Publisher<remote_arm_command_t> cmd_pub_;
   Publisher<wrench_t> wrench_pub_;
@@ -172,6 +208,8 @@ class TeleopArmNode {
   StaleWatch handle_watch_, remote_watch_;
   Sample<haptic_state_t> handle_{};
   Sample<remote_state_t> remote_{};
+  double handle_age_s_ = NAN;
+  std::string status_too_old_;
   remote_arm_command_t cmd_{};
   wrench_t wrench_{};
   remote::ArmVector q_ref_ = remote::ArmVector::Zero(), qd_ref_ = remote::ArmVector::Zero();
@@ -196,12 +234,14 @@ enum TeleopBaseFlag : int32_t {
   kBaseEstop = 4,
   kBaseSpeedLimited = 8,
   kBaseAccelLimited = 16,
+  kBasePlatformTooOld = 32,  // the platform state is older than platform_max_age_s (bounded age)
 };
 
 class TeleopBaseNode {
  public:
   TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config);
-  void Step(double now_s, double dt_s, const LoopStats& stats = {});
+  // now_utime: the wall clock [us], 0: read it.
+  void Step(double now_s, double dt_s, const LoopStats& stats = {}, int64_t now_utime = 0);
   void SendHold();
 
   const remote_base_command_t& command() const { return cmd_; }
@@ -212,6 +252,7 @@ class TeleopBaseNode {
   TeleopBaseConfig c_;
   Subscriber<platform_state_t> platform_sub_;
   Subscriber<remote_state_t> remote_sub_;
+  RemoteClock clock_;
   EstopLatch estop_;
   Publisher<remote_base_command_t> cmd_pub_;
   HeartbeatPublisher heartbeat_;

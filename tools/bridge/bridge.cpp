@@ -229,6 +229,7 @@ void Bridge::OnDatagram(const uint8_t* data, int size, double now_s, int64_t now
         return;
       }
       c_.rtt_last_ms = rtt_s * 1e3;
+      clock_offset_.AddPong(v.header.send_utime, now_utime, rtt_s * 1e6);
       c_.rtt_ms = c_.rtt_ms < 0 ? c_.rtt_last_ms : c_.rtt_ms + (c_.rtt_last_ms - c_.rtt_ms) / 8;
       return;
     }

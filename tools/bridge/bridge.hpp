@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "tools/bridge/bridge_config.hpp"
+#include "tools/bridge/clock_offset.hpp"
 #include "tools/bridge/datagram.hpp"
+#include "tools/bridge/clock_offset.hpp"
 #include "tools/bridge/seq_tracker.hpp"
 
 namespace tp::bridge {
@@ -57,6 +59,11 @@ class Bridge {
   void Poll(double now_s);
 
   BridgeCounters counters() const;
+  // Peer clock minus local clock from the pongs (clock_offset.hpp); a copy, taken under the lock.
+  ClockOffsetEstimator clock_offset() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return clock_offset_;
+  }
   // Reason of the last rejected datagram ("" if none).
   std::string last_reject_reason() const;
 
@@ -105,6 +112,7 @@ class Bridge {
   double next_ping_s_ = -1e300;
 
   SeqTracker seq_;
+  ClockOffsetEstimator clock_offset_;
   uint32_t peer_id_ = 0;
   double last_rx_s_ = -1e300;
   bool was_up_ = false;

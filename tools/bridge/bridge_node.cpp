@@ -217,6 +217,9 @@ bridge_stats_t BridgeNode::Stats() const {
     s.rekeys = k.rekeys;
   }
   s.rx_rate_limited = rx_rate_limited_.load();
+  const ClockOffsetEstimator clock = bridge_.clock_offset();
+  s.clock_offset_ms = clock.offset_us() * 1e-3;
+  s.clock_offset_uncertainty_ms = clock.valid() ? clock.uncertainty_us(NowUtime()) * 1e-3 : -1.0;
   s.flags = Flags(c);
   return s;
 }

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "common/geometry/geometry.hpp"
 #include "common/testing/capture_bus.hpp"
@@ -59,7 +60,8 @@ struct ArmRig {
     remote.seq = seq;
     if (send_handle) bus.Deliver("HAPTIC_LEFT_STATE", handle, now);
     if (send_remote) bus.Deliver("REMOTE_STATE", remote, now);
-    node->Step(now, 0.001);
+    if (bridge) bus.Deliver("TP_BRIDGE_STATS", *bridge, now);
+    node->Step(now, 0.001, {}, now_utime);
     bus.Last("REMOTE_LEFT_ARM_COMMAND", &command);
     bus.Last("REMOTE_LEFT_WRENCH", &wrench);
     bus.Last("TP_HEARTBEAT", &heartbeat);
@@ -75,6 +77,8 @@ struct ArmRig {
   remote_arm_command_t command{};
   wrench_t wrench{};
   heartbeat_t heartbeat{};
+  std::optional<bridge_stats_t> bridge;  // TP_BRIDGE_STATS, when a bridge is in the way
+  int64_t now_utime = 0;                 // 0: the node reads the wall clock
   double now = 5.0;
   int64_t seq = 0;
 };
@@ -145,6 +149,31 @@ TEST(TeleopArm, FollowsMotionAgainstTheForceWithoutEnergyAndCountsItAsInput) {
   EXPECT_EQ(rig.wrench.drift_m, 0.0);
   EXPECT_NEAR(rig.wrench.energy_in_J[0], 20.0 * rig.cfg.force_feedback_gain * 0.03, 1e-3);
   EXPECT_EQ(rig.wrench.energy_dissipated_J[0], 0.0);
+}
+
+// Bounded age: with the bridge's clock offset (operator clock 3 s ahead here), a handle state
+// sent more than handle_max_age_s ago holds the arm even though it arrived just now.
+TEST(TeleopArm, HoldsOnAHandleStateOlderThanTheBoundThroughTheBridgesClockOffset) {
+  ArmRig rig;
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  constexpr int64_t kLocalUtime = 1'800'000'000'000'000, kOffsetUs = 3'000'000;
+  for (int i = 0; i < 50; ++i) rig.Cycle();
+  EXPECT_TRUE(rig.command.enable);  // no bridge: no offset estimate, no age check (utime 0 here)
+  EXPECT_TRUE(std::isnan(rig.node->handle_age_s()));
+  rig.bridge = bridge_stats_t{};
+  rig.bridge->clock_offset_ms = 1e-3 * kOffsetUs;
+  rig.bridge->clock_offset_uncertainty_ms = 50;
+  rig.now_utime = kLocalUtime;
+  for (const double age_s : {0.2, 1.5, 0.2}) {
+    rig.handle.utime = kLocalUtime + kOffsetUs - static_cast<int64_t>(age_s * 1e6);
+    for (int i = 0; i < 50; ++i) rig.Cycle();
+    EXPECT_NEAR(rig.node->handle_age_s(), age_s - 0.05, 1e-6);
+    EXPECT_EQ(rig.command.enable, age_s < 1.0) << age_s;
+    EXPECT_EQ((rig.node->flags() & kArmHandleTooOld) != 0, age_s > 1.0) << age_s;
+    if (age_s > 1.0) {
+      EXPECT_NE(rig.node->status().find("older than 1 s"), std::string::npos);
+    }
+  }
 }
 
 TEST(TeleopArm, ReferencesRespectTheJointSpeedAndAccelerationLimits) {
@@ -439,7 +468,8 @@ struct BaseRig {
     platform.seq = remote.seq = ++seq;
     if (send_platform) bus.Deliver("PLATFORM_STATE", platform, now);
     bus.Deliver("REMOTE_STATE", remote, now);
-    node->Step(now, dt);
+    if (bridge) bus.Deliver("TP_BRIDGE_STATS", *bridge, now);
+    node->Step(now, dt, {}, now_utime);
     bus.Last("REMOTE_BASE_COMMAND", &cmd);
   }
   testutil::CaptureBus bus;
@@ -448,6 +478,8 @@ struct BaseRig {
   platform_state_t platform{};
   remote_state_t remote{};
   remote_base_command_t cmd{};
+  std::optional<bridge_stats_t> bridge;  // TP_BRIDGE_STATS, when a bridge is in the way
+  int64_t now_utime = 0;                 // 0: the node reads the wall clock
   double now = 1.0;
   int64_t seq = 0;
 };
@@ -502,6 +534,22 @@ TEST(TeleopBase, StalePlatformStopsTheBase) {
   EXPECT_LE(cycles * 0.005, rig.cfg.platform_stale_s + 0.0051);
   EXPECT_EQ(rig.cmd.vx, 0.0);
   EXPECT_TRUE(rig.node->flags() & kBasePlatformStale);
+}
+
+// Bounded age, as the arm's: a platform state that arrives now but was sent 2 s ago (the bridge
+// says both clocks agree within 10 ms) stops the base; a fresh one lets it follow again.
+TEST(TeleopBase, StopsOnAPlatformStateOlderThanTheBound) {
+  BaseRig rig;
+  rig.platform.vx = 0.3;
+  rig.bridge = bridge_stats_t{};
+  rig.bridge->clock_offset_uncertainty_ms = 10;
+  rig.now_utime = 1'800'000'000'000'000;
+  for (const double age_s : {0.1, 2.0, 0.1}) {
+    rig.platform.utime = rig.now_utime - static_cast<int64_t>(age_s * 1e6);
+    for (int i = 0; i < 100; ++i) rig.Cycle();
+    EXPECT_EQ(rig.cmd.enable, age_s < 1.0) << age_s;
+    EXPECT_EQ((rig.node->flags() & kBasePlatformTooOld) != 0, age_s > 1.0) << age_s;
+  }
 }
 
 TEST(TeleopConfig, BadValuesNameTheKey) {
