@@ -6,6 +6,10 @@
 //   PlatformCycle/<strategy>    PlatformCycle::Update: eq. 17-22 + P-controller + eq. 11
 //   RemoteArmInverseKinematics  remote::ArmInverseKinematics, hand targets on a circle
 //   RemoteSimStep       RemoteSim::Step (1 ms of Bullet physics), counter real_time_factor
+//   PassivityCycle      both ends of one arm's channel per 1 kHz cycle (common/tdpa): the two
+//                       PeerEnergy::Receive, ImpedanceStep and AdmittanceStep with drift
+//                       compensation, 6 axes each, on a contact that keeps both controllers busy
+//                       (HapticArmCycle includes the operator side's share of it)
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -19,6 +23,7 @@
 #include "master/arm_sim/arm_sim.hpp"
 #include "master/haptic_arm/controller.hpp"
 #include "master/platform/platform_config.hpp"
+#include "common/tdpa/tdpa.hpp"
 #include "teleoperator/remote_model/arm_kinematics.hpp"
 #include "teleoperator/remote_sim/remote_sim.hpp"
 
@@ -238,5 +243,33 @@ BENCHMARK(RemoteSimStep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace tp
+
+// ---- Passivity: one arm's channel, both ends, a stiff contact moved sinusoidally; the energies
+// cross with a one-cycle delay (the cost does not depend on the delay).
+void PassivityCycle(benchmark::State& state) {
+  tp::tdpa::PeerEnergy peer_operator, peer_remote;
+  tp::tdpa::Ledger operator_side, remote_side;
+  const tp::tdpa::DriftConfig drift_config;
+  tp::tdpa::Axes drift = tp::tdpa::Axes::Zero();
+  const double dt = 0.001;
+  int64_t seq = 0;
+  int acted = 0;
+  for (auto _ : state) {
+    const double phase = 2 * M_PI * static_cast<double>(seq % 2000) / 2000.0;
+    const tp::tdpa::Axes dx = tp::tdpa::Axes::Constant(1e-4 * std::cos(phase));
+    const tp::tdpa::Axes f = tp::tdpa::Axes::Constant(50.0 * std::sin(phase) + 20.0);
+    peer_operator.Receive(seq, remote_side.in.data());
+    peer_remote.Receive(seq, operator_side.in.data());
+    tp::tdpa::Axes rendered = -f, commanded = dx;
+    acted += tp::tdpa::ImpedanceStep(peer_operator, dx, &rendered, &operator_side) != 0;
+    acted += tp::tdpa::AdmittanceStep(peer_remote, drift_config, dt, f, &commanded, &drift,
+                                  &remote_side) != 0;
+    benchmark::DoNotOptimize(rendered.data());
+    benchmark::DoNotOptimize(commanded.data());
+    ++seq;
+  }
+  state.counters["acting_fraction"] = seq > 0 ? 0.5 * acted / static_cast<double>(seq) : 0;
+}
+BENCHMARK(PassivityCycle);
 
 BENCHMARK_MAIN();

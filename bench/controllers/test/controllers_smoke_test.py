@@ -9,7 +9,8 @@ import unittest
 PROGRAM = None
 EXPECTED = {"HapticArmCycle", "Vishard7InverseKinematics", "Vishard7DampedLeastSquares",
             "PlatformCycle/manipulability",
-            "PlatformCycle/arm_workspace", "RemoteArmInverseKinematics", "RemoteSimStep"}
+            "PlatformCycle/arm_workspace", "RemoteArmInverseKinematics", "RemoteSimStep",
+            "PassivityCycle"}
 
 
 class ControllersSmokeTest(unittest.TestCase):
