@@ -31,6 +31,13 @@ class CanBus {
   virtual CanBusCounters counters() const = 0;
   // "socketcan:can0", "lcm:CAN_PLATFORM_TX>CAN_PLATFORM_RX", ...
   virtual std::string name() const = 0;
+  // Empty while the transport works; else one line naming the bus and what is wrong with it
+  // (e.g. the interface is down), set by the latest Send or Receive that failed for that reason
+  // and cleared by the next that succeeds. No allocation: the texts are made at construction.
+  virtual const std::string& fault() const { return kNoFault; }
+
+ protected:
+  static inline const std::string kNoFault;
 };
 
 // Frames over LCM: Send publishes on `tx_channel`, Receive drains `rx_channel`. The controller
@@ -57,7 +64,9 @@ class LcmCanBus final : public CanBus {
 
 // Raw SocketCAN on `interface`. Throws std::runtime_error at construction with one line naming
 // the interface and the fix when the kernel has no CAN support or the interface does not exist
-// or is down.
+// or is down. Frames the kernel dropped because the socket's receive queue was full are counted
+// in rx_lost (SO_RXQ_OVFL). A send refused because the interface went down (or vanished, or its
+// transmit queue is full) raises fault() until a send succeeds again.
 class SocketCanBus final : public CanBus {
  public:
   explicit SocketCanBus(const std::string& interface);
@@ -68,16 +77,26 @@ class SocketCanBus final : public CanBus {
   int Receive(CanFrame* out, int max) override;
   CanBusCounters counters() const override { return counters_; }
   std::string name() const override { return "socketcan:" + interface_; }
+  const std::string& fault() const override { return *fault_; }
 
  private:
+  void OnError(int err);
   std::string interface_;
   int fd_ = -1;
   CanBusCounters counters_;
+  uint32_t drops_seen_ = 0;  // the kernel's SO_RXQ_OVFL count at the last received frame
+  std::string fault_down_, fault_gone_, fault_queue_full_, fault_other_;
+  const std::string* fault_ = &kNoFault;
 };
 
 // Opens the configured backend: "lcm" (on `bus`, controller-side channels) or "socketcan"
 // (on `interface`). Throws like the constructors above.
 std::unique_ptr<CanBus> MakeControllerCanBus(const std::string& backend,
                                              const std::string& interface, Bus& bus);
+// The same for the wheel modules' end of the bus (the simulated modules): "lcm" sends on
+// CAN_PLATFORM_RX and receives CAN_PLATFORM_TX; "socketcan" is the same interface as the
+// controller's.
+std::unique_ptr<CanBus> MakeModuleCanBus(const std::string& backend, const std::string& interface,
+                                         Bus& bus);
 
 }  // namespace tp

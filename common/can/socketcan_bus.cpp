@@ -71,6 +71,27 @@ SocketCanBus::SocketCanBus(const std::string& interface) : interface_(interface)
     throw std::runtime_error("SocketCAN: interface '" + interface +
                              "' is down; fix: 'sudo ip link set up " + interface + "'");
   }
+  // The kernel counts the frames it drops for a full receive queue; Receive reads the count.
+  const int on = 1;
+  ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on));
+  const std::string bus = "CAN socketcan:" + interface + ": ";
+  fault_down_ = bus + "interface is down (" + std::strerror(ENETDOWN) + "); fix: 'sudo ip link set " +
+                interface + " up'";
+  fault_gone_ = bus + "interface is gone (" + std::strerror(ENODEV) + "); fix: reconnect the adapter and restart";
+  fault_queue_full_ = bus + "transmit queue full (" + std::strerror(ENOBUFS) +
+                      "): no module acknowledges (bus unpowered, unterminated, wrong bit rate?) or the "
+                      "queue is too short ('sudo ip link set " + interface + " txqueuelen 100')";
+  fault_other_ = bus + "send failed";
+}
+
+void SocketCanBus::OnError(int err) {
+  switch (err) {
+    case ENETDOWN: fault_ = &fault_down_; break;
+    case ENODEV:
+    case ENXIO: fault_ = &fault_gone_; break;
+    case ENOBUFS: fault_ = &fault_queue_full_; break;
+    default: fault_ = &fault_other_; break;
+  }
 }
 
 SocketCanBus::~SocketCanBus() {
@@ -89,9 +110,11 @@ bool SocketCanBus::Send(const CanFrame& f) {
   const ssize_t n = ::send(fd_, &raw, sizeof(raw), MSG_DONTWAIT);
   if (n != static_cast<ssize_t>(sizeof(raw))) {
     ++counters_.send_failed;
+    OnError(n < 0 ? errno : EIO);
     return false;
   }
   ++counters_.sent;
+  fault_ = &kNoFault;
   return true;
 }
 
@@ -99,8 +122,28 @@ int SocketCanBus::Receive(CanFrame* out, int max) {
   int n = 0;
   while (n < max) {
     can_frame raw{};
-    const ssize_t r = ::recv(fd_, &raw, sizeof(raw), MSG_DONTWAIT);
-    if (r < 0) break;  // EAGAIN: nothing more queued (other errors: try again next cycle)
+    iovec iov{&raw, sizeof(raw)};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t r = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (r < 0) {
+      // EAGAIN: nothing more queued. The interface going down is reported once (the socket's
+      // pending error), as ENETDOWN; sends then fail with it as long as it is down.
+      if (errno == ENETDOWN || errno == ENODEV) OnError(errno);
+      break;
+    }
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        uint32_t drops = 0;
+        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+        counters_.rx_lost += static_cast<uint32_t>(drops - drops_seen_);  // wraps like the kernel's
+        drops_seen_ = drops;
+      }
+    }
     if (r != static_cast<ssize_t>(sizeof(raw)) || (raw.can_id & CAN_ERR_FLAG)) {
       ++counters_.rx_rejected;
       continue;

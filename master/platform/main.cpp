@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
         nullptr, bus.get());
     node.SendStop();
+    const tp::CanBusCounters cc = can->counters();
+    spdlog::info("tp-platform: CAN {}: {} frames sent, {} refused, {} received, {} rejected, {} lost",
+                 can->name(), cc.sent, cc.send_failed, cc.received, cc.rx_rejected, cc.rx_lost);
     spdlog::info("tp-platform: stopped ({})", node.status().empty() ? "running" : node.status());
     return 0;
   });

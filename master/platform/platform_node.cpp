@@ -1,5 +1,6 @@
 #include "master/platform/platform_node.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -81,12 +82,16 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
                    StaleWatch(config.status_timeout_s), StaleWatch(config.status_timeout_s)},
       status_(&kStatusWaitWheels),
       latched_status_(&kStatusWaitWheels) {
+  logged_bus_fault_ = &can.fault();
   reset_watch_.OnMessage([this](const Sample<estop_t>& s) {
     if (!s.msg.engage) reset_requested_.store(true);
   });
   for (int i = 0; i < kPlatformWheels; ++i) {
-    wheel_silent_status_[i] = std::string("wheel module ") + kWheelNames[i] +
-                              " silent: stopped until a TP_ESTOP reset";
+    wheel_silent_status_[i] =
+        std::string("wheel module ") + kWheelNames[i] + " silent: stopped until " +
+        (config.stale_recovery_s > 0
+             ? fmt::format("every module answered for {:.2f} s or a TP_ESTOP reset", config.stale_recovery_s)
+             : std::string("a TP_ESTOP reset"));
     wheel_fault_status_[i] = std::string("wheel module ") + kWheelNames[i] +
                              " reports a fault: stopped until a TP_ESTOP reset";
   }
@@ -178,7 +183,19 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
                                        : &wheel_fault_status_[first_fatal];
     spdlog::warn("tp-platform: {}", *latched_status_);
   }
-  const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal);
+  // The CAN transport itself (the interface down, the transmit queue full): no module can be
+  // reached, whatever their last answers said. The modules brake by their own setpoint watchdog.
+  const std::string& bus_fault = can_->fault();
+  const bool bus_down = !bus_fault.empty();
+  if (&bus_fault != logged_bus_fault_) {
+    if (bus_down) {
+      spdlog::error("tp-platform: {}: the wheel modules cannot be reached, stopping", bus_fault);
+    } else {
+      spdlog::warn("tp-platform: CAN {} works again", can_->name());
+    }
+    logged_bus_fault_ = &bus_fault;
+  }
+  const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal || bus_down);
   wheel_fault_now_.store(fault_now);
   if (reset_requested_.exchange(false) && wheel_latched_ && !fault_now) {
     wheel_latched_ = false;
@@ -278,7 +295,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const bool arm_holding = handles_fresh && ((ml.flags | mr.flags) & hold_bits) != 0;
   const bool estop = estop_.engaged();
   const bool stop = estop || stats.overrun_fault || !handles_fresh || arm_holding || !wheels_ready_ ||
-                    wheel_latched_ || fault_now;
+                    wheel_latched_ || fault_now || bus_down;
   in.stop = stop;
   in.measured_angle = angle;
   in.dt = dt;
@@ -289,7 +306,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   // State and target.
   int32_t flags = latched_flags_;
   if (estop) flags |= platform_state_t::FLAG_ESTOP;
-  if (!all_fresh) flags |= platform_state_t::FLAG_WHEEL_STALE;
+  if (!all_fresh || bus_down) flags |= platform_state_t::FLAG_WHEEL_STALE;
   if (any_fatal) flags |= platform_state_t::FLAG_WHEEL_FAULT;
   if (!handles_fresh || arm_holding) flags |= platform_state_t::FLAG_HANDLES_STALE;
   if (!fused) flags |= platform_state_t::FLAG_TRACKING_STALE;
@@ -340,6 +357,9 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   } else if (estop) {
     hb_state_ = heartbeat_t::ESTOPPED;
     status_ = &kStatusEstop;
+  } else if (bus_down) {
+    hb_state_ = heartbeat_t::SAFE_STOP;
+    status_ = &bus_fault;
   } else if (wheel_latched_) {
     hb_state_ = heartbeat_t::SAFE_STOP;
     status_ = latched_status_;

@@ -122,6 +122,7 @@ class PlatformNode {
   int8_t hb_state_ = heartbeat_t::STARTING;
   const std::string* status_;
   const std::string* latched_status_;  // why the wheel stop is latched
+  const std::string* logged_bus_fault_ = nullptr;  // the CAN bus fault last logged
   std::array<std::string, kPlatformWheels> wheel_silent_status_, wheel_fault_status_;
 };
 

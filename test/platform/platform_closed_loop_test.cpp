@@ -18,6 +18,35 @@ namespace {
 using Eigen::Vector2d;
 using platform_test::FakeArms;
 using ::testing::HasSubstr;
+using ::testing::Not;
+
+// The controller's end of the bus, with a switch that makes it what a SocketCAN interface that
+// went down is: nothing goes out or comes in, sends fail, and fault() says so.
+class LinkCanBus final : public CanBus {
+ public:
+  explicit LinkCanBus(CanBus& inner) : inner_(&inner) {}
+  bool Send(const CanFrame& f) override {
+    if (down) {
+      fault_ = &kDown;
+      return false;
+    }
+    fault_ = &kNoFault;
+    return inner_->Send(f);
+  }
+  int Receive(CanFrame* out, int max) override {
+    const int n = inner_->Receive(out, max);
+    return down ? 0 : n;
+  }
+  CanBusCounters counters() const override { return inner_->counters(); }
+  std::string name() const override { return inner_->name(); }
+  const std::string& fault() const override { return *fault_; }
+  bool down = false;
+
+ private:
+  static inline const std::string kDown = "CAN test: interface is down";
+  CanBus* inner_;
+  const std::string* fault_ = &kNoFault;
+};
 
 struct Rig {
   explicit Rig(PlatformNodeConfig config = LoadPlatformNodeConfig(ConfigNode::Empty()),
@@ -26,7 +55,8 @@ struct Rig {
         world(node_bus.medium()),
         node_can(node_bus, channels::kCanTx, channels::kCanRx),
         sim_can(world, channels::kCanRx, channels::kCanTx),
-        node(node_bus, node_can, cfg),
+        node_link(node_can),
+        node(node_bus, node_link, cfg),
         sim(sim_config),
         left(world, channels::HapticState("LEFT")),
         right(world, channels::HapticState("RIGHT")),
@@ -116,6 +146,7 @@ struct Rig {
   PlatformNodeConfig cfg;
   MemoryBus node_bus, world;
   LcmCanBus node_can, sim_can;
+  LinkCanBus node_link;  // between node_can and the node
   PlatformNode node;
   PlatformSim sim;
   Publisher<haptic_state_t> left, right;
@@ -293,6 +324,31 @@ TEST(PlatformClosedLoop, WithStaleRecoveryASilenceClearsAfterAHealthySpellButAFa
   EXPECT_FALSE(rig.node.wheel_stop_latched());
   rig.Run(5.0);
   EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
+}
+
+// The CAN interface going down while the platform drives: it stops at once and says why (the
+// modules, without setpoints, brake by their own watchdog); once frames go out again and every
+// module answered for stale_recovery_s, it resumes by itself.
+TEST(PlatformClosedLoop, TheCanInterfaceGoingDownStopsThePlatformWithAClearStatus) {
+  Rig rig(LoadPlatformNodeConfig(ConfigNode::LoadString("can: {stale_recovery_s: 0.5}")));
+  DriveFast(&rig);
+  ASSERT_GT(rig.Speed(), 0.5);
+  rig.node_link.down = true;
+  rig.Cycle();  // the sends of this cycle fail
+  rig.Cycle();
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::SAFE_STOP);
+  EXPECT_THAT(rig.node.status(), HasSubstr("interface is down"));
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_STALE);
+  rig.Run(1.0);  // module watchdog 0.1 s, then braking from 0.8 m/s
+  EXPECT_LT(rig.Speed(), 1e-3);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  rig.node_link.down = false;
+  rig.Run(0.3);
+  EXPECT_THAT(rig.node.status(), Not(HasSubstr("interface is down")));
+  EXPECT_TRUE(rig.node.wheel_stop_latched());  // not yet 0.5 s of answers
+  rig.Run(0.5);
+  EXPECT_FALSE(rig.node.wheel_stop_latched());
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
 }
 
 TEST(PlatformClosedLoop, AResetIsRefusedWhileAModuleIsStillSilent) {
