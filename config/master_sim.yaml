@@ -21,6 +21,10 @@ platform:                      # wheel modules (master/wheel_sim/platform_sim.hp
   drive_time_constant_s: 0.05
   setpoint_timeout_s: 0.1
 
+can:                           # the wheel modules' end of the CAN bus
+  backend: lcm                 # lcm (CAN_PLATFORM_TX/RX) | socketcan (with tp-platform on the same interface)
+  interface: vcan0             # SocketCAN interface (backend socketcan)
+
 operator:                      # the simulated human (frames: O torso, x forward, y left, z up)
   torso_height_m: 1.30         # tracked torso target above the floor
   p_OSl_O: [0.0, 0.19, 0.15]   # shoulders, as tp-tracking's body_model

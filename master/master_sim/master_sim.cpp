@@ -20,12 +20,6 @@ std::string ValidateCommand(const haptic_command_t& m) {
   return "";
 }
 
-std::string ValidateCan(const can_frame_t& m) {
-  CanFrame f;
-  const char* err = FromLcm(m, &f);
-  return err ? std::string(err) : std::string();
-}
-
 void Put3(const Eigen::Vector3d& v, double out[3]) {
   for (int k = 0; k < 3; ++k) out[k] = v[k];
 }
@@ -58,6 +52,9 @@ MasterSimConfig LoadMasterSimConfig(const ConfigNode& root, const Scenario& scen
   c.platform = LoadPlatformSimConfig(root.Child("platform"));
   c.operator_model = LoadOperatorConfig(root.Child("operator"), c.style);
   c.tracker = LoadTrackerSimConfig(root.Child("tracker"));
+  const ConfigNode can = root.Child("can");
+  c.can_backend = can.GetChoice("backend", c.can_backend, {"lcm", "socketcan"});
+  c.can_interface = can.Get<std::string>("interface", c.can_interface);
   root.CheckAllKeysUsed();
   return c;
 }
@@ -72,14 +69,13 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
       sink_(std::move(sink)),
       cmd_sub_left_(bus, channels::HapticCommand(kSides[0]), ValidateCommand),
       cmd_sub_right_(bus, channels::HapticCommand(kSides[1]), ValidateCommand),
-      can_sub_(bus, channels::kCanTx, 1024, ValidateCan),
       sensor_pub_left_(bus, channels::HapticSensor(kSides[0])),
       sensor_pub_right_(bus, channels::HapticSensor(kSides[1])),
-      can_pub_(bus, channels::kCanRx),
       truth_pub_(bus, kMasterSimTruthChannel),
       estop_(bus, "tp-master-sim"),
       heartbeat_(bus, "tp-master-sim", kHeartbeatRateHz),
-      cmd_watch_{StaleWatch(config.command_timeout_s), StaleWatch(config.command_timeout_s)} {
+      cmd_watch_{StaleWatch(config.command_timeout_s), StaleWatch(config.command_timeout_s)},
+      can_(MakeModuleCanBus(config.can_backend, config.can_interface, bus)) {
   for (int s = 0; s < 2; ++s) {
     arms_[s] = std::make_unique<ArmSim>(config.arm_sim, config.model[s], config.seed + 11 + s);
   }
@@ -95,7 +91,6 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
   platform_.SetPose(p.x(), p.y(), psi);
   UpdateHandles(0.0);
 
-  can_in_.reserve(1024);
   can_out_.reserve(64);
   datagram_.resize(dtrack::kMaxDatagramBytes);
   status_.reserve(256);
@@ -142,15 +137,9 @@ void MasterSim::Step(double dt) {
     }
     cmd_watch_[s].Update(subs[s]->Age(now));
   }
-  can_in_.clear();
-  can_sub_.Drain(&can_in_);
-  for (const Sample<can_frame_t>& m : can_in_) {
-    CanFrame f;
-    if (FromLcm(m.msg, &f) != nullptr) {
-      ++can_rejected_;
-      continue;
-    }
-    platform_.OnFrame(f);
+  for (int n = kCanBatch; n == kCanBatch;) {
+    n = can_->Receive(can_in_.data(), kCanBatch);
+    for (int k = 0; k < n; ++k) platform_.OnFrame(can_in_[k]);
   }
 
   // The operator walks and pushes; the arms and the platform move.
@@ -173,10 +162,7 @@ void MasterSim::Step(double dt) {
     arms_[s]->FillSensor(&sensor_msg_);
     pubs[s]->Publish(sensor_msg_);
   }
-  for (const CanFrame& f : can_out_) {
-    ToLcm(f, &can_msg_);
-    can_pub_.Publish(can_msg_);
-  }
+  for (const CanFrame& f : can_out_) can_->Send(f);
   if (tracker_.Due(t_)) {
     const size_t n = tracker_.MakeDatagram(t_, op_.X_WO(), op_.X_WHd(), X_WP(), datagram_.data(),
                                            datagram_.size());
@@ -234,8 +220,11 @@ void MasterSim::FillTruth(master_sim_truth_t* m) const {
 }
 
 RxCounters MasterSim::rx_counters() const {
-  RxCounters rx = cmd_sub_left_.counters() + cmd_sub_right_.counters() + can_sub_.counters();
-  rx.rejected += can_rejected_ + arms_[0]->rejected_commands() + arms_[1]->rejected_commands() +
+  RxCounters rx = cmd_sub_left_.counters() + cmd_sub_right_.counters();
+  const CanBusCounters can = can_->counters();
+  rx.accepted += can.received;
+  rx.lost += can.rx_lost;
+  rx.rejected += can.rx_rejected + arms_[0]->rejected_commands() + arms_[1]->rejected_commands() +
                  platform_.counters().rejected();
   return rx;
 }

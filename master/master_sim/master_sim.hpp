@@ -3,9 +3,11 @@
 //
 //   HAPTIC_<S>_COMMAND -> ArmSim (ViSHaRD7 mechanics)  -> HAPTIC_<S>_SENSOR
 //   CAN_PLATFORM_TX    -> PlatformSim (wheel modules)  -> CAN_PLATFORM_RX, true X_WP
+//                         (or SocketCAN, `can.backend: socketcan`)
 //   OperatorModel: walks the scenario, pushes the handles (spring-damper), grips
 //   TrackerSim: torso, head, platform -> DTrack datagrams (UDP, to tp-tracking)
 //   MASTER_SIM_TRUTH (ground truth), TP_HEARTBEAT; TP_ESTOP makes the operator stand still.
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include <Eigen/Geometry>
 
+#include "common/can/can_bus.hpp"
 #include "common/can/can_frame.hpp"
 #include "common/kinematics/vishard7.hpp"
 #include "common/runtime/bus.hpp"
@@ -47,6 +50,10 @@ struct MasterSimConfig {
   PlatformSimConfig platform;
   OperatorConfig operator_model;
   TrackerSimConfig tracker;
+  // The wheel modules' end of the CAN bus: lcm (CAN_PLATFORM_TX/RX) or socketcan on can_interface
+  // (with tp-platform on the same interface).
+  std::string can_backend = "lcm";
+  std::string can_interface = "vcan0";
 };
 
 // Reads config/master_sim.yaml (and the haptic arm and platform files it names); the walking style
@@ -60,7 +67,8 @@ class MasterSim {
   // Receives a DTrack datagram to send; returns false if it could not be sent.
   using DatagramSink = std::function<bool(const char* data, size_t size)>;
 
-  // midnight_offset_s: the tracker's "seconds since midnight" at sim time 0.
+  // midnight_offset_s: the tracker's "seconds since midnight" at sim time 0. Opens the CAN bus of
+  // config.can_backend; throws std::runtime_error (SocketCanBus) when it cannot.
   MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& scenario,
             double midnight_offset_s, DatagramSink sink);
 
@@ -95,28 +103,26 @@ class MasterSim {
   DatagramSink sink_;
 
   Subscriber<haptic_command_t> cmd_sub_left_, cmd_sub_right_;
-  QueueSubscriber<can_frame_t> can_sub_;
   Publisher<haptic_sensor_t> sensor_pub_left_, sensor_pub_right_;
-  Publisher<can_frame_t> can_pub_;
   Publisher<master_sim_truth_t> truth_pub_;
   EstopLatch estop_;
   HeartbeatPublisher heartbeat_;
   StaleWatch cmd_watch_[2];
+  std::unique_ptr<CanBus> can_;
+  static constexpr int kCanBatch = 64;
+  std::array<CanFrame, kCanBatch> can_in_;
 
   double t_ = 0;
   double next_truth_t_ = 0;
   double next_heartbeat_s_ = 0;
   int64_t last_cmd_seq_[2] = {-1, -1};
   double last_cmd_receive_[2] = {-1e300, -1e300};
-  int64_t can_rejected_ = 0;
   int64_t tracker_send_errors_ = 0;
   int64_t behind_steps_ = 0;
   HandleState handle_[2];
   Eigen::Vector3d r_NE_[2];            // handle radius bookkeeping (p_NE_N)
-  std::vector<Sample<can_frame_t>> can_in_;
   std::vector<CanFrame> can_out_;
   haptic_sensor_t sensor_msg_{};
-  can_frame_t can_msg_{};
   master_sim_truth_t truth_msg_{};
   std::vector<char> datagram_;
   std::string status_;
