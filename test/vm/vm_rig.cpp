@@ -14,11 +14,12 @@
 // Every cycle writes one line to OUT/rig.csv (truth, the latest PLATFORM_STATE, the platform's
 // heartbeat state); OUT/events.txt has each script event with its wall-clock time [us since the
 // epoch], the clock candump stamps frames with. The host checks both against OUT/candump.log.
+#include <spawn.h>
 #include <spdlog/spdlog.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,8 @@
 #include "tp/heartbeat_t.hpp"
 #include "tp/platform_state_t.hpp"
 #include "tp/tracking_platform_t.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -100,14 +103,32 @@ int main(int argc, char** argv) {
       std::fflush(events);
       spdlog::info("tp-vm-rig: {}", what);
     };
+    // `ip link set IF down|up`, started without waiting (the modules must go on answering while
+    // it runs: a fork and exec take a while in an emulated guest). It takes effect somewhere
+    // between the events "link_down" and "link_down done"; the bus itself shows when.
+    pid_t link_pid = -1;
+    std::string link_done;
     auto link = [&](const char* updown) {
-      const std::string cmd = ip + " link set " + interface + " " + updown;
-      // The command takes effect somewhere between the two events (a fork and exec in an
-      // emulated guest take a while); the bus itself shows when.
       event(std::string("link_") + updown);
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) spdlog::error("tp-vm-rig: '{}' failed ({})", cmd, rc);
-      event(std::string("link_") + updown + " done");
+      std::vector<std::string> words = {ip, "link", "set", interface, updown};
+      std::vector<char*> argv;
+      for (std::string& w : words) argv.push_back(w.data());
+      argv.push_back(nullptr);
+      if (posix_spawnp(&link_pid, ip.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+        spdlog::error("tp-vm-rig: cannot run '{}'", ip);
+        link_pid = -1;
+      }
+      link_done = std::string("link_") + updown + " done";
+    };
+    auto reap_link = [&] {
+      int status = 0;
+      if (link_pid > 0 && waitpid(link_pid, &status, WNOHANG) == link_pid) {
+        link_pid = -1;
+        event(link_done);
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+          spdlog::error("tp-vm-rig: '{} link set {} ...' failed (status {})", ip, interface, status);
+        }
+      }
     };
 
     Phase phase = Phase::kReady;
@@ -194,6 +215,7 @@ int main(int argc, char** argv) {
                    static_cast<long long>(frames_in), static_cast<long long>(cc.sent),
                    static_cast<long long>(cc.send_failed));
 
+      reap_link();
       const double in_phase = t - phase_start;
       const bool running = have_state && platform_running(ps.msg);
       const bool at_rest = std::hypot(sim.vx(), sim.vy()) < 1e-3 && std::abs(sim.psi_dot()) < 1e-3;
@@ -248,7 +270,7 @@ int main(int argc, char** argv) {
           }
           break;
         case Phase::kResume:
-          wait_for(running, Phase::kDone);
+          wait_for(running && link_pid < 0, Phase::kDone);
           break;
         case Phase::kDone:
           break;
