@@ -533,7 +533,7 @@ def check_silent(c, rows, frames, events):
     after = [x for x in fl if t + 0.02 < x < event_time(events, "answering FL")]
     c.expect(not after, f"module FL silent on the bus after the fault ({len(after)} frames)")
     last_fl = max(x for x in fl if x <= t + 0.02)
-    moving = first(rows, t - 0.2, lambda r: True)
+    moving = [r for r in rows if r["t"] < t][-1]
     c.expect(moving["speed"] > 0.05, f"moving at {moving['speed']:.3f} m/s when FL went silent")
     flagged = first(rows, t, lambda r: int(r["ps_flags"]) & FLAG_WHEEL_STALE)
     cycles = [cy for cy in setpoint_speeds(frames) if cy[0] >= t]

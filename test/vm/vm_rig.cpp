@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
     Phase phase = Phase::kReady;
     double phase_start = 0, t = 0;
     bool walking = false, failed = false, silenced = false;
+    double fault_t = 0;
     std::vector<tp::CanFrame> out;
     out.reserve(64);
     tp::CanFrame in[64];
@@ -219,15 +220,19 @@ int main(int argc, char** argv) {
       const double in_phase = t - phase_start;
       const bool running = have_state && platform_running(ps.msg);
       const bool at_rest = std::hypot(sim.vx(), sim.vy()) < 1e-3 && std::abs(sim.psi_dot()) < 1e-3;
-      auto wait_for = [&](bool condition, Phase next) {
-        if (condition) {
-          enter(next);
-        } else if (in_phase > kPhaseTimeout) {
+      const bool moving = std::hypot(sim.vx(), sim.vy()) > 0.1;
+      // A phase that waits for the platform gives up after kPhaseTimeout.
+      auto give_up_unless = [&](bool condition) {
+        if (!condition && in_phase > kPhaseTimeout) {
           spdlog::error("tp-vm-rig: phase '{}' timed out after {:.0f} s (platform: '{}')",
                         Name(phase), kPhaseTimeout, platform_status);
           failed = true;
           enter(Phase::kDone);
         }
+      };
+      auto wait_for = [&](bool condition, Phase next) {
+        if (condition) enter(next);
+        give_up_unless(condition);
       };
       switch (phase) {
         case Phase::kReady:
@@ -241,13 +246,17 @@ int main(int argc, char** argv) {
           wait_for(at_rest && running, Phase::kSilent);
           break;
         case Phase::kSilent:
-          walking = in_phase < kFaultAfter + 0.3;
-          if (in_phase >= kFaultAfter && !silenced) {
+          // The fault comes while the platform follows the walking operator (not during a stop
+          // of its own: an emulated guest is late now and then, and a late module is stale).
+          walking = !silenced || t < fault_t + 0.3;
+          if (!silenced && in_phase >= kFaultAfter && running && moving) {
             silenced = true;
+            fault_t = t;
             sim.SetModuleSilent(0, true);
             event("silent FL");
           }
-          if (in_phase >= kFaultAfter + kFaultHold) {
+          give_up_unless(silenced);  // when the platform never followed
+          if (silenced && t >= fault_t + kFaultHold) {
             sim.SetModuleSilent(0, false);
             event("answering FL");
             enter(Phase::kRecover);
@@ -257,13 +266,17 @@ int main(int argc, char** argv) {
           wait_for(running, Phase::kDown);
           break;
         case Phase::kDown:
-          walking = in_phase < kFaultAfter + 0.3;
-          if (in_phase >= kFaultAfter) {
+          walking = true;
+          if (in_phase >= kFaultAfter && running && moving) {
+            fault_t = t;
             link("down");
             enter(Phase::kUp);
+          } else {
+            give_up_unless(false);
           }
           break;
         case Phase::kUp:
+          walking = t < fault_t + 0.3;
           if (in_phase >= kFaultHold) {
             link("up");
             enter(Phase::kResume);
