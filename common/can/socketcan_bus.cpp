@@ -86,6 +86,8 @@ SocketCanBus::SocketCanBus(const std::string& interface) : interface_(interface)
 
 void SocketCanBus::OnError(int err) {
   switch (err) {
+    case EAGAIN:  // the socket's own send buffer, for a moment: a lost frame, counted, no fault
+      break;
     case ENETDOWN: fault_ = &fault_down_; break;
     case ENODEV:
     case ENXIO: fault_ = &fault_gone_; break;
