@@ -435,16 +435,19 @@ def check_frames(c, frames, events, accel):
     c.expect(broken == 0, f"between two SYNCs the four SETPOINTs of the cycle, with its counter "
                           f"({broken} of {len(syncs)} cycles not)")
     c.expect(gaps == 0, f"SYNC counters count up by one ({gaps} jumps outside the link-down)")
-    # A STATUS answers a SYNC that was sent: its counter is that of one of the latest SYNCs (a
-    # late module answers the SYNCs it missed with its latest counter) or of the next one in the
-    # capture (the time stamps of two senders on two CPUs may be out by a few microseconds).
+    # A STATUS answers a SYNC that was sent: its counter is that of a SYNC of the last 100 ms (the
+    # modules' watchdog; a late module answers the SYNCs it missed with its latest counter) or of
+    # the next one in the capture (the time stamps of two senders on two CPUs may be out by a few
+    # microseconds). Around the link going down and up (+0.5 s) the cycles are not sent, so the
+    # answers there are not judged.
     mismatched, statuses, n = 0, 0, 0
     for t, i, d, _ in frames:
         if i == SYNC_ID:
             n += 1
-        elif STATUS_BASE < i <= STATUS_BASE + 4 and n:
+        elif STATUS_BASE < i <= STATUS_BASE + 4 and n and not down[0] <= t <= down[1] + 0.5:
             statuses += 1
-            mismatched += d[7] not in [s[1] for s in syncs[max(0, n - 8):n + 1]]
+            recent = [s[1] for s in syncs[:n + 1] if s[0] >= t - 0.1]
+            mismatched += d[7] not in recent + [syncs[n - 1][1]]
     c.expect(mismatched == 0, f"every STATUS answers one of the latest SYNCs ({mismatched} of "
                               f"{statuses} do not)")
 
