@@ -7,6 +7,7 @@
 
 #include "tools/bridge/datagram.hpp"
 #include "tools/bridge/secure_link.hpp"
+#include "tools/bridge/test/secure_link_handshake.hpp"
 
 namespace tp::bridge {
 namespace {
@@ -39,12 +40,9 @@ BENCHMARK(PlainEncodeDecode);
 void SealAndOpen(benchmark::State& state) {
   const SiteKeys ka = GenerateSiteKeys(), kb = GenerateSiteKeys();
   SecureLink a(ka, kb.public_key, {}, 1, 0), b(kb, ka.public_key, {}, 2, 0);
-  std::vector<uint8_t> h(SecureLink::kHelloBytes), p(8192);
+  Handshake(a, b, 0.0);
+  std::vector<uint8_t> p(8192);
   int n = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (const int k = a.Hello(0.1 * i, h.data(), static_cast<int>(h.size()))) b.Open(h.data(), k, 0.1 * i, p.data(), 8192, &n);
-    if (const int k = b.Hello(0.1 * i, h.data(), static_cast<int>(h.size()))) a.Open(h.data(), k, 0.1 * i, p.data(), 8192, &n);
-  }
   const std::vector<uint8_t> d = Datagram();
   std::vector<uint8_t> sealed(d.size() + SecureLink::kDataOverhead);
   for (auto _ : state) {

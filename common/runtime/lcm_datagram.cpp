@@ -3,16 +3,16 @@
 #include <algorithm>
 #include <cstring>
 
+#include "common/runtime/big_endian.hpp"
+
 namespace tp {
 namespace {
 
 constexpr uint32_t kMagicShort = 0x4c433032;  // "LC02"
 constexpr uint32_t kMagicLong = 0x4c433033;   // "LC03"
 
-uint32_t U32(const uint8_t* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-uint16_t U16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
+uint32_t U32(const uint8_t* p) { return static_cast<uint32_t>(LoadBigEndian(p, 4)); }
+uint16_t U16(const uint8_t* p) { return static_cast<uint16_t>(LoadBigEndian(p, 2)); }
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tools/bridge/secure_link.hpp"
+#include "tools/bridge/test/secure_link_handshake.hpp"
 
 namespace {
 
@@ -30,13 +31,7 @@ struct Pair {
     const auto ka = SeededKeys(1), kb = SeededKeys(2);
     a = std::make_unique<SecureLink>(ka, kb.public_key, tp::bridge::SecureLinkConfig{}, 1, 0.0);
     b = std::make_unique<SecureLink>(kb, ka.public_key, tp::bridge::SecureLinkConfig{}, 2, 0.0);
-    std::vector<uint8_t> h(SecureLink::kHelloBytes), p(64);
-    int n = 0;
-    for (int i = 0; i < 4; ++i) {
-      const double t = 0.1 * i;
-      if (const int k = a->Hello(t, h.data(), static_cast<int>(h.size()))) b->Open(h.data(), k, t, p.data(), 64, &n);
-      if (const int k = b->Hello(t, h.data(), static_cast<int>(h.size()))) a->Open(h.data(), k, t, p.data(), 64, &n);
-    }
+    tp::bridge::Handshake(*a, *b, 0.0);
     if (!a->established() || !b->established()) std::abort();
   }
   std::unique_ptr<SecureLink> a, b;

@@ -19,6 +19,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -142,8 +143,10 @@ Bytes EstopRelease() {
 
 // LCM's short-message datagram (LC02): magic, sequence number, channel, NUL, payload.
 Bytes LcmDatagram(const std::string& channel, const Bytes& payload) {
-  Bytes d = {0x4c, 0x43, 0x30, 0x32, 0, 0, 0, 1};
-  d.insert(d.end(), channel.begin(), channel.end());
+  Bytes d(8 + channel.size());
+  const uint8_t header[8] = {0x4c, 0x43, 0x30, 0x32, 0, 0, 0, 1};
+  std::copy(header, header + 8, d.begin());
+  std::copy(channel.begin(), channel.end(), d.begin() + 8);
   d.push_back(0);
   d.insert(d.end(), payload.begin(), payload.end());
   return d;

@@ -49,13 +49,13 @@ BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
       link_(config.listen_address, config.listen_port, config.peer_host, config.peer_port),
       emulator_(config.emulation.enabled() ? std::make_unique<LinkEmulator>(config.emulation)
                                            : nullptr),
+      secure_(config.security.insecure ? nullptr : MakeSecureLink(config.security)),
       bridge_(
           config, [this](const uint8_t* d, int n) { return SendToLink(d, n); },
           [this](const std::string& channel, const void* d, int n) {
             return bus_.Publish(channel, d, n);
           },
           RandomSenderId()),
-      secure_(config.security.insecure ? nullptr : MakeSecureLink(config.security)),
       estop_(bus, config.name),
       heartbeat_(bus, config.name, config.heartbeat_rate_hz),
       stats_pub_(bus, kStatsChannel) {
@@ -207,8 +207,7 @@ bridge_stats_t BridgeNode::Stats() const {
   s.rtt_last_ms = c.rtt_last_ms;
   s.one_way_delay_ms = c.one_way_delay_ms;
   if (secure_) {
-    std::lock_guard<std::mutex> lock(secure_mutex_);
-    const SecureLinkCounters& k = secure_->counters();
+    const SecureLinkCounters k = SecureCounters();
     s.secure = true;
     s.tx_unkeyed = k.unkeyed;
     s.rx_auth_failed = k.auth_failed + k.malformed;
@@ -222,6 +221,12 @@ bridge_stats_t BridgeNode::Stats() const {
   s.clock_offset_uncertainty_ms = clock.valid() ? clock.uncertainty_us(NowUtime()) * 1e-3 : -1.0;
   s.flags = Flags(c);
   return s;
+}
+
+SecureLinkCounters BridgeNode::SecureCounters() const {
+  if (!secure_) return {};
+  std::lock_guard<std::mutex> lock(secure_mutex_);
+  return secure_->counters();
 }
 
 int32_t BridgeNode::Flags(const BridgeCounters& c) const {
@@ -261,11 +266,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
   RxCounters rx;
   rx.accepted = c.rx_messages;
   rx.rejected = c.rx_malformed + c.rx_foreign + c.rx_rejected_channel;
-  if (secure_) {
-    std::lock_guard<std::mutex> lock(secure_mutex_);
-    const SecureLinkCounters& k = secure_->counters();
-    rx.rejected += k.auth_failed + k.malformed + k.unknown_key + k.replayed + k.stale_hellos;
-  }
+  rx.rejected += SecureCounters().dropped();
   rx.lost = c.rx_lost;
   rx.reordered = c.rx_reordered;
   heartbeat_.Update(now_s, state, status_, loop_stats, rx, c.link_down_events, Flags(c));

@@ -39,6 +39,7 @@ class BridgeNode {
   void ReceiveDatagrams(std::vector<uint8_t>& rx, std::vector<uint8_t>& plain);
   void Report(double now_s, const LoopStats& loop_stats);
   int32_t Flags(const BridgeCounters& c) const;
+  SecureLinkCounters SecureCounters() const;  // zeros with --insecure
 
   BridgeConfig config_;
   Bus& bus_;

@@ -2,25 +2,15 @@
 
 #include <cstring>
 
+#include "common/runtime/big_endian.hpp"
+
 namespace tp::bridge {
 namespace {
 
-void Put32(uint8_t* p, uint32_t v) {
-  for (int i = 3; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
-}
-void Put64(uint8_t* p, uint64_t v) {
-  for (int i = 7; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
-}
-uint32_t Get32(const uint8_t* p) {
-  uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v = (v << 8) | p[i];
-  return v;
-}
-uint64_t Get64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return v;
-}
+void Put32(uint8_t* p, uint32_t v) { StoreBigEndian(p, v, 4); }
+void Put64(uint8_t* p, uint64_t v) { StoreBigEndian(p, v, 8); }
+uint32_t Get32(const uint8_t* p) { return static_cast<uint32_t>(LoadBigEndian(p, 4)); }
+uint64_t Get64(const uint8_t* p) { return LoadBigEndian(p, 8); }
 
 }  // namespace
 

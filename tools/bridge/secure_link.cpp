@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/runtime/big_endian.hpp"
+
 namespace tp::bridge {
 namespace {
 
@@ -17,14 +19,8 @@ constexpr int kHelloPlainBytes = 8 + 8 + 32 + 32;
 constexpr double kMinHelloInterval_s = 0.05;  // answers to HELLOs are rate limited to this
 constexpr uint64_t kMaxCounter = uint64_t{1} << 48;  // rekey long before the counter could wrap
 
-void PutU64(uint8_t* p, uint64_t v) {
-  for (int i = 7; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v);
-}
-uint64_t GetU64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return v;
-}
+void PutU64(uint8_t* p, uint64_t v) { StoreBigEndian(p, v, 8); }
+uint64_t GetU64(const uint8_t* p) { return LoadBigEndian(p, 8); }
 void PutHeader(uint8_t* out, uint8_t type) {
   std::memcpy(out, kMagic, 4);
   out[4] = kVersion;
@@ -234,11 +230,7 @@ SecureLink::Result SecureLink::OpenHello(const uint8_t* in, int size, double now
     hello_now_ = true;  // the peer does not know our current key yet
     return Result::kHandshake;
   }
-  const int current = Current();
-  if (current >= 0) {
-    sets_[current].confirmed = true;
-    tx_ = current;
-  }
+  if (Current() >= 0) tx_ = Current();  // the peer holds our current key set: send with it
   return Result::kHandshake;
 }
 
@@ -267,10 +259,7 @@ SecureLink::Result SecureLink::OpenData(const uint8_t* in, int size, double now_
     return Drop(&c_.auth_failed, "DATA did not authenticate (forged or altered)");
   }
   k.window.Accept(counter);
-  if (!k.confirmed && i == Current()) {
-    k.confirmed = true;  // the peer sealed it, so it holds this key set
-    tx_ = i;
-  }
+  if (i == Current()) tx_ = i;  // the peer sealed under it, so it holds this key set
   *plain_size = static_cast<int>(n);
   ++c_.opened;
   return Result::kData;

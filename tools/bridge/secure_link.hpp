@@ -46,6 +46,8 @@ struct SecureLinkCounters {
   int64_t unknown_key = 0;    // DATA under a key id of no current key set
   int64_t replayed = 0;       // DATA whose counter was seen or is older than the window
   int64_t stale_hellos = 0;   // authentic HELLO, but not newer than one taken before (replay)
+  // Every datagram from the network that was dropped.
+  int64_t dropped() const { return malformed + auth_failed + unknown_key + replayed + stale_hellos; }
 };
 
 class SecureLink {
@@ -72,7 +74,8 @@ class SecureLink {
   Result Open(const uint8_t* in, int size, double now_s, uint8_t* plain, int capacity,
               int* plain_size);
 
-  // A key set the peer knows is in use for sending.
+  // A key set the peer knows is in use for sending (tx_: the newest one the peer has shown it
+  // holds, by echoing our ephemeral key or by sealing a datagram under it).
   bool established() const { return tx_ >= 0; }
   const SecureLinkCounters& counters() const { return c_; }
   const char* last_reject() const { return last_reject_; }
@@ -93,7 +96,6 @@ class SecureLink {
     PublicKey my_ephemeral{}, peer_ephemeral{};
     uint64_t tx_counter = 0;
     ReplayWindow window;
-    bool confirmed = false;  // the peer holds this key set
     double retire_s = 0;     // opens datagrams until then
     double created_s = 0;
   };

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <vector>
 
+#include "tools/bridge/test/secure_link_handshake.hpp"
+
 namespace tp::bridge {
 namespace {
 
@@ -41,15 +43,7 @@ struct Site {
   }
 };
 
-// HELLOs back and forth until both can send (at most a few exchanges).
-void Handshake(Site& a, Site& b, double now) {
-  for (int i = 0; i < 4 && !(a.link.established() && b.link.established()); ++i, now += 0.1) {
-    const Bytes ha = a.Hello(now);
-    if (!ha.empty()) b.Open(ha, now);
-    const Bytes hb = b.Hello(now);
-    if (!hb.empty()) a.Open(hb, now);
-  }
-}
+void Handshake(Site& a, Site& b, double now) { tp::bridge::Handshake(a.link, b.link, now); }
 
 class SecureLinkTest : public ::testing::Test {
  protected:
