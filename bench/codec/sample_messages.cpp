@@ -61,8 +61,13 @@ void FillRealistic(can_frame_t* m, uint64_t seed) {
 void FillRealistic(estop_t* m, uint64_t seed) {
   Values v(seed);
   v.Stamp(&m->utime, &m->seq);
-  m->source = "tp estop";
-  m->engage = true;
+  m->instance = m->utime - 1000;
+  m->source = "operator";
+  m->kind = estop_t::STATE;
+  m->engaged = false;
+  m->release_count = 1;
+  m->enable_count = 1;
+  m->period_s = 0.05;
   m->reason = "operator request";
 }
 

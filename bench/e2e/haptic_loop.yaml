@@ -18,6 +18,10 @@ vars:
   MASTER_PHASE_US: "0"
   REMOTE_PHASE_US: "500"
 processes:
+  - name: estop-station   # as in config/stacks/loopback.yaml: released and enabled by the start
+    group: master
+    command: [tp-estop, station, --name, operator, --released, --enable-when-holding, "tp-remote-sim,tp-teleop-arm-left,tp-haptic-arm-left,tp-master-sim"]
+    restart: never
   - name: remote-sim
     group: teleoperator
     command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --phase-us, "${REMOTE_PHASE_US}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]

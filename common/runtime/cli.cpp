@@ -34,6 +34,14 @@ void AddCommonOptions(CLI::App& app, CommonOptions* o) {
                  "period on the monotonic clock, so that processes on one host keep a fixed phase to "
                  "each other (default: cycles count from the start; input-clocked loops ignore it)")
       ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--estop-stations", o->estop.stations,
+                 "e-stop stations this process obeys: their releases and enables count, and the "
+                 "silence of any of them stops it (default: operator; comma-separated)")
+      ->delimiter(',');
+  app.add_option("--estop-timeout-s", o->estop.timeout_s,
+                 "a configured e-stop station silent for longer than this stops the process "
+                 "(default 0.5 s)")
+      ->check(CLI::Range(0.01, 10.0));
 }
 
 double LoopPhaseSeconds(const CommonOptions& options, double period_s) {

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/runtime/estop.hpp"
 #include "common/runtime/loop.hpp"
 
 namespace tp {
@@ -16,13 +17,15 @@ struct CommonOptions {
   int rt_priority = 0;        // --rt-priority (0: no SCHED_FIFO)
   int max_overruns = 10;      // --max-overruns: consecutive missed deadlines that make a loop fault
   double phase_us = -1;       // --phase-us: slot phase of a timer loop (LoopConfig::phase_s); < 0: none
+  EstopConfig estop;          // --estop-stations, --estop-timeout-s
 };
 
 // options.phase_us as LoopConfig::phase_s for a loop of period_s (-1 when not given). Throws
 // std::invalid_argument, naming the flag, when the phase is not less than the period.
 double LoopPhaseSeconds(const CommonOptions& options, double period_s);
 
-// Adds --version, --lcm-url, --log-level, --max-overruns, --rt-priority, --phase-us to `app`.
+// Adds --version, --lcm-url, --log-level, --max-overruns, --rt-priority, --phase-us,
+// --estop-stations and --estop-timeout-s to `app`.
 void AddCommonOptions(CLI::App& app, CommonOptions* options);
 
 // Runs a process main: parses the command line with CLI11, sets up logging, calls `body`.

@@ -4,42 +4,6 @@
 
 namespace tp {
 
-EstopLatch::EstopLatch(Bus& bus, std::string process, std::function<bool()> fault_active)
-    : sub_(bus, channels::kEstop,
-           [](const estop_t& m) -> std::string {
-             return m.source.size() > 256 || m.reason.size() > 1024 ? "oversized strings" : "";
-           }),
-      pub_(bus, channels::kEstop),
-      process_(std::move(process)),
-      fault_active_(std::move(fault_active)) {
-  sub_.OnMessage([this](const Sample<estop_t>& s) {
-    if (s.msg.engage) {
-      if (!engaged_.exchange(true)) {
-        reason_ = "e-stop from " + s.msg.source + ": " + s.msg.reason;
-        spdlog::warn("{}: {}", process_, reason_);
-      }
-    } else if (engaged_.load()) {
-      if (fault_active_ && fault_active_()) {
-        ++refused_resets_;
-        spdlog::warn("{}: e-stop reset from {} refused: a fault persists", process_, s.msg.source);
-      } else {
-        engaged_.store(false);
-        spdlog::info("{}: e-stop reset by {}", process_, s.msg.source);
-      }
-    }
-  });
-}
-
-void EstopLatch::Trigger(const std::string& reason) {
-  engaged_.store(true);
-  reason_ = reason;
-  estop_t m;
-  m.source = process_;
-  m.engage = true;
-  m.reason = reason;
-  pub_.Publish(m);
-}
-
 HeartbeatPublisher::HeartbeatPublisher(Bus& bus, std::string process, double rate_hz)
     : pub_(bus, channels::kHeartbeat), period_s_(1.0 / rate_hz) {
   msg_.process = std::move(process);

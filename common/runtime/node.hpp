@@ -1,13 +1,13 @@
 #pragma once
-// What every process shares: heartbeat publishing, the latched e-stop, and stream staleness.
+// What every process shares: heartbeat publishing, the e-stop (estop.hpp), and stream staleness.
 #include <atomic>
 #include <functional>
 #include <string>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/estop.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
-#include "tp/estop_t.hpp"
 #include "tp/heartbeat_t.hpp"
 
 namespace tp {
@@ -15,7 +15,6 @@ namespace tp {
 // Channel names (the contract, see ARCHITECTURE.md).
 namespace channels {
 inline constexpr const char* kHeartbeat = "TP_HEARTBEAT";
-inline constexpr const char* kEstop = "TP_ESTOP";
 inline constexpr const char* kPlatformState = "PLATFORM_STATE";
 inline constexpr const char* kPlatformTarget = "PLATFORM_TARGET";
 inline constexpr const char* kTrackingOperator = "TRACKING_OPERATOR";
@@ -34,27 +33,6 @@ inline std::string RemoteArmCommand(const std::string& side) {
   return "REMOTE_" + side + "_ARM_COMMAND";
 }
 }  // namespace channels
-
-// Latched emergency stop. Listens on TP_ESTOP; engage latches; a reset request clears the latch
-// only when `fault_active` (if given) returns false.
-class EstopLatch {
- public:
-  EstopLatch(Bus& bus, std::string process, std::function<bool()> fault_active = {});
-  bool engaged() const { return engaged_.load(); }
-  // Engages locally and tells everyone (publishes engage=true).
-  void Trigger(const std::string& reason);
-  const std::string& reason() const { return reason_; }
-  int64_t refused_resets() const { return refused_resets_.load(); }
-
- private:
-  Subscriber<estop_t> sub_;
-  Publisher<estop_t> pub_;
-  std::string process_;
-  std::function<bool()> fault_active_;
-  std::atomic<bool> engaged_{false};
-  std::atomic<int64_t> refused_resets_{0};
-  std::string reason_;
-};
 
 // Publishes TP_HEARTBEAT at a fixed rate from inside the loop.
 class HeartbeatPublisher {

@@ -22,7 +22,19 @@ vars:
   # to be back before the next sample (BENCHMARKS.md, "Phase-locked clocks").
   MASTER_PHASE_US: "0"
   REMOTE_PHASE_US: "500"
+  # The e-stop station of the operator (docs/security.md, "The e-stop"). Every actuator-side
+  # process starts stopped and obeys it (--estop-stations, default: operator); the stack's start
+  # releases it once and enables once every process below holds. After an e-stop:
+  # `tools/tp estop release`, then `tools/tp estop enable`.
+  ESTOP_AWAIT: "tp-remote-sim,tp-teleop-base,tp-teleop-arm-left,tp-teleop-arm-right,tp-haptic-arm-left,tp-haptic-arm-right,tp-platform,tp-master-sim"
 processes:
+  # --- operator site: the e-stop station first (nothing moves without it). Never restarted by
+  # the launcher: a restart would release and enable again. If it dies, everything stops; start a
+  # station by hand (`tools/tp run tp-estop station --name operator`), then release and enable.
+  - name: estop-station
+    group: master
+    command: [tp-estop, station, --name, operator, --released, --enable-when-holding, "${ESTOP_AWAIT}"]
+    restart: never
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
     group: teleoperator

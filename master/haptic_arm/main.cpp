@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     const tp::HapticArmConfig config = tp::LoadHapticArmConfig(root, side);
     root.CheckAllKeysUsed();
     auto bus = tp::MakeLcmBus(common.lcm_url);
-    tp::HapticArmNode node(*bus, config, tp::MakeHapticDevice(*bus, config));
+    tp::HapticArmNode node(*bus, config, tp::MakeHapticDevice(*bus, config), common.estop);
     tp::LoopConfig loop_config;
     loop_config.period_s = config.period_s;
     loop_config.rt_priority = common.rt_priority;

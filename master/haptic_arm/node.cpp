@@ -22,13 +22,13 @@ std::string ValidateWrench(const wrench_t& m) {
 }
 
 HapticArmNode::HapticArmNode(Bus& bus, const HapticArmConfig& config,
-                             std::unique_ptr<HapticDevice> device)
+                             std::unique_ptr<HapticDevice> device, EstopConfig estop)
     : config_(config),
       device_(std::move(device)),
       controller_(config),
       platform_(bus, channels::kPlatformState, ValidatePlatformState),
       feedback_(bus, channels::RemoteWrench(config.SideUpper()), ValidateWrench),
-      estop_(bus, ProcessName(), [this] { return device_fault_.load(); }),
+      estop_(bus, ProcessName(), std::move(estop), [this] { return device_fault_.load(); }),
       state_pub_(bus, channels::HapticState(config.SideUpper())),
       heartbeat_(bus, ProcessName(), config.heartbeat_hz) {
   device_->Configure();
@@ -53,7 +53,8 @@ bool HapticArmNode::Cycle(double now_s, double dt_s, const PeriodicLoop* loop) {
     in.feedback = &feedback_sample_.msg;
     in.feedback_age_s = feedback_sample_.Age(now_s);
   }
-  in.estop = estop_.engaged();
+  estop_.Update(now_s);
+  in.estop = estop_.stopped();
   in.loop_fault = loop_fault_;
   controller_.Update(in, &out_);
   device_fault_.store((out_.state.flags & haptic_state_t::FLAG_DEVICE_FAULT) != 0);
@@ -68,7 +69,10 @@ bool HapticArmNode::Cycle(double now_s, double dt_s, const PeriodicLoop* loop) {
       loop_fault_ = loop_fault_ || stats.overrun_fault;
     }
     const RxCounters rx = device_->counters() + platform_.counters() + feedback_.counters();
-    heartbeat_.Update(now_s, out_.heartbeat_state, *out_.status, stats, rx,
+    // The controller holds the same way for both; the guard tells e-stop and waiting apart.
+    const bool stop = out_.heartbeat_state == heartbeat_t::ESTOPPED;
+    heartbeat_.Update(now_s, stop ? estop_.StopState() : out_.heartbeat_state,
+                      stop ? estop_.reason() : *out_.status, stats, rx,
                       controller_.stale_events(), out_.state.flags);
   }
   return true;

@@ -20,7 +20,8 @@ std::string ValidateWrench(const wrench_t& msg);
 class HapticArmNode {
  public:
   // Subscribes and configures/activates the device. Throws on set-up errors.
-  HapticArmNode(Bus& bus, const HapticArmConfig& config, std::unique_ptr<HapticDevice> device);
+  HapticArmNode(Bus& bus, const HapticArmConfig& config, std::unique_ptr<HapticDevice> device,
+                EstopConfig estop = {});
   ~HapticArmNode();
 
   // One control cycle at monotonic time now_s: read, update, write, publish. `loop` (may be null)
@@ -40,7 +41,7 @@ class HapticArmNode {
   HapticArmController controller_;
   Subscriber<platform_state_t> platform_;
   Subscriber<wrench_t> feedback_;
-  EstopLatch estop_;
+  EstopGuard estop_;
   Publisher<haptic_state_t> state_pub_;
   HeartbeatPublisher heartbeat_;
   double next_heartbeat_s_ = 0;

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     tp::UdpSender dtrack(config.tracker.host, config.tracker.port, config.tracker.multicast_ttl);
     const double midnight = std::fmod(static_cast<double>(tp::NowUtime()) * 1e-6, 86400.0);
     tp::MasterSim sim(*bus, config, scenario, midnight,
-                      [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); });
+                      [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); }, options.estop);
     spdlog::info("tp-master-sim: scenario '{}' ({:.2f} m walked path, style {}), DTrack to {}:{}, "
                  "{} Hz on {}",
                  scenario.name, sim.operator_model().plan().length(), config.style,

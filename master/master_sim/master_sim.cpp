@@ -60,7 +60,7 @@ MasterSimConfig LoadMasterSimConfig(const ConfigNode& root, const Scenario& scen
 }
 
 MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& scenario,
-                     double midnight_offset_s, DatagramSink sink)
+                     double midnight_offset_s, DatagramSink sink, EstopConfig estop)
     : config_(config),
       scenario_(scenario),
       op_(config.operator_model, scenario, config.seed),
@@ -72,7 +72,7 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
       sensor_pub_left_(bus, channels::HapticSensor(kSides[0])),
       sensor_pub_right_(bus, channels::HapticSensor(kSides[1])),
       truth_pub_(bus, kMasterSimTruthChannel),
-      estop_(bus, "tp-master-sim"),
+      estop_(bus, "tp-master-sim", std::move(estop)),
       heartbeat_(bus, "tp-master-sim", kHeartbeatRateHz),
       cmd_watch_{StaleWatch(config.command_timeout_s), StaleWatch(config.command_timeout_s)},
       can_(MakeModuleCanBus(config.can_backend, config.can_interface, bus)) {
@@ -123,6 +123,7 @@ void MasterSim::Step(double dt) {
   if (!(dt > 0)) return;
   t_ += dt;
   const double now = MonotonicSeconds();
+  estop_.Update(now);
 
   // Inputs: the latest joint command of each arm, every CAN frame to the wheel modules.
   Subscriber<haptic_command_t>* subs[2] = {&cmd_sub_left_, &cmd_sub_right_};
@@ -143,7 +144,7 @@ void MasterSim::Step(double dt) {
   }
 
   // The operator walks and pushes; the arms and the platform move.
-  op_.Step(dt, handle_[0], handle_[1], estop_.engaged());
+  op_.Step(dt, handle_[0], handle_[1], estop_.stopped());
   const Eigen::Matrix3d R_WP = X_WP().linear();
   for (int s = 0; s < 2; ++s) {
     const Eigen::Matrix3d R_NW = (R_WP * config_.X_PN[s].linear()).transpose();
@@ -208,7 +209,7 @@ void MasterSim::FillTruth(master_sim_truth_t* m) const {
   m->tracker_frames = static_cast<int64_t>(tracker_.frames());
   m->tracker_dropped = tracker_.dropped_bodies();
   int32_t f = 0;
-  if (estop_.engaged()) f |= master_sim_truth_t::FLAG_ESTOP;
+  if (estop_.stopped()) f |= master_sim_truth_t::FLAG_ESTOP;
   if (op_.out_of_reach(0)) f |= master_sim_truth_t::FLAG_LEFT_OUT_OF_REACH;
   if (op_.out_of_reach(1)) f |= master_sim_truth_t::FLAG_RIGHT_OUT_OF_REACH;
   if (op_.speed_scale() < 1.0 && op_.phase() == OperatorModel::Phase::kWalking)
@@ -237,12 +238,12 @@ void MasterSim::Heartbeat(double now_s, const PeriodicLoop* loop, int64_t behind
   const auto r = fmt::format_to_n(
       buf, sizeof(buf) - 1, "{} t={:.1f}s phase={} s={:.2f}/{:.2f}m{}{}{}", scenario_.name, t_,
       static_cast<int>(op_.phase()), op_.walker().s(), op_.plan().length(),
-      estop_.engaged() ? " e-stop: operator stands still" : "",
+      estop_.stopped() ? " stopped: operator stands still" : "",
       behind_steps > 0 ? " behind real time" : "",
       tracker_send_errors_ > 0 ? " tracker send errors" : "");
   status_.assign(buf, r.out);
   FillTruth(&truth_msg_);
-  const int8_t state = estop_.engaged() ? heartbeat_t::ESTOPPED : heartbeat_t::RUNNING;
+  const int8_t state = estop_.stopped() ? estop_.StopState() : heartbeat_t::RUNNING;
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};
   heartbeat_.Update(now_s, state, status_, stats, rx_counters(),
                     cmd_watch_[0].stale_events() + cmd_watch_[1].stale_events(), truth_msg_.flags);

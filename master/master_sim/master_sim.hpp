@@ -70,7 +70,7 @@ class MasterSim {
   // midnight_offset_s: the tracker's "seconds since midnight" at sim time 0. Opens the CAN bus of
   // config.can_backend; throws std::runtime_error (SocketCanBus) when it cannot.
   MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& scenario,
-            double midnight_offset_s, DatagramSink sink);
+            double midnight_offset_s, DatagramSink sink, EstopConfig estop = {});
 
   // One physics step of dt [s] (normally 1 / rate_hz). Never throws, no allocation after the
   // first steps (buffers are reserved).
@@ -87,7 +87,7 @@ class MasterSim {
   const HandleState& handle(int side) const { return handle_[side]; }
   Eigen::Isometry3d X_WP() const;
   const MasterSimConfig& config() const { return config_; }
-  bool estopped() const { return estop_.engaged(); }
+  bool estopped() const { return estop_.stopped(); }
   RxCounters rx_counters() const;
 
  private:
@@ -105,7 +105,7 @@ class MasterSim {
   Subscriber<haptic_command_t> cmd_sub_left_, cmd_sub_right_;
   Publisher<haptic_sensor_t> sensor_pub_left_, sensor_pub_right_;
   Publisher<master_sim_truth_t> truth_pub_;
-  EstopLatch estop_;
+  EstopGuard estop_;
   HeartbeatPublisher heartbeat_;
   StaleWatch cmd_watch_[2];
   std::unique_ptr<CanBus> can_;

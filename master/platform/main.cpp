@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
     std::unique_ptr<tp::CanBus> can =
         tp::MakeControllerCanBus(config.can_backend, config.can_interface, *bus);
-    tp::PlatformNode node(*bus, *can, config);
+    tp::PlatformNode node(*bus, *can, config, options.estop);
     spdlog::info("tp-platform: {} Hz, CAN {}, strategy {}", config.rate_hz, can->name(),
                  config.cycle.strategy == tp::Strategy::kArmWorkspace ? "arm_workspace"
                                                                        : "manipulability");

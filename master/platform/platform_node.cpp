@@ -12,7 +12,6 @@ namespace tp {
 namespace {
 
 const std::string kStatusRunning;
-const std::string kStatusEstop = "e-stop engaged: controlled stop until reset";
 const std::string kStatusOverrun = "loop overrun fault: stopped";
 const std::string kStatusArmHolding = "a haptic arm holds its handle: stopped";
 const std::string kStatusWaitWheels = "waiting for the wheel modules to report";
@@ -58,7 +57,7 @@ std::string ValidateTrackingPlatform(const tracking_platform_t& m) {
   return "";
 }
 
-PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& config)
+PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& config, EstopConfig estop)
     : c_(config),
       can_(&can),
       left_(bus, channels::HapticState("LEFT"),
@@ -67,8 +66,9 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
              [](const haptic_state_t& m) { return ValidateHapticState(m, haptic_state_t::RIGHT); }),
       operator_(bus, channels::kTrackingOperator, ValidateTrackingOperator),
       tracking_(bus, channels::kTrackingPlatform, ValidateTrackingPlatform),
-      estop_(bus, kProcessName, [this] { return wheel_fault_now_.load(); }),
-      reset_watch_(bus, channels::kEstop),
+      estop_(bus, kProcessName, std::move(estop), [this] { return wheel_fault_now_.load(); }),
+      reset_watch_(bus, channels::kFaultReset,
+                   [](const fault_reset_t& m) { return m.source.size() > 64 || m.target.size() > 64 ? "oversized strings" : ""; }),
       state_pub_(bus, channels::kPlatformState),
       target_pub_(bus, channels::kPlatformTarget),
       heartbeat_(bus, kProcessName),
@@ -83,17 +83,18 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
       status_(&kStatusWaitWheels),
       latched_status_(&kStatusWaitWheels) {
   logged_bus_fault_ = &can.fault();
-  reset_watch_.OnMessage([this](const Sample<estop_t>& s) {
-    if (!s.msg.engage) reset_requested_.store(true);
+  reset_watch_.OnMessage([this](const Sample<fault_reset_t>& s) {
+    if (s.msg.target.empty() || s.msg.target == kProcessName) reset_requested_.store(true);
   });
   for (int i = 0; i < kPlatformWheels; ++i) {
     wheel_silent_status_[i] =
         std::string("wheel module ") + kWheelNames[i] + " silent: stopped until " +
         (config.stale_recovery_s > 0
-             ? fmt::format("every module answered for {:.2f} s or a TP_ESTOP reset", config.stale_recovery_s)
-             : std::string("a TP_ESTOP reset"));
+             ? fmt::format("every module answered for {:.2f} s or a fault reset (tools/tp reset-faults), then an enable",
+                           config.stale_recovery_s)
+             : std::string("a fault reset (tools/tp reset-faults), then an enable"));
     wheel_fault_status_[i] = std::string("wheel module ") + kWheelNames[i] +
-                             " reports a fault: stopped until a TP_ESTOP reset";
+                             " reports a fault: stopped until a fault reset (tools/tp reset-faults), then an enable";
   }
 }
 
@@ -149,6 +150,7 @@ RxCounters PlatformNode::rx_counters() const {
 
 void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const double dt = std::clamp(dt_s, 1e-4, 0.05);
+  estop_.Update(now_s);
   ReadCan(now_s);
 
   // Wheel modules: freshness, faults, the latched stop.
@@ -182,6 +184,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     latched_status_ = first_stale >= 0 ? &wheel_silent_status_[first_stale]
                                        : &wheel_fault_status_[first_fatal];
     spdlog::warn("tp-platform: {}", *latched_status_);
+    estop_.RequireEnable(*latched_status_);
   }
   // The CAN transport itself (the interface down, the transmit queue full): no module can be
   // reached, whatever their last answers said. The modules brake by their own setpoint watchdog.
@@ -293,7 +296,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP} |
                             int32_t{haptic_state_t::FLAG_DEVICE_FAULT};
   const bool arm_holding = handles_fresh && ((ml.flags | mr.flags) & hold_bits) != 0;
-  const bool estop = estop_.engaged();
+  const bool estop = estop_.stopped();
   const bool stop = estop || stats.overrun_fault || !handles_fresh || arm_holding || !wheels_ready_ ||
                     wheel_latched_ || fault_now || bus_down;
   in.stop = stop;
@@ -354,15 +357,18 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   if (stats.overrun_fault) {
     hb_state_ = heartbeat_t::FAULT;
     status_ = &kStatusOverrun;
-  } else if (estop) {
+  } else if (estop_.latched()) {
     hb_state_ = heartbeat_t::ESTOPPED;
-    status_ = &kStatusEstop;
+    status_ = &estop_.reason();
   } else if (bus_down) {
     hb_state_ = heartbeat_t::SAFE_STOP;
     status_ = &bus_fault;
   } else if (wheel_latched_) {
     hb_state_ = heartbeat_t::SAFE_STOP;
     status_ = latched_status_;
+  } else if (estop) {
+    hb_state_ = heartbeat_t::HOLD;
+    status_ = &estop_.reason();
   } else if (!wheels_ready_) {
     hb_state_ = heartbeat_t::STARTING;
     status_ = &kStatusWaitWheels;

@@ -17,6 +17,7 @@
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "master/platform/platform_config.hpp"
+#include "tp/fault_reset_t.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/platform_state_t.hpp"
 #include "tp/platform_target_t.hpp"
@@ -36,7 +37,7 @@ class PlatformNode {
   static constexpr int kMaxFramesPerCycle = 64;
 
   // `bus` carries the LCM channels, `can` the wheel modules (LcmCanBus or SocketCanBus).
-  PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& config);
+  PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& config, EstopConfig estop = {});
   // One control cycle at monotonic time now_s [s], dt_s [s] since the previous cycle. Never throws
   // and does not allocate once running.
   void Step(double now_s, double dt_s, const LoopStats& stats);
@@ -85,8 +86,8 @@ class PlatformNode {
   Subscriber<haptic_state_t> left_, right_;
   Subscriber<tracking_operator_t> operator_;
   Subscriber<tracking_platform_t> tracking_;
-  EstopLatch estop_;
-  Subscriber<estop_t> reset_watch_;
+  EstopGuard estop_;
+  Subscriber<fault_reset_t> reset_watch_;  // TP_FAULT_RESET: clears the wheel latch
   std::atomic<bool> reset_requested_{false};
   std::atomic<bool> wheel_fault_now_{false};
   Publisher<platform_state_t> state_pub_;

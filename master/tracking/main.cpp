@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     auto bus = tp::MakeLcmBus(options.lcm_url);
     tp::UdpReceiver socket(config.bind_address, config.port, config.multicast_group,
                            config.multicast_interface);
-    tp::TrackingNode node(*bus, config, tp::MonotonicSeconds());
+    tp::TrackingNode node(*bus, config, tp::MonotonicSeconds(), options.estop);
     spdlog::info("tp-tracking: DTrack on {}:{}{}, {} bodies, output {} Hz on {}",
                  config.multicast_group.empty() ? config.bind_address : config.multicast_group,
                  socket.port(), config.multicast_group.empty() ? "" : " (multicast)",

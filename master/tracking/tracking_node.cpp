@@ -11,12 +11,12 @@ constexpr size_t kReceiveBuffer = 65536;  // larger than any UDP datagram
 constexpr double kHeartbeatRateHz = 10.0;
 }  // namespace
 
-TrackingNode::TrackingNode(Bus& bus, const TrackingConfig& config, double start_s)
+TrackingNode::TrackingNode(Bus& bus, const TrackingConfig& config, double start_s, EstopConfig estop)
     : receiver_(config, start_s),
       pub_operator_(bus, channels::kTrackingOperator),
       pub_platform_(bus, channels::kTrackingPlatform),
       pub_bodies_(bus, channels::kTrackingBodies),
-      estop_(bus, "tp-tracking"),
+      estop_(bus, "tp-tracking", std::move(estop)),
       heartbeat_(bus, "tp-tracking", kHeartbeatRateHz),
       buffer_(new char[kReceiveBuffer]) {
   status_.reserve(512);
@@ -53,7 +53,7 @@ void TrackingNode::FormatStatus(int32_t flags) {
     const size_t room = static_cast<size_t>(buf + sizeof(buf) - out);
     if (room > 1) out = fmt::format_to_n(out, room - 1, format, std::forward<A>(args)...).out;
   };
-  if (estop_.engaged()) put("e-stop (measuring on); ");
+  if (estop_.latched()) put("e-stop (measuring on); ");
   if (flags & kTrackingFlagNoDatagrams) put("no datagrams; ");
   if (flags & kTrackingFlagTorsoStale) put("torso stale; ");
   if (flags & kTrackingFlagHeadStale) put("head stale; ");
@@ -73,6 +73,7 @@ void TrackingNode::FormatStatus(int32_t flags) {
 }
 
 void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
+  estop_.Update(now_s);
   const int32_t flags = receiver_.UpdateStale(now_s);
   receiver_.FillOperator(now_s, &operator_msg_);
   receiver_.FillPlatform(now_s, &platform_msg_);
@@ -89,7 +90,7 @@ void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
   rx.accepted = c.datagrams;
   rx.rejected = c.RejectedTotal();
   rx.lost = c.lost_frames;
-  const int8_t state = estop_.engaged()                ? heartbeat_t::ESTOPPED
+  const int8_t state = estop_.latched()                ? heartbeat_t::ESTOPPED
                        : c.socket_errors > 0 && (flags & kTrackingFlagNoDatagrams) ? heartbeat_t::FAULT
                                                                                 : heartbeat_t::RUNNING;
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};

@@ -15,7 +15,7 @@ namespace tp {
 
 class TrackingNode {
  public:
-  TrackingNode(Bus& bus, const TrackingConfig& config, double start_s);
+  TrackingNode(Bus& bus, const TrackingConfig& config, double start_s, EstopConfig estop = {});
 
   // Reads every pending datagram (at most max_datagrams) from `socket`. Returns how many.
   int Drain(UdpReceiver& socket, double now_s, int max_datagrams = 256);
@@ -26,7 +26,7 @@ class TrackingNode {
   void Publish(double now_s, const PeriodicLoop* loop);
 
   const TrackingReceiver& receiver() const { return receiver_; }
-  bool estopped() const { return estop_.engaged(); }
+  bool estopped() const { return estop_.latched(); }
 
  private:
   void FormatStatus(int32_t flags);
@@ -35,7 +35,7 @@ class TrackingNode {
   Publisher<tracking_operator_t> pub_operator_;
   Publisher<tracking_platform_t> pub_platform_;
   Publisher<tracking_bodies_t> pub_bodies_;
-  EstopLatch estop_;
+  EstopGuard estop_;  // reported only: tracking never moves anything
   HeartbeatPublisher heartbeat_;
   tracking_operator_t operator_msg_{};
   tracking_platform_t platform_msg_{};

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   return tp::RunMain(app, argc, argv, &options, [&] {
     const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
-    tp::remote::RemoteSimNode node(*bus, config);
+    tp::remote::RemoteSimNode node(*bus, config, options.estop);
     spdlog::info("tp-remote-sim: scene '{}' ({} objects), {} ms steps, speed {}",
                  config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
     auto done = [&] { return duration > 0 && node.sim().time() >= duration - 1e-9; };

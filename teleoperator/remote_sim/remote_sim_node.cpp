@@ -26,7 +26,8 @@ std::string ValidateBaseCommand(const remote_base_command_t& m) {
   return "";
 }
 
-RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, const std::string& process)
+RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop,
+                             const std::string& process)
     : sim_(config),
       arm_sub_left_(bus, channels::RemoteArmCommand("LEFT"),
                     [model = config.robot](const remote_arm_command_t& m) {
@@ -37,7 +38,7 @@ RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, const std:
                        return ValidateArmCommand(model, Side::kRight, m);
                      }),
       base_sub_(bus, channels::kRemoteBaseCommand, ValidateBaseCommand),
-      estop_(bus, process),
+      estop_(bus, process, std::move(estop)),
       state_pub_(bus, channels::kRemoteState),
       heartbeat_(bus, process, config.heartbeat_rate_hz),
       arm_watch_{StaleWatch(config.arm_stale_s), StaleWatch(config.arm_stale_s)},
@@ -63,7 +64,8 @@ bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch*
 }
 
 void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
-  const bool estop = estop_.engaged();
+  estop_.Update(now_s);
+  const bool estop = estop_.stopped();
   bool any_stale = false, any_disabled = false, base_stale = false;
   Subscriber<remote_arm_command_t>* subs[2] = {&arm_sub_left_, &arm_sub_right_};
   for (Side s : kSides) {
@@ -111,10 +113,10 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
     }
   }
 
-  const int8_t hb_state = estop ? heartbeat_t::ESTOPPED
+  const int8_t hb_state = estop ? estop_.StopState()
                           : (any_stale || base_stale) ? heartbeat_t::SAFE_STOP
                                                       : heartbeat_t::RUNNING;
-  const std::string& status = estop        ? status_estop_
+  const std::string& status = estop        ? estop_.reason()
                               : any_stale  ? status_arm_stale_
                               : base_stale ? status_base_stale_
                               : any_disabled ? status_disabled_

@@ -27,7 +27,8 @@ std::string ValidateBaseCommand(const remote_base_command_t& m);
 
 class RemoteSimNode {
  public:
-  RemoteSimNode(Bus& bus, const RemoteSimConfig& config, const std::string& process = "tp-remote-sim");
+  RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop = {},
+                const std::string& process = "tp-remote-sim");
   // One cycle: reads the latest commands, applies the safe behaviour, steps the world `steps`
   // times (more than one when the process catches up with the wall clock), publishing REMOTE_STATE
   // after each step when due, then the heartbeat. now_s: clock for staleness and heartbeat.
@@ -50,7 +51,7 @@ class RemoteSimNode {
   RemoteSim sim_;
   Subscriber<remote_arm_command_t> arm_sub_left_, arm_sub_right_;
   Subscriber<remote_base_command_t> base_sub_;
-  EstopLatch estop_;
+  EstopGuard estop_;
   Publisher<remote_state_t> state_pub_;
   HeartbeatPublisher heartbeat_;
   remote_state_t state_{};
@@ -63,7 +64,7 @@ class RemoteSimNode {
   // Grasp events are logged (who holds what, and why a grasp ended).
   int grasped_[2] = {-1, -1};
   int64_t slips_seen_ = 0;
-  const std::string status_ok_ = "", status_estop_ = "e-stop latched",
+  const std::string status_ok_ = "", 
                     status_arm_stale_ = "arm commands stale: arms stopped and holding",
                     status_base_stale_ = "base commands stale: base stopped and holding",
                     status_disabled_ = "commands disabled: holding";

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     const tp::teleop::TeleopArmConfig config = tp::teleop::LoadTeleopArmConfig(root);
     const tp::remote::Side side = tp::remote::ParseSide(side_name);
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
-    tp::teleop::TeleopArmNode node(*bus, config, side);
+    tp::teleop::TeleopArmNode node(*bus, config, side, options.estop);
     // Input-clocked: subscribed after the node, so its subscribers have stored the sample when
     // the loop wakes (LCM calls a channel's handlers in subscription order).
     // The loop thread dispatches the bus, no bus thread: input-clocked, while it waits for an

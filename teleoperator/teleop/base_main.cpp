@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
         config_path.empty() ? tp::ConfigNode::Empty() : tp::ConfigNode::LoadFile(config_path);
     const tp::teleop::TeleopBaseConfig config = tp::teleop::LoadTeleopBaseConfig(root);
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
-    tp::teleop::TeleopBaseNode node(*bus, config);
+    tp::teleop::TeleopBaseNode node(*bus, config, options.estop);
     // The loop thread dispatches the bus at each cycle (no bus thread: LoopConfig::dispatch).
     tp::RunControlLoop(
         options, config.rate_hz,

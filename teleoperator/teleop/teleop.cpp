@@ -173,7 +173,7 @@ double RemoteClock::Age(int64_t peer_utime) const {
 
 // ---------------------------------------------------------------------------------------------
 
-TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side)
+TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side, EstopConfig estop)
     : c_(config),
       side_(side),
       handle_sub_(bus, channels::HapticState(remote::ChannelSide(side)),
@@ -184,7 +184,7 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
                   }),
       remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
       clock_(bus),
-      estop_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
+      estop_(bus, std::string("tp-teleop-arm-") + remote::SideName(side), std::move(estop)),
       cmd_pub_(bus, channels::RemoteArmCommand(remote::ChannelSide(side))),
       wrench_pub_(bus, channels::RemoteWrench(remote::ChannelSide(side))),
       heartbeat_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
@@ -199,7 +199,8 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int6
   const bool have_remote = remote_sub_.Get(&remote_);
   const bool handle_fresh = handle_watch_.Update(have_handle ? handle_.Age(now_s) : INFINITY);
   const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
-  const bool estop = estop_.engaged();
+  estop_.Update(now_s);
+  const bool estop = estop_.stopped();
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
   const bool handle_holding = have_handle && (handle_.msg.flags & hold_bits) != 0;
   if (have_handle) tdpa_peer_.Receive(handle_.msg.seq, handle_.msg.energy_in_J);
@@ -272,7 +273,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int6
     yield_offset_.setZero();
     if (remote_fresh)
       for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
-    status_ = estop ? "e-stop latched: remote arm holding"
+    status_ = estop ? estop_.reason() + ": remote arm holding"
               : !handle_fresh ? "handle state stale: remote arm holding"
               : handle_too_old ? status_too_old_
               : !remote_fresh ? "remote state stale: remote arm holding"
@@ -340,7 +341,7 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int6
     sent_wrench_s_ = now_s;
   }
 
-  const int8_t state = estop      ? heartbeat_t::ESTOPPED
+  const int8_t state = estop      ? estop_.StopState()
                        : follow   ? heartbeat_t::RUNNING
                        : have_remote ? heartbeat_t::SAFE_STOP
                                      : heartbeat_t::STARTING;
@@ -385,12 +386,12 @@ void TeleopArmNode::SendHold() {
 
 // ---------------------------------------------------------------------------------------------
 
-TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config)
+TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopConfig estop)
     : c_(config),
       platform_sub_(bus, channels::kPlatformState, ValidatePlatformState),
       remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
       clock_(bus),
-      estop_(bus, "tp-teleop-base"),
+      estop_(bus, "tp-teleop-base", std::move(estop)),
       cmd_pub_(bus, channels::kRemoteBaseCommand),
       heartbeat_(bus, "tp-teleop-base"),
       platform_watch_(config.platform_stale_s),
@@ -402,7 +403,8 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int
   const bool platform_fresh =
       platform_watch_.Update(have_platform ? platform_.Age(now_s) : INFINITY);
   const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
-  const bool estop = estop_.engaged();
+  estop_.Update(now_s);
+  const bool estop = estop_.stopped();
   clock_.Update(now_s, now_utime);
   const bool too_old = have_platform && clock_.Age(platform_.msg.utime) > c_.platform_max_age_s;
   flags_ = 0;
@@ -427,7 +429,7 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int
     cmd_.psi_ref = target.z();
     status_.clear();
   } else {
-    status_ = estop             ? "e-stop latched: remote base stopping"
+    status_ = estop             ? estop_.reason() + ": remote base stopping"
               : !platform_fresh ? "platform state stale: remote base stopping"
               : too_old         ? "platform state older than platform_max_age_s: remote base stopping"
                                 : "remote state stale: remote base stopping";
@@ -445,7 +447,7 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int
     cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
   }
   cmd_pub_.Publish(cmd_);
-  const int8_t state = estop ? heartbeat_t::ESTOPPED
+  const int8_t state = estop ? estop_.StopState()
                        : follow ? heartbeat_t::RUNNING
                                 : heartbeat_t::SAFE_STOP;
   heartbeat_.Update(now_s, state, status_, stats,

@@ -171,7 +171,7 @@ enum TeleopArmFlag : int32_t {
 
 class TeleopArmNode {
  public:
-  TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side);
+  TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Side side, EstopConfig estop = {});
   // One cycle at monotonic time now_s with step dt_s (now_utime: the wall clock [us], 0: read it).
   // With clock "input" the command is published when the handle state is new (or a period passed
   // without one) and the wrench when the remote state is new (likewise); with "timer" both every
@@ -201,7 +201,7 @@ class TeleopArmNode {
   Subscriber<haptic_state_t> handle_sub_;
   Subscriber<remote_state_t> remote_sub_;
   RemoteClock clock_;
-  EstopLatch estop_;
+  EstopGuard estop_;
   Publisher<remote_arm_command_t> cmd_pub_;
   Publisher<wrench_t> wrench_pub_;
   HeartbeatPublisher heartbeat_;
@@ -239,7 +239,7 @@ enum TeleopBaseFlag : int32_t {
 
 class TeleopBaseNode {
  public:
-  TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config);
+  TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopConfig estop = {});
   // now_utime: the wall clock [us], 0: read it.
   void Step(double now_s, double dt_s, const LoopStats& stats = {}, int64_t now_utime = 0);
   void SendHold();
@@ -253,7 +253,7 @@ class TeleopBaseNode {
   Subscriber<platform_state_t> platform_sub_;
   Subscriber<remote_state_t> remote_sub_;
   RemoteClock clock_;
-  EstopLatch estop_;
+  EstopGuard estop_;
   Publisher<remote_base_command_t> cmd_pub_;
   HeartbeatPublisher heartbeat_;
   StaleWatch platform_watch_, remote_watch_;

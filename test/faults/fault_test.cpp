@@ -34,6 +34,7 @@
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "common/testing/process.hpp"
+#include "tools/estop/control_socket.hpp"
 #include "tp/haptic_command_t.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/heartbeat_t.hpp"
@@ -171,15 +172,46 @@ class StackTest : public ::testing::Test {
         << testutil::ReadFile((dir_ / "stack.log").string()).substr(0, 4000);
   }
 
+  // A command line to the stack's e-stop station ("engage why", "release", "enable").
+  bool Station(const std::string& line) {
+    try {
+      return estop::SendControl(estop::ControlSocketName("operator", url_), line).rfind("ok", 0) == 0;
+    } catch (const std::exception& e) {
+      std::cout << "e-stop station: " << e.what() << "\n";
+      return false;
+    }
+  }
+  // The latest heartbeat state of every process (TP_HEARTBEAT).
+  void WatchHeartbeats() {
+    heartbeats_ = std::make_unique<Subscriber<heartbeat_t>>(*bus_, channels::kHeartbeat);
+    heartbeats_->OnMessage([this](const Sample<heartbeat_t>& s) {
+      std::lock_guard<std::mutex> lock(hb_mutex_);
+      hb_state_[s.msg.process] = s.msg.state;
+    });
+  }
+  int HeartbeatState(const std::string& process) {
+    std::lock_guard<std::mutex> lock(hb_mutex_);
+    const auto it = hb_state_.find(process);
+    return it == hb_state_.end() ? -1 : it->second;
+  }
+  void ForgetHeartbeat(const std::string& process) {
+    std::lock_guard<std::mutex> lock(hb_mutex_);
+    hb_state_.erase(process);
+  }
+
   std::string url_;
   fs::path dir_;
   std::unique_ptr<Bus> bus_;
+  std::unique_ptr<Subscriber<heartbeat_t>> heartbeats_;
+  std::mutex hb_mutex_;
+  std::map<std::string, int> hb_state_;
   std::unique_ptr<BusThread> thread_;
   std::unique_ptr<Child> stack_;
 };
 
 struct Victim {
   std::string name;                // stack process name
+  std::string process;             // its heartbeat name
   std::vector<std::string> match;  // words of its command line
   Watch* watch;                    // a consumer's safe state
   const char* safe_action;         // what the consumer does
@@ -202,18 +234,19 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
                                                  [](const haptic_command_t& m) { return !m.enable; });
   auto wheel_stale = Watch::On<PS>(*bus_, "PLATFORM_STATE", [](const PS& m) { return (m.flags & PS::FLAG_WHEEL_STALE) != 0; });
   left_cmd->Arm(0);
+  WatchHeartbeats();
   ASSERT_NO_FATAL_FAILURE(StartStack(left_cmd.get()));
   std::this_thread::sleep_for(std::chrono::seconds(3));  // walking
 
   const std::vector<Victim> victims = {
-      {"haptic-arm-left", {"tp-haptic-arm", "--side left"}, left_cmd.get(), "remote left arm holds", 0.02},
-      {"haptic-arm-right", {"tp-haptic-arm", "--side right"}, right_cmd.get(), "remote right arm holds", 0.02},
-      {"teleop-arm-left", {"tp-teleop-arm", "--side left"}, arm_stale.get(), "remote sim stops the arm", 0.02},
-      {"teleop-base", {"tp-teleop-base"}, base_stale.get(), "remote sim stops the base", 0.1},
-      {"remote-sim", {"tp-remote-sim"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05},
-      {"platform", {"tp-platform"}, base_cmd.get(), "teleop base disables", 0.1},
-      {"tracking", {"tp-tracking"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1},
-      {"master-sim", {"tp-master-sim"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02},
+      {"haptic-arm-left", "tp-haptic-arm-left", {"tp-haptic-arm", "--side left"}, left_cmd.get(), "remote left arm holds", 0.02},
+      {"haptic-arm-right", "tp-haptic-arm-right", {"tp-haptic-arm", "--side right"}, right_cmd.get(), "remote right arm holds", 0.02},
+      {"teleop-arm-left", "tp-teleop-arm-left", {"tp-teleop-arm", "--side left"}, arm_stale.get(), "remote sim stops the arm", 0.02},
+      {"teleop-base", "tp-teleop-base", {"tp-teleop-base"}, base_stale.get(), "remote sim stops the base", 0.1},
+      {"remote-sim", "tp-remote-sim", {"tp-remote-sim"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05},
+      {"platform", "tp-platform", {"tp-platform"}, base_cmd.get(), "teleop base disables", 0.1},
+      {"tracking", "", {"tp-tracking"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1},
+      {"master-sim", "tp-master-sim", {"tp-master-sim"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02},
   };
   for (const Victim& v : victims) {
     SCOPED_TRACE(v.name);
@@ -224,12 +257,19 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
     const double t_kill = MonotonicSeconds();
     v.watch->Arm(t_kill);
     wheel_stale->Arm(t_kill);
+    if (!v.process.empty()) ForgetHeartbeat(v.process);
     ASSERT_EQ(kill(pids[0], SIGKILL), 0);
     ASSERT_TRUE(WaitFor([&] { return !std::isnan(v.watch->safe_at()); }, 5.0)) << v.safe_action << " never";
     const double react = v.watch->safe_at() - t_kill;
     // Restarted by tp-launch (a new pid), and the consumer resumes.
     ASSERT_TRUE(WaitFor([&] { const auto p = FindProcesses(stack_->pid(), v.match); return p.size() == 1 && p[0] != pids[0]; }, 10.0))
         << "not restarted";
+    // An actuator-side process comes back holding: it moves again only after an enable.
+    if (!v.process.empty()) {
+      ASSERT_TRUE(WaitFor([&] { return HeartbeatState(v.process) == heartbeat_t::HOLD; }, 20.0))
+          << v.process << " did not come back holding (state " << HeartbeatState(v.process) << ")";
+      ASSERT_TRUE(Station("enable"));
+    }
     ASSERT_TRUE(WaitFor([&] { return !std::isnan(v.watch->resumed_at()); }, 30.0)) << "never resumed";
     const double resume = v.watch->resumed_at() - t_kill;
     std::cout << "[ measured ] kill -9 " << v.name << ": " << v.safe_action << " after " << react * 1e3
@@ -241,6 +281,78 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
     }
     std::this_thread::sleep_for(std::chrono::seconds(2));
   }
+}
+
+// The e-stop as a state: engaged, every actuator-side process stops; one killed meanwhile comes
+// back stopped (ESTOPPED, not merely holding); a release alone moves nothing; an enable resumes.
+TEST_F(StackTest, AnEstopHoldsThroughARestartAndAReleaseAloneMovesNothing) {
+  const std::vector<std::string> actuators = {"tp-remote-sim", "tp-teleop-base", "tp-teleop-arm-left",
+                                              "tp-teleop-arm-right", "tp-haptic-arm-left",
+                                              "tp-haptic-arm-right", "tp-platform", "tp-master-sim"};
+  auto all_in = [&](int state) {
+    for (const std::string& p : actuators)
+      if (HeartbeatState(p) != state) return false;
+    return true;
+  };
+  auto none_stopped = [&] {  // every process heard, none stopped by the e-stop
+    for (const std::string& p : actuators) {
+      const int s = HeartbeatState(p);
+      if (s < 0 || s == heartbeat_t::ESTOPPED || s == heartbeat_t::HOLD) return false;
+    }
+    return true;
+  };
+  std::mutex m;
+  std::vector<remote_state_t> states;
+  Subscriber<remote_state_t> remote(*bus_, "REMOTE_STATE");
+  remote.OnMessage([&](const Sample<remote_state_t>& s) {
+    std::lock_guard<std::mutex> lock(m);
+    states.push_back(s.msg);
+  });
+  auto left_cmd = Watch::On<remote_arm_command_t>(*bus_, "REMOTE_LEFT_ARM_COMMAND",
+                                                  [](const remote_arm_command_t& c) { return !c.enable; });
+  left_cmd->Arm(0);
+  WatchHeartbeats();
+  ASSERT_NO_FATAL_FAILURE(StartStack(left_cmd.get()));
+  ASSERT_TRUE(WaitFor(none_stopped, 20.0)) << "the stack's start did not enable every process";
+
+  ASSERT_TRUE(Station("engage fault test"));
+  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::ESTOPPED); }, 10.0)) << "not every process stopped";
+  const std::vector<pid_t> pids = FindProcesses(stack_->pid(), {"tp-teleop-arm", "--side left"});
+  ASSERT_EQ(pids.size(), 1u);
+  ForgetHeartbeat("tp-teleop-arm-left");
+  ASSERT_EQ(kill(pids[0], SIGKILL), 0);
+  ASSERT_TRUE(WaitFor([&] {
+    const auto p = FindProcesses(stack_->pid(), {"tp-teleop-arm", "--side left"});
+    return p.size() == 1 && p[0] != pids[0] && HeartbeatState("tp-teleop-arm-left") == heartbeat_t::ESTOPPED;
+  }, 20.0)) << "the restarted process did not come back stopped";
+
+  // Released: every process holds; the remote robot does not move while it does.
+  ASSERT_TRUE(Station("release"));
+  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::HOLD); }, 10.0)) << "not every process holds";
+  size_t from;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    from = states.size();
+  }
+  ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> lock(m); return states.size() > from + 500; }, 20.0));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    const remote_state_t& a = states[from];
+    const remote_state_t& b = states.back();
+    EXPECT_LT(std::hypot(b.base_x - a.base_x, b.base_y - a.base_y), 1e-3) << "the base moved while holding";
+    for (int j = 0; j < 7; ++j) {
+      EXPECT_NEAR(b.q_left[j], a.q_left[j], 1e-3) << "left joint " << j << " moved while holding";
+      EXPECT_NEAR(b.q_right[j], a.q_right[j], 1e-3) << "right joint " << j << " moved while holding";
+    }
+    EXPECT_TRUE(b.flags & remote_state_t::FLAG_ESTOP);
+  }
+  EXPECT_TRUE(left_cmd->currently_safe()) << "the remote arm was commanded while holding";
+
+  // Enabled: the loop closes again, from where everything stands.
+  left_cmd->Arm(MonotonicSeconds());
+  ASSERT_TRUE(Station("enable"));
+  EXPECT_TRUE(WaitFor(none_stopped, 20.0)) << "not every process was enabled";
+  EXPECT_TRUE(WaitFor([&] { return !left_cmd->currently_safe(); }, 20.0)) << "the remote arm does not follow again";
 }
 
 TEST_F(StackTest, CuttingTheMasterOffMidMotionStopsTheRemoteRobotWithinAStatedDistance) {

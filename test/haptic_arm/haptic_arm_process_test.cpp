@@ -25,6 +25,7 @@
 #include "common/runtime/node.hpp"
 #include "master/haptic_arm/haptic_arm_config.hpp"
 #include "common/testing/process.hpp"
+#include "tools/estop/control_socket.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/wrench_t.hpp"
 
@@ -74,18 +75,21 @@ class HapticArmProcess : public ::testing::Test {
                           m.flags});
     });
     hand_ = std::make_unique<Publisher<wrench_t>>(*bus_, "TEST_HAPTIC_LEFT_HAND_WRENCH");
-    estop_ = std::make_unique<Publisher<estop_t>>(*bus_, channels::kEstop);
     thread_ = std::make_unique<BusThread>(*bus_);
     sim_ = std::make_unique<Child>(std::vector<std::string>{dir + "/tp-test-arm-sim", "--side", "left",
                                                             "--config", config_, "--lcm-url", kUrl,
                                                             "--platform", "0.5,-0.2,0.3"},
                                    dir + "/haptic_arm_sim.out", dir + "/haptic_arm_sim.err");
+    station_ = std::make_unique<Child>(
+        std::vector<std::string>{"tp-estop", "station", "--name", "operator", "--released",
+                                 "--enable-when-holding", "tp-haptic-arm-left", "--lcm-url", kUrl},
+        dir + "/haptic_arm_estop.out", dir + "/haptic_arm_estop.err");
     arm_ = std::make_unique<Child>(std::vector<std::string>{"tp-haptic-arm", "--side", "left", "--config",
                                                             config_, "--lcm-url", kUrl},
                                    dir + "/haptic_arm.out", dir + "/haptic_arm.err");
   }
   void TearDown() override {
-    for (Child* c : {arm_.get(), sim_.get()}) {
+    for (Child* c : {arm_.get(), sim_.get(), station_.get()}) {
       c->Signal(SIGTERM);
       c->Wait(5);
     }
@@ -115,20 +119,21 @@ class HapticArmProcess : public ::testing::Test {
     w.valid = true;
     hand_->Publish(w);
   }
-  void Estop(bool engage) {
-    estop_t e{};
-    e.source = "haptic_arm_process_test";
-    e.engage = engage;
-    estop_->Publish(e);
+  // A command to the e-stop station ("engage why", "release", "enable"); false until it answers.
+  static bool Station(const std::string& line) {
+    try {
+      return estop::SendControl(estop::ControlSocketName("operator", kUrl), line).rfind("ok", 0) == 0;
+    } catch (const std::exception&) {
+      return false;
+    }
   }
 
   std::string config_;
   std::unique_ptr<Bus> bus_;
   std::unique_ptr<Subscriber<haptic_state_t>> states_;
   std::unique_ptr<Publisher<wrench_t>> hand_;
-  std::unique_ptr<Publisher<estop_t>> estop_;
   std::unique_ptr<BusThread> thread_;
-  std::unique_ptr<Child> sim_, arm_;
+  std::unique_ptr<Child> sim_, station_, arm_;
   std::mutex mutex_;
   std::vector<Record> records_;
 };
@@ -204,9 +209,9 @@ TEST_F(HapticArmProcess, ConstantOperatorForceMovesTheHandleAsTheAdmittanceModel
 
   // E-stop: the handle holds although the operator keeps pushing; reset resumes.
   // (Messages are resent until seen: the test must not depend on one UDP datagram.)
+  ASSERT_TRUE(Station("engage test"));
   ASSERT_TRUE(WaitFor([&] {
     Push(f);
-    Estop(true);
     return LatestHas(int32_t{S::FLAG_ESTOP} | S::FLAG_HOLDING, 0);
   }, 5));
   size_t held_from = Count();
@@ -218,10 +223,17 @@ TEST_F(HapticArmProcess, ConstantOperatorForceMovesTheHandleAsTheAdmittanceModel
     EXPECT_LT((h.back().pos - h[held_from].pos).norm(), 2e-4);
     EXPECT_TRUE(h.back().flags & S::FLAG_ESTOP);
   }
-  ASSERT_TRUE(WaitFor([&] {
-    Estop(false);
-    return LatestHas(0, int32_t{S::FLAG_ESTOP} | S::FLAG_HOLDING);
-  }, 5));
+  // A release alone moves nothing (the arm holds, still flagged), then an enable resumes.
+  ASSERT_TRUE(Station("release"));
+  held_from = Count();
+  ASSERT_TRUE(WaitFor([&] { Push(f); return Count() > held_from + 300; }, 5));
+  {
+    const std::vector<Record> h = Snapshot();
+    EXPECT_LT((h.back().pos - h[held_from].pos).norm(), 2e-4);
+    EXPECT_TRUE(h.back().flags & S::FLAG_ESTOP);
+  }
+  ASSERT_TRUE(Station("enable"));
+  ASSERT_TRUE(WaitFor([&] { return LatestHas(0, int32_t{S::FLAG_ESTOP} | S::FLAG_HOLDING); }, 5));
 
   // The device goes silent: the arm flags the stale sensor and holds.
   Push(Eigen::Vector3d::Zero());

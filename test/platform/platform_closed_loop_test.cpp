@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/testing/estop_station.hpp"
+#include "tp/fault_reset_t.hpp"
+
 #include <cmath>
 #include <memory>
 
@@ -63,6 +66,7 @@ struct Rig {
         tracking(world, channels::kTrackingPlatform),
         op(world, channels::kTrackingOperator),
         estop(world, channels::kEstop),
+        fault_reset(world, channels::kFaultReset),
         heartbeat(world, channels::kHeartbeat) {
     platform_test::OptimalHandlesInP(arms.mounting, arms.r_opt, 0.4, &arms.p_WL, &arms.p_WR);
     p_WT = 0.5 * (arms.p_WL + arms.p_WR) + Vector2d(0.37, 0.0);
@@ -119,6 +123,7 @@ struct Rig {
       t.psi = sim.psi();
       tracking.Publish(t);
     }
+    estop.PublishAsIs(station.Next());
     node_bus.HandleAll();
     node.Step(t, 0.004, stats);
     t += 0.004;
@@ -126,11 +131,19 @@ struct Rig {
   void Run(double seconds) {
     for (int k = 0; k < static_cast<int>(std::lround(seconds / 0.004)); ++k) Cycle();
   }
-  void SendEstop(bool engage) {
-    estop_t m{};
+  // A release, then (after the node heard it) an enable: what the operator does after an e-stop.
+  void ReleaseAndEnable() {
+    station.Release();
+    Run(0.1);
+    station.Enable();
+  }
+  // TP_FAULT_RESET and an enable: what the operator does after a wheel module fault.
+  void ResetFaultsAndEnable() {
+    fault_reset_t m{};
     m.source = "test";
-    m.engage = engage;
-    estop.Publish(m);
+    fault_reset.Publish(m);
+    Run(0.1);
+    station.Enable();
   }
   double Speed() const { return std::hypot(sim.vx(), sim.vy()); }
   // Distance of each handle from its arm base in the true platform frame, minus r_opt.
@@ -153,6 +166,8 @@ struct Rig {
   Publisher<tracking_platform_t> tracking;
   Publisher<tracking_operator_t> op;
   Publisher<estop_t> estop;
+  Publisher<fault_reset_t> fault_reset;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   Subscriber<heartbeat_t> heartbeat;
   FakeArms arms;
   LoopStats stats;
@@ -303,7 +318,10 @@ TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
   // ... until a reset; then it drives to the optimum again.
   const double error_stopped = std::hypot(rig.node.target().x_rel, rig.node.target().y_rel);
   EXPECT_GT(error_stopped, 0.1);
-  rig.SendEstop(false);
+  rig.station.Release();  // an e-stop release is not a fault reset
+  rig.Run(1.0);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  rig.ResetFaultsAndEnable();
   rig.Run(5.0);  // the stop left the platform yawed: heading and position converge together
   EXPECT_FALSE(rig.node.wheel_stop_latched());
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
@@ -322,6 +340,10 @@ TEST(PlatformClosedLoop, WithStaleRecoveryASilenceClearsAfterAHealthySpellButAFa
   EXPECT_TRUE(rig.node.wheel_stop_latched());
   rig.Run(0.2);
   EXPECT_FALSE(rig.node.wheel_stop_latched());
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD) << "cleared, but nothing moves unasked";
+  EXPECT_LT(rig.Speed(), 1e-3);
+  rig.station.Enable();
   rig.Run(5.0);
   EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
 }
@@ -348,6 +370,9 @@ TEST(PlatformClosedLoop, TheCanInterfaceGoingDownStopsThePlatformWithAClearStatu
   EXPECT_TRUE(rig.node.wheel_stop_latched());  // not yet 0.5 s of answers
   rig.Run(0.5);
   EXPECT_FALSE(rig.node.wheel_stop_latched());
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD);
+  rig.station.Enable();
+  rig.Run(0.1);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
 }
 
@@ -356,9 +381,10 @@ TEST(PlatformClosedLoop, AResetIsRefusedWhileAModuleIsStillSilent) {
   DriveFast(&rig);
   rig.sim.SetModuleSilent(3, true);
   rig.Run(1.0);
-  rig.SendEstop(false);
+  rig.ResetFaultsAndEnable();
   rig.Run(0.5);
   EXPECT_TRUE(rig.node.wheel_stop_latched());
+  EXPECT_LT(rig.Speed(), 1e-3);
   EXPECT_THAT(rig.node.status(), HasSubstr("RR"));
 }
 
@@ -375,7 +401,7 @@ TEST(PlatformClosedLoop, AFaultingWheelModuleStopsThePlatform) {
 TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
   Rig rig;
   DriveFast(&rig);
-  rig.SendEstop(true);
+  rig.station.Engage("test");
   double prev = rig.node.state().cmd_vx;
   for (int k = 0; k < 250; ++k) {
     rig.Cycle();
@@ -390,7 +416,11 @@ TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
   EXPECT_NEAR(rig.sim.x(), x_stopped, 1e-3);
   const double error_stopped = rig.node.target().x_rel;
   ASSERT_GT(error_stopped, 0.15);  // the operator is still ahead
-  rig.SendEstop(false);
+  rig.station.Release();
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD);
+  EXPECT_NEAR(rig.sim.x(), x_stopped, 1e-3) << "a release alone moves nothing";
+  rig.station.Enable();
   rig.Run(3.0);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
   EXPECT_GT(rig.sim.x(), x_stopped + error_stopped - 0.03);  // it drove the rest of the way

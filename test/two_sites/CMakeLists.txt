@@ -18,14 +18,15 @@ tp_add_gtest(two_sites_model_test SOURCES model_test.cpp LIBS tp_two_sites_loop)
 
 # Needs root and network namespaces; skips (with the reason) where they are missing.
 tp_add_gtest(two_sites_test SOURCES two_sites_test.cpp LIBS tp::runtime TIMEOUT 120 LABELS netns)
-add_dependencies(two_sites_test tp-bridge tp-keys two_sites_probe two_sites_attacker two_sites_loop_master two_sites_loop_remote)
+add_dependencies(two_sites_test tp-bridge tp-keys two_sites_probe two_sites_attacker two_sites_loop_master two_sites_loop_remote
+  tp-estop tp-remote-sim tp-tracking)
 
 # The real master and teleoperator stacks in the two namespaces (one LAN, bridged, bridged with
 # 150 ms each way and passivity, 50 ms each way without), recorded and evaluated like the demo.
 # Needs root and network namespaces. The sweep of delays and losses: label sweep (tools/tp sweep),
 # excluded from tools/tp test.
 set(_tp_stack_programs tp-bridge tp-keys two_sites_probe tp-launch tp-log tp-report tp-master-sim
-  tp-haptic-arm tp-platform tp-tracking tp-remote-sim tp-teleop-arm tp-teleop-base)
+  tp-haptic-arm tp-platform tp-tracking tp-remote-sim tp-teleop-arm tp-teleop-base tp-estop)
 tp_add_gtest(two_sites_stacks_test SOURCES stacks_test.cpp LIBS tp::runtime yaml-cpp TIMEOUT 600
   LABELS netns SERIAL)
 add_dependencies(two_sites_stacks_test ${_tp_stack_programs})

@@ -133,10 +133,16 @@ Bytes HandTarget() {
   return Encode(w);
 }
 Bytes EstopRelease() {
+  // A released state in the name of the operator's station, with releases and enables to spare.
   tp::estop_t e{};
   e.seq = 1'000'000;
-  e.source = "attacker";
-  e.engage = false;
+  e.instance = tp::NowUtime() + 3'600'000'000;  // "restarted" an hour from now
+  e.source = "operator";
+  e.kind = tp::estop_t::STATE;
+  e.engaged = false;
+  e.release_count = 1000;
+  e.enable_count = 1000;
+  e.period_s = 0.05;
   e.reason = "forged release";
   return Encode(e);
 }

@@ -6,7 +6,7 @@
 //   two_sites_probe recv --lcm-url U --out FILE --ready FILE
 //   two_sites_probe wait-bridge --lcm-url U --name BRIDGE [--timeout S]
 //
-// Messages on TP_ESTOP are estop_t (reset requests, engage=false, source NAME), on TP_HEARTBEAT
+// Messages on TP_ESTOP are estop_t (released states of station NAME), on TP_HEARTBEAT
 // heartbeat_t of process NAME, on every other channel wrench_t with torque[0] = K (the bridge does
 // not care about the type). The receiver counts per "CHANNEL@ORIGIN" (origin K, e-stop source,
 // heartbeat process or bridge name; no "@" for other types) and rewrites its report every 100 ms
@@ -53,6 +53,7 @@ int Send(const std::string& url, const std::vector<std::string>& channels, int c
          double rate_hz, const std::string& name, int origin) {
   auto bus = tp::MakeLcmBus(url);
   tp::Publisher<tp::estop_t> estop(*bus, tp::channels::kEstop);
+  const int64_t instance = tp::NowUtime();
   tp::Publisher<tp::heartbeat_t> heartbeat(*bus, tp::channels::kHeartbeat);
   std::vector<std::unique_ptr<tp::Publisher<tp::wrench_t>>> others;
   for (const auto& c : channels) others.push_back(std::make_unique<tp::Publisher<tp::wrench_t>>(*bus, c));
@@ -63,8 +64,10 @@ int Send(const std::string& url, const std::vector<std::string>& channels, int c
     for (size_t k = 0; k < channels.size(); ++k) {
       if (channels[k] == tp::channels::kEstop) {
         tp::estop_t m;
+        m.instance = instance;
         m.source = name;
-        m.engage = false;
+        m.kind = tp::estop_t::STATE;
+        m.engaged = false;
         m.reason = "probe " + std::to_string(i);
         estop.Publish(m);
       } else if (channels[k] == tp::channels::kHeartbeat) {

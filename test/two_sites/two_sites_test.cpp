@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "test/two_sites/netns_fixture.hpp"
+#include "tp/heartbeat_t.hpp"
 
 namespace tp {
 namespace {
@@ -192,7 +193,7 @@ TEST_F(TwoSitesTest, AnAttackerGetsNothingOntoTheRobotsLcm) {
   }, 20)) << Log("recv_remote.txt");
   const Report r = ParseReport(at_remote);
   EXPECT_EQ(r.count("channel HAPTIC_LEFT_STATE@9"), 0u) << "a forged hand target reached the robot's LCM";
-  EXPECT_EQ(r.count("channel TP_ESTOP@attacker"), 0u) << "a forged e-stop release reached the robot's LCM";
+  EXPECT_EQ(r.count("channel TP_ESTOP@operator"), 0u) << "a forged e-stop release reached the robot's LCM";
   EXPECT_EQ(Get(r, "channel HAPTIC_LEFT_STATE@1", "count"), 2 * n) << "genuine traffic was lost or doubled";
   EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "link_up"), 1);
   EXPECT_EQ(Get(r, "bridge tp-bridge-teleoperator", "secure"), 1);
@@ -328,6 +329,59 @@ TEST_F(TwoSitesLoopTest, ClosedLoopWithTooLittleDampingGrows) {
   EXPECT_GT(last, 1.5 * first);
   std::cout << "[ measured ] B = 60 N s/m: peak-to-peak first " << first * 1e3 << " mm, last "
             << last * 1e3 << " mm\n";
+}
+
+// The e-stop across the authenticated link, and a link cut during it. The robot's process
+// (tp-remote-sim) obeys the operator's station through the bridges: engaged, both sites stop;
+// with the link cut, a release at the operator's site does not reach the robot, which stays
+// stopped by the station's silence; back, the robot holds (released, not enabled) until an enable.
+TEST_F(TwoSitesTest, AnEstopHoldsAcrossALinkCutAndAReleaseAloneMovesNothing) {
+  ASSERT_NO_FATAL_FAILURE(StartBridges());
+  const std::string at_master = Receiver("master", kLocalUrl), at_remote = Receiver("remote", kLocalUrl);
+  auto state = [](const std::string& report, const std::string& process) {
+    const Report r = ParseReport(report);
+    return r.count("heartbeat " + process) ? static_cast<int>(Get(r, "heartbeat " + process, "state")) : -1;
+  };
+  auto beats = [](const std::string& report, const std::string& process) {
+    return Get(ParseReport(report), "channel TP_HEARTBEAT@" + process, "count");
+  };
+  auto estop = [&](const std::string& command) {
+    return RunToEnd("master", {build_ + "/bin/tp-estop", command, "--lcm-url", local_url_},
+                    "estop_" + command + ".log", 10);
+  };
+  Run("remote", {build_ + "/bin/tp-remote-sim", "--config", root_ + "/config/remote_sim.yaml",
+                 "--lcm-url", local_url_}, "remote_sim.log");
+  Run("master", {build_ + "/bin/tp-tracking", "--config", root_ + "/config/tracking.yaml",
+                 "--lcm-url", local_url_}, "tracking.log");
+  Run("master", {build_ + "/bin/tp-estop", "station", "--name", "operator", "--released",
+                 "--enable-when-holding", "tp-remote-sim", "--lcm-url", local_url_}, "station.log");
+  // Enabled by the station's start (the robot holds only for want of commands: SAFE_STOP).
+  ASSERT_TRUE(WaitFor([&] { return state(at_remote, "tp-remote-sim") == heartbeat_t::SAFE_STOP; }, 30))
+      << Log("station.log") << Log("remote_sim.log");
+
+  ASSERT_EQ(estop("engage"), 0) << Log("estop_engage.log");
+  ASSERT_TRUE(WaitFor([&] {
+    return state(at_remote, "tp-remote-sim") == heartbeat_t::ESTOPPED &&
+           state(at_master, "tp-tracking") == heartbeat_t::ESTOPPED;
+  }, 10)) << "both sites stop";
+
+  // The link is cut (the operator's bridge stops); the operator releases meanwhile.
+  const pid_t bridge = children_[0];
+  ASSERT_EQ(kill(bridge, SIGSTOP), 0);
+  ASSERT_EQ(estop("release"), 0) << Log("estop_release.log");
+  ASSERT_TRUE(WaitFor([&] { return state(at_master, "tp-tracking") != heartbeat_t::ESTOPPED; }, 10));
+  const double from = beats(at_remote, "tp-remote-sim");
+  ASSERT_TRUE(WaitFor([&] { return beats(at_remote, "tp-remote-sim") >= from + 15; }, 20));  // 1.5 s
+  EXPECT_EQ(state(at_remote, "tp-remote-sim"), +heartbeat_t::ESTOPPED) << "a release it cannot hear";
+
+  // The link is back: the release is heard, the robot holds; only the enable moves it.
+  ASSERT_EQ(kill(bridge, SIGCONT), 0);
+  ASSERT_TRUE(WaitFor([&] { return state(at_remote, "tp-remote-sim") == heartbeat_t::HOLD; }, 20));
+  const double held = beats(at_remote, "tp-remote-sim");
+  ASSERT_TRUE(WaitFor([&] { return beats(at_remote, "tp-remote-sim") >= held + 15; }, 20));
+  EXPECT_EQ(state(at_remote, "tp-remote-sim"), +heartbeat_t::HOLD) << "a release alone moves nothing";
+  ASSERT_EQ(estop("enable"), 0) << Log("estop_enable.log");
+  EXPECT_TRUE(WaitFor([&] { return state(at_remote, "tp-remote-sim") == heartbeat_t::SAFE_STOP; }, 10));
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 # records the bus, and the host checks what came back (run_vm_test.py). Skips (exit 77) with the
 # reason when qemu, the kernel or busybox is missing.
 add_executable(tp-vm-rig vm_rig.cpp)
-target_link_libraries(tp-vm-rig PRIVATE tp::wheel_sim tp::can tp::runtime tp_platform_test_support)
+target_link_libraries(tp-vm-rig PRIVATE tp::wheel_sim tp::can tp::runtime tp_platform_test_support tp::estop_station)
 
 add_test(NAME vm_socketcan
   COMMAND ${TP_VENV}/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/run_vm_test.py

@@ -33,6 +33,7 @@
 #include "common/runtime/node.hpp"
 #include "master/wheel_sim/platform_sim.hpp"
 #include "test/platform/fake_arms.hpp"
+#include "tools/estop/station.hpp"
 #include "tp/heartbeat_t.hpp"
 #include "tp/platform_state_t.hpp"
 #include "tp/tracking_platform_t.hpp"
@@ -92,6 +93,11 @@ int main(int argc, char** argv) {
     int8_t platform_hb = -1;
     std::string platform_status;
     tp::Subscriber<tp::heartbeat_t> hb_sub(*bus, tp::channels::kHeartbeat);
+    // The operator's e-stop station: released at the start, and an enable whenever the platform
+    // holds for one (at the start, and after each fault it recovered from).
+    tp::estop::StationOptions station_options;
+    station_options.released_at_start = true;
+    tp::estop::Station station(*bus, station_options);
 
     FILE* csv = std::fopen((out_dir + "/rig.csv").c_str(), "w");
     FILE* events = std::fopen((out_dir + "/events.txt").c_str(), "w");
@@ -171,6 +177,7 @@ int main(int argc, char** argv) {
     lc.dispatch = bus.get();
     tp::PeriodicLoop loop(lc);
     tp::FixedStepClock clock(0.001, 40);
+    double next_enable_t = 0;
     loop.Run([&](const tp::LoopTick& tick) {
       for (int n; (n = can->Receive(in, 64)) > 0;) {
         for (int i = 0; i < n; ++i) sim.OnFrame(in[i]);
@@ -182,6 +189,12 @@ int main(int argc, char** argv) {
       for (int i = 0; i < steps; ++i) sim.Step(0.001, &out);
       for (const tp::CanFrame& f : out) can->Send(f);
       t += dt;
+      station.Update(t);
+      if (platform_hb == tp::heartbeat_t::HOLD && t >= next_enable_t) {
+        event("enable");
+        station.Enable();
+        next_enable_t = t + 0.5;
+      }
       if (walking) {
         arms.p_WL.x() += kWalkSpeed * dt;
         arms.p_WR.x() += kWalkSpeed * dt;

@@ -43,7 +43,7 @@ uint32_t RandomSenderId() {
   return id;
 }
 
-BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
+BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus, EstopConfig estop)
     : config_(config),
       bus_(bus),
       link_(config.listen_address, config.listen_port, config.peer_host, config.peer_port),
@@ -56,7 +56,7 @@ BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus)
             return bus_.Publish(channel, d, n);
           },
           RandomSenderId()),
-      estop_(bus, config.name),
+      estop_(bus, config.name, std::move(estop)),
       heartbeat_(bus, config.name, config.heartbeat_rate_hz),
       stats_pub_(bus, kStatsChannel) {
   const std::string regex = bridge_.LocalSubscription();
@@ -233,18 +233,19 @@ int32_t BridgeNode::Flags(const BridgeCounters& c) const {
   return (c.link_up ? 0 : bridge_stats_t::FLAG_LINK_DOWN) |
          (c.peer_seen ? 0 : bridge_stats_t::FLAG_NO_PEER_YET) |
          (emulator_ ? bridge_stats_t::FLAG_EMULATION : 0) |
-         (estop_.engaged() ? bridge_stats_t::FLAG_ESTOP : 0) |
+         (estop_.latched() ? bridge_stats_t::FLAG_ESTOP : 0) |
          (secure_ ? 0 : bridge_stats_t::FLAG_INSECURE);
 }
 
 void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
+  estop_.Update(now_s);
   const BridgeCounters c = bridge_.counters();
   int8_t state = heartbeat_t::RUNNING;
   if (now_s >= next_report_s_) {
     next_report_s_ = now_s + 1.0 / config_.heartbeat_rate_hz;
     bridge_stats_t s = Stats();
     stats_pub_.Publish(s);
-    if (estop_.engaged()) {
+    if (estop_.latched()) {
       status_ = "e-stop engaged (still forwarding): " + estop_.reason();
     } else if (!c.peer_seen) {
       status_ = "waiting for the peer " + config_.peer();
@@ -256,7 +257,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     }
     if (!secure_) status_ = "INSECURE link (--insecure: nothing authenticated)" + (status_.empty() ? "" : "; " + status_);
   }
-  if (estop_.engaged()) {
+  if (estop_.latched()) {
     state = heartbeat_t::ESTOPPED;
   } else if (!c.peer_seen) {
     state = heartbeat_t::STARTING;

@@ -22,7 +22,7 @@ class BridgeNode {
  public:
   // Opens the UDP socket and subscribes on `bus` (which must outlive the node). Throws
   // std::runtime_error / ConfigError on set-up errors.
-  BridgeNode(const BridgeConfig& config, Bus& bus);
+  BridgeNode(const BridgeConfig& config, Bus& bus, EstopConfig estop = {});
   ~BridgeNode();
 
   // Runs the bus thread and the link loop until Stop() or SIGINT/SIGTERM. Returns 0.
@@ -53,7 +53,7 @@ class BridgeNode {
   std::atomic<int64_t> rx_rate_limited_{0};
   std::atomic<int64_t> deferred_send_errors_{0};
   Bridge bridge_;
-  EstopLatch estop_;
+  EstopGuard estop_;  // reported only: the bridge forwards whatever the e-stop says
   HeartbeatPublisher heartbeat_;
   Publisher<bridge_stats_t> stats_pub_;
   int subscription_ = -1;

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     const std::string url =
         app.count("--lcm-url") || config.local_url.empty() ? common.lcm_url : config.local_url;
     auto bus = tp::MakeLcmBus(url);
-    tp::bridge::BridgeNode node(config, *bus);
+    tp::bridge::BridgeNode node(config, *bus, common.estop);
     return node.Run();
   });
 }

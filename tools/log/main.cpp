@@ -186,7 +186,7 @@ int Replay(const std::string& session, const tp::log::ReplayOptions& o,
   if (!o.with_estop) {
     bus->Subscribe("TP_ESTOP", [&](const std::string&, const void* data, int size, double) {
       tp::estop_t e;
-      if (e.decode(data, 0, size) == size && e.engage) {
+      if (e.decode(data, 0, size) == size && e.engaged) {
         estop_by = e.source + ": " + e.reason;
         estop.store(true);
       }

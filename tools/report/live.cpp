@@ -108,7 +108,7 @@ cv::Mat LiveView::Render() const {
     cv::putText(status, text, {10, y}, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
     y += 20;
   };
-  if (auto e = estop_.Latest(); e && e->msg.engage) {
+  if (auto e = estop_.Latest(); e && e->msg.engaged) {
     cv::rectangle(status, cv::Rect(0, 8, kStatusWidth, 48), cv::Scalar(0, 0, 220), cv::FILLED);
     y = 28;
     line("E-STOP engaged", cv::Scalar(255, 255, 255), 0.6);
@@ -116,13 +116,13 @@ cv::Mat LiveView::Render() const {
     y += 8;
   }
   line("processes (TP_HEARTBEAT)", color::kText, 0.5);
-  static const char* kStates[] = {"STARTING", "RUNNING", "SAFE_STOP", "ESTOPPED", "FAULT"};
+  static const char* kStates[] = {"STARTING", "RUNNING", "SAFE_STOP", "ESTOPPED", "FAULT", "HOLD"};
   const double now = MonotonicSeconds();
   std::lock_guard<std::mutex> lock(mutex_);
   for (const auto& [name, p] : processes_) {
     const double age = now - p.receive_time_s;
     const bool silent = age > 1.0;
-    const char* state = p.state >= 0 && p.state <= 4 ? kStates[p.state] : "?";
+    const char* state = p.state >= 0 && p.state <= 5 ? kStates[p.state] : "?";
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s  %s%s", name.c_str(), silent ? "SILENT" : state,
                   p.status.empty() ? "" : (" (" + p.status + ")").c_str());

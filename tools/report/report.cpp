@@ -228,6 +228,7 @@ const char* StateName(int state) {
     case heartbeat_t::SAFE_STOP: return "SAFE_STOP";
     case heartbeat_t::ESTOPPED: return "ESTOPPED";
     case heartbeat_t::FAULT: return "FAULT";
+    case heartbeat_t::HOLD: return "HOLD";
     default: return "UNKNOWN";
   }
 }

@@ -136,12 +136,12 @@ TEST(MemoryBus, HostileStringLengthsAndArrayCountsAreRejectedNotFatal) {
   e.source = "x";
   std::vector<uint8_t> bytes(e.getEncodedSize());
   e.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  // hash (8) + utime (8) + seq (8), then the big-endian int32 length of `source`.
+  // hash (8) + utime (8) + seq (8) + instance (8), then the big-endian int32 length of `source`.
   for (int32_t len : {0, -1, -2147483647 - 1}) {
-    bytes[24] = static_cast<uint8_t>(len >> 24);
-    bytes[25] = static_cast<uint8_t>(len >> 16);
-    bytes[26] = static_cast<uint8_t>(len >> 8);
-    bytes[27] = static_cast<uint8_t>(len);
+    bytes[32] = static_cast<uint8_t>(len >> 24);
+    bytes[33] = static_cast<uint8_t>(len >> 16);
+    bytes[34] = static_cast<uint8_t>(len >> 8);
+    bytes[35] = static_cast<uint8_t>(len);
     bus.Publish("E", bytes.data(), static_cast<int>(bytes.size()));
   }
   bus.HandleAll();

@@ -5,42 +5,6 @@
 namespace tp {
 namespace {
 
-TEST(EstopLatch, LatchesUntilAnExplicitReset) {
-  MemoryBus bus;
-  EstopLatch latch(bus, "test");
-  Publisher<estop_t> pub(bus, channels::kEstop);
-  EXPECT_FALSE(latch.engaged());
-  estop_t m{};
-  m.source = "operator";
-  m.engage = true;
-  pub.Publish(m);
-  bus.HandleAll();
-  EXPECT_TRUE(latch.engaged());
-  m.engage = false;
-  pub.Publish(m);
-  bus.HandleAll();
-  EXPECT_FALSE(latch.engaged());
-}
-
-TEST(EstopLatch, RefusesResetWhileAFaultPersists) {
-  MemoryBus bus;
-  bool fault = true;
-  EstopLatch latch(bus, "test", [&] { return fault; });
-  latch.Trigger("wheel module silent");
-  bus.HandleAll();
-  Publisher<estop_t> pub(bus, channels::kEstop);
-  estop_t reset{};
-  reset.engage = false;
-  pub.Publish(reset);
-  bus.HandleAll();
-  EXPECT_TRUE(latch.engaged());
-  EXPECT_EQ(latch.refused_resets(), 1);
-  fault = false;
-  pub.Publish(reset);
-  bus.HandleAll();
-  EXPECT_FALSE(latch.engaged());
-}
-
 TEST(HeartbeatPublisher, PublishesAtItsRateWithTheLoopStatistics) {
   MemoryBus bus;
   Subscriber<heartbeat_t> sub(bus, channels::kHeartbeat);

@@ -8,6 +8,7 @@
 
 #include "master/arm_sim/arm_sim.hpp"
 #include "common/testing/capture_bus.hpp"
+#include "common/testing/estop_station.hpp"
 
 namespace tp {
 namespace {
@@ -31,6 +32,7 @@ struct NodeRig {
     if (override_sensor) s = *override_sensor;
     s.seq = ++seq;
     bus.Deliver("HAPTIC_LEFT_SENSOR", s, now);
+    bus.Deliver(channels::kEstop, station.Next(), now);
     node->Cycle(now, 0.001, nullptr);
     if (bus.Last("HAPTIC_LEFT_COMMAND", &command)) sim.ApplyCommand(command);
     bus.Last("HAPTIC_LEFT_STATE", &state);
@@ -38,13 +40,11 @@ struct NodeRig {
     sim.Step(0.001, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   }
   void Estop(bool engage) {
-    estop_t e{};
-    e.source = "test";
-    e.engage = engage;
-    bus.Deliver(channels::kEstop, e, now);
+    if (engage) station.Engage(); else station.Release();
   }
 
   testutil::CaptureBus bus;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   HapticArmConfig cfg;
   ArmSim sim;
   std::unique_ptr<HapticArmNode> node;
@@ -85,17 +85,40 @@ TEST(HapticArmNode, RejectsInvalidSensorMessagesCountsThemAndHolds) {
   EXPECT_GE(rig.heartbeat.rx_stale_events, 1);
 }
 
-TEST(HapticArmNode, EstopOnTheBusHoldsUntilReset) {
+TEST(HapticArmNode, EstopHoldsUntilAReleaseAndAnEnable) {
   NodeRig rig;
   for (int i = 0; i < 300; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
   rig.Estop(true);
   rig.Cycle();
   EXPECT_TRUE(rig.state.flags & haptic_state_t::FLAG_ESTOP);
   EXPECT_FALSE(rig.command.enable);
   rig.Estop(false);
+  for (int i = 0; i < 200; ++i) rig.Cycle();
+  EXPECT_TRUE(rig.state.flags & haptic_state_t::FLAG_ESTOP) << "released, not enabled: still holding";
+  EXPECT_FALSE(rig.command.enable);
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::HOLD});
+  rig.station.Enable();
   rig.Cycle();
   EXPECT_FALSE(rig.state.flags & haptic_state_t::FLAG_ESTOP);
   EXPECT_TRUE(rig.command.enable);
+}
+
+TEST(HapticArmNode, HoldsWithoutItsEstopStation) {
+  NodeRig rig;
+  for (int i = 0; i < 300; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
+  // The station falls silent: engaged after its 0.5 s timeout, within one cycle.
+  for (int i = 0; i < 500; ++i) {
+    rig.now += 0.001;
+    rig.node->Cycle(rig.now, 0.001, nullptr);
+  }
+  rig.bus.Last("HAPTIC_LEFT_STATE", &rig.state);
+  EXPECT_FALSE(rig.state.flags & haptic_state_t::FLAG_ESTOP) << "0.5 s of silence";
+  rig.now += 0.0015;
+  rig.node->Cycle(rig.now, 0.001, nullptr);
+  rig.bus.Last("HAPTIC_LEFT_STATE", &rig.state);
+  EXPECT_TRUE(rig.state.flags & haptic_state_t::FLAG_ESTOP) << "0.5015 s of silence";
 }
 
 TEST(HapticArmNode, RejectsImplausiblePlatformAndWrenchMessages) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/can/wheel_protocol.hpp"
+#include "common/testing/estop_station.hpp"
 #include "common/geometry/geometry.hpp"
 #include "master/tracking/tracking.hpp"
 
@@ -34,6 +35,8 @@ struct Rig {
   MasterSimConfig config;
   std::vector<std::string> datagrams;
   MasterSim sim;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
+  Publisher<estop_t> estop_pub{bus, channels::kEstop};
   Rig(const std::string& name, const std::string& extra = "")
       : scenario(Load(name)),
         config(TestConfig(scenario, extra)),
@@ -44,6 +47,8 @@ struct Rig {
   void Run(double seconds) {
     const int n = static_cast<int>(std::lround(seconds * 1000));
     for (int i = 0; i < n; ++i) {
+      estop_pub.PublishAsIs(station.Next());
+      bus.HandleAll();
       sim.Step(0.001);
       bus.HandleAll();
     }
@@ -155,12 +160,7 @@ TEST(MasterSim, EstopMakesTheOperatorStandStill) {
   const double s = rig.sim.operator_model().walker().s();
   ASSERT_GT(s, 0.2);
   ASSERT_EQ(rig.sim.operator_model().speed_scale(), 1.0);  // not waiting for the handles
-  Publisher<estop_t> estop(rig.bus, channels::kEstop);
-  estop_t e{};
-  e.source = "test";
-  e.engage = true;
-  estop.Publish(e);
-  rig.bus.HandleAll();
+  rig.station.Engage("test");
   rig.Run(2.0);
   EXPECT_TRUE(rig.sim.estopped());
   const double s_stopped = rig.sim.operator_model().walker().s();

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "common/testing/estop_station.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -97,7 +99,9 @@ TEST(PlatformNode, StepDoesNotAllocateOnceRunning) {
   op.yaw = M_PI;
   op.p_WSl[0] = op.p_WSr[0] = 1.2;
   tracking_platform_t tr{};
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   for (int k = 0; k < 200; ++k) {  // warm up: every input arrives, the node runs
+    bus.Deliver(channels::kEstop, station.Next(), t);
     bus.Deliver(channels::HapticState("LEFT"), Arm(haptic_state_t::LEFT), t);
     bus.Deliver(channels::HapticState("RIGHT"), Arm(haptic_state_t::RIGHT), t);
     bus.Deliver(channels::kTrackingOperator, op, t);
@@ -115,7 +119,8 @@ TEST(PlatformNode, StepDoesNotAllocateOnceRunning) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocations, 0);
-  EXPECT_EQ(node.heartbeat_state(), +heartbeat_t::SAFE_STOP);  // handles went stale meanwhile
+  // The handles and the e-stop station went silent meanwhile.
+  EXPECT_EQ(node.heartbeat_state(), +heartbeat_t::ESTOPPED);
 }
 
 TEST(Validators, RejectNonFiniteAndOutOfRangeInputs) {

@@ -1,6 +1,8 @@
 // tp-remote-sim's message boundary: commands in, REMOTE_STATE and heartbeat out, safe behaviour.
 #include <gtest/gtest.h>
 
+#include "common/testing/estop_station.hpp"
+
 #include "common/runtime/node.hpp"
 #include "teleoperator/remote_sim/remote_sim_node.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
@@ -45,6 +47,7 @@ class RemoteSimNodeTest : public ::testing::Test {
       right_.Publish(arm_[1]);
     }
     if (send_base) base_.Publish(base_cmd_);
+    estop_pub_.PublishAsIs(station_.Next());
     bus_.HandleAll();
     node_.Step(t_);
     bus_.HandleAll();
@@ -66,6 +69,7 @@ class RemoteSimNodeTest : public ::testing::Test {
   remote_arm_command_t arm_[2];
   remote_base_command_t base_cmd_;
   double t_ = 0;
+  testutil::EstopStation station_ = testutil::EstopStation::StackStart();
 };
 
 TEST_F(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
@@ -168,14 +172,10 @@ TEST_F(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
   EXPECT_TRUE(ValidateArmCommand(config_.robot, Side::kLeft, arm_[0]).empty());
 }
 
-TEST_F(RemoteSimNodeTest, EstopStopsEverythingUntilReset) {
+TEST_F(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
   base_cmd_.vx = 0.3;
   Cycles(500);
-  estop_t e{};
-  e.source = "test";
-  e.engage = true;
-  e.reason = "button";
-  estop_pub_.Publish(e);
+  station_.Engage("button");
   arm_[0].q[0] += 0.2;  // commands keep coming; they must be ignored
   Cycles(600);
   EXPECT_TRUE(Flags() & remote_state_t::FLAG_ESTOP);
@@ -183,8 +183,12 @@ TEST_F(RemoteSimNodeTest, EstopStopsEverythingUntilReset) {
   const double z_held = state_.Latest()->msg.q_left[0];
   EXPECT_LT(std::abs(z_held - (arm_[0].q[0] - 0.2)), 1e-3);
   EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::ESTOPPED);
-  e.engage = false;
-  estop_pub_.Publish(e);
+  station_.Release();
+  Cycles(600);
+  EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::HOLD);
+  EXPECT_NEAR(state_.Latest()->msg.q_left[0], z_held, 1e-4) << "a release alone moves nothing";
+  EXPECT_NEAR(state_.Latest()->msg.base_vx, 0.0, 1e-6);
+  station_.Enable();
   Cycles(600);
   EXPECT_FALSE(Flags() & remote_state_t::FLAG_ESTOP);
   EXPECT_NEAR(state_.Latest()->msg.q_left[0], arm_[0].q[0], 1e-4);

@@ -11,6 +11,7 @@
 
 #include "common/geometry/geometry.hpp"
 #include "common/testing/capture_bus.hpp"
+#include "common/testing/estop_station.hpp"
 #include "tp/estop_t.hpp"
 
 namespace tp::teleop {
@@ -61,6 +62,7 @@ struct ArmRig {
     if (send_handle) bus.Deliver("HAPTIC_LEFT_STATE", handle, now);
     if (send_remote) bus.Deliver("REMOTE_STATE", remote, now);
     if (bridge) bus.Deliver("TP_BRIDGE_STATS", *bridge, now);
+    bus.Deliver("TP_ESTOP", station.Next(), now);
     node->Step(now, 0.001, {}, now_utime);
     bus.Last("REMOTE_LEFT_ARM_COMMAND", &command);
     bus.Last("REMOTE_LEFT_WRENCH", &wrench);
@@ -69,6 +71,7 @@ struct ArmRig {
   Eigen::Vector3d HandInW() const { return HandleFor(q_robot).translation(); }
 
   testutil::CaptureBus bus;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   TeleopArmConfig cfg;
   std::unique_ptr<TeleopArmNode> node;
   ArmVector q_robot;
@@ -243,19 +246,19 @@ TEST(TeleopArm, EstopAndHandleHoldDisableTheArm) {
   rig.handle.flags = 0;
   rig.Cycle();
   EXPECT_TRUE(rig.command.enable);
-  estop_t e{};
-  e.source = "test";
-  e.engage = true;
-  rig.bus.Deliver("TP_ESTOP", e, rig.now);
+  rig.bus.Deliver("TP_ESTOP", testutil::EstopStation::EngageEvent("tp-platform"), rig.now);
   rig.Cycle();
   EXPECT_FALSE(rig.command.enable) << "stopped within one cycle";
   for (int i = 0; i < 150; ++i) rig.Cycle();  // heartbeats are 10 Hz
   EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::ESTOPPED});
   EXPECT_FALSE(rig.command.enable) << "e-stop latches";
-  e.engage = false;
-  rig.bus.Deliver("TP_ESTOP", e, rig.now);
+  rig.station.Release();
+  for (int i = 0; i < 150; ++i) rig.Cycle();
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::HOLD});
+  EXPECT_FALSE(rig.command.enable) << "a release alone moves nothing";
+  rig.station.Enable();
   rig.Cycle();
-  EXPECT_TRUE(rig.command.enable) << "reset releases";
+  EXPECT_TRUE(rig.command.enable) << "the enable after the release";
 }
 
 TEST(TeleopArm, InvalidHandleStatesAreRejectedAndNeverCommanded) {
@@ -469,10 +472,12 @@ struct BaseRig {
     if (send_platform) bus.Deliver("PLATFORM_STATE", platform, now);
     bus.Deliver("REMOTE_STATE", remote, now);
     if (bridge) bus.Deliver("TP_BRIDGE_STATS", *bridge, now);
+    bus.Deliver("TP_ESTOP", station.Next(), now);
     node->Step(now, dt, {}, now_utime);
     bus.Last("REMOTE_BASE_COMMAND", &cmd);
   }
   testutil::CaptureBus bus;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   TeleopBaseConfig cfg;
   std::unique_ptr<TeleopBaseNode> node;
   platform_state_t platform{};

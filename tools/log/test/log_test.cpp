@@ -367,7 +367,7 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
       r.Write(k % 2 ? "A" : "B", Wrench(k).data(), static_cast<int>(Wrench(k).size()), t0 + 20'000 * k);
       if (k == 50) {
         tp::estop_t e{};
-        e.engage = false;
+        e.engaged = false;
         r.Write("TP_ESTOP", Bytes(e).data(), static_cast<int>(Bytes(e).size()), t0 + 20'000 * k);
       }
     }
