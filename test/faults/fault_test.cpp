@@ -242,11 +242,11 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
       {"haptic-arm-left", "tp-haptic-arm-left", {"tp-haptic-arm", "--side left"}, left_cmd.get(), "remote left arm holds", 0.02},
       {"haptic-arm-right", "tp-haptic-arm-right", {"tp-haptic-arm", "--side right"}, right_cmd.get(), "remote right arm holds", 0.02},
       {"teleop-arm-left", "tp-teleop-arm-left", {"tp-teleop-arm", "--side left"}, arm_stale.get(), "remote sim stops the arm", 0.02},
-      {"teleop-base", "tp-teleop-base", {"tp-teleop-base"}, base_stale.get(), "remote sim stops the base", 0.1},
-      {"remote-sim", "tp-remote-sim", {"tp-remote-sim"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05},
-      {"platform", "tp-platform", {"tp-platform"}, base_cmd.get(), "teleop base disables", 0.1},
-      {"tracking", "", {"tp-tracking"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1},
-      {"master-sim", "tp-master-sim", {"tp-master-sim"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02},
+      {"teleop-base", "tp-teleop-base", {"tp-teleop-base", "--config"}, base_stale.get(), "remote sim stops the base", 0.1},
+      {"remote-sim", "tp-remote-sim", {"tp-remote-sim", "--config"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05},
+      {"platform", "tp-platform", {"tp-platform", "--config"}, base_cmd.get(), "teleop base disables", 0.1},
+      {"tracking", "", {"tp-tracking", "--config"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1},
+      {"master-sim", "tp-master-sim", {"tp-master-sim", "--config"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02},
   };
   for (const Victim& v : victims) {
     SCOPED_TRACE(v.name);
