@@ -139,6 +139,7 @@ void EstopGuard::TakeState(Station* st, const estop_t& m, double t) {
 void EstopGuard::Latch(const std::string& reason) {
   if (!latched_ || reason.compare(0, kMaxReason - 1, reason_) != 0) spdlog::warn("{}: stopped: {}", process_, reason);
   latched_ = true;
+  start_wait_ = false;
   enabled_ = false;
   reason_.assign(reason, 0, kMaxReason - 1);
   for (Station& st : stations_)

@@ -49,6 +49,9 @@ class EstopGuard {
   // Takes the TP_ESTOP messages that arrived and applies the stations' timeouts at monotonic now_s.
   void Update(double now_s);
   bool latched() const { return latched_; }    // e-stop engaged, or not released since the start
+  // An e-stop engaged (by anyone, or by a station's silence), not only the wait at the start: what
+  // processes that never move (tracking, the bridge) report.
+  bool engaged() const { return latched_ && !start_wait_; }
   bool enabled() const { return enabled_; }    // released and enabled since: the process may move
   bool stopped() const { return !enabled_; }
   // heartbeat_t::ESTOPPED when latched, heartbeat_t::HOLD when released and waiting for an enable.
@@ -92,6 +95,7 @@ class EstopGuard {
   std::vector<Sample<estop_t>> inbox_;
   int64_t instance_;
   bool latched_ = true;
+  bool start_wait_ = true;  // latched since the start, nothing engaged yet
   bool enabled_ = false;
   bool refused_logged_ = false;
   std::string reason_;

@@ -53,7 +53,7 @@ void TrackingNode::FormatStatus(int32_t flags) {
     const size_t room = static_cast<size_t>(buf + sizeof(buf) - out);
     if (room > 1) out = fmt::format_to_n(out, room - 1, format, std::forward<A>(args)...).out;
   };
-  if (estop_.latched()) put("e-stop (measuring on); ");
+  if (estop_.engaged()) put("e-stop (measuring on); ");
   if (flags & kTrackingFlagNoDatagrams) put("no datagrams; ");
   if (flags & kTrackingFlagTorsoStale) put("torso stale; ");
   if (flags & kTrackingFlagHeadStale) put("head stale; ");
@@ -90,7 +90,7 @@ void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
   rx.accepted = c.datagrams;
   rx.rejected = c.RejectedTotal();
   rx.lost = c.lost_frames;
-  const int8_t state = estop_.latched()                ? heartbeat_t::ESTOPPED
+  const int8_t state = estop_.engaged()                ? heartbeat_t::ESTOPPED
                        : c.socket_errors > 0 && (flags & kTrackingFlagNoDatagrams) ? heartbeat_t::FAULT
                                                                                 : heartbeat_t::RUNNING;
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};

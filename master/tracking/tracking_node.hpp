@@ -26,7 +26,7 @@ class TrackingNode {
   void Publish(double now_s, const PeriodicLoop* loop);
 
   const TrackingReceiver& receiver() const { return receiver_; }
-  bool estopped() const { return estop_.latched(); }
+  bool estopped() const { return estop_.engaged(); }
 
  private:
   void FormatStatus(int32_t flags);

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <yaml-cpp/yaml.h>  // JSON is a subset of YAML
 
+#include "tp/heartbeat_t.hpp"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -188,7 +190,8 @@ class StacksTest : public NetnsTest {
       const Report r = ParseReport(receiver_);
       for (const char* p : {"tp-remote-sim", "tp-teleop-base", "tp-teleop-arm-left", "tp-teleop-arm-right"})
         if (r.count(std::string("heartbeat ") + p) == 0) return false;
-      return Get(r, "heartbeat tp-remote-sim", "state") == 1;  // RUNNING
+      // Up and stopped: it waits for the operator's e-stop station, which the master stack starts.
+      return Get(r, "heartbeat tp-remote-sim", "state") == heartbeat_t::ESTOPPED;
     }, 60);
     EXPECT_TRUE(remote_up) << "the teleoperator stack was not heard on the master site\n"
                            << Log("teleoperator.log") << Log("recv_master.txt");

@@ -233,7 +233,7 @@ int32_t BridgeNode::Flags(const BridgeCounters& c) const {
   return (c.link_up ? 0 : bridge_stats_t::FLAG_LINK_DOWN) |
          (c.peer_seen ? 0 : bridge_stats_t::FLAG_NO_PEER_YET) |
          (emulator_ ? bridge_stats_t::FLAG_EMULATION : 0) |
-         (estop_.latched() ? bridge_stats_t::FLAG_ESTOP : 0) |
+         (estop_.engaged() ? bridge_stats_t::FLAG_ESTOP : 0) |
          (secure_ ? 0 : bridge_stats_t::FLAG_INSECURE);
 }
 
@@ -245,7 +245,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     next_report_s_ = now_s + 1.0 / config_.heartbeat_rate_hz;
     bridge_stats_t s = Stats();
     stats_pub_.Publish(s);
-    if (estop_.latched()) {
+    if (estop_.engaged()) {
       status_ = "e-stop engaged (still forwarding): " + estop_.reason();
     } else if (!c.peer_seen) {
       status_ = "waiting for the peer " + config_.peer();
@@ -257,7 +257,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     }
     if (!secure_) status_ = "INSECURE link (--insecure: nothing authenticated)" + (status_.empty() ? "" : "; " + status_);
   }
-  if (estop_.latched()) {
+  if (estop_.engaged()) {
     state = heartbeat_t::ESTOPPED;
   } else if (!c.peer_seen) {
     state = heartbeat_t::STARTING;
