@@ -10,6 +10,7 @@
 #include "common/runtime/clock.hpp"
 #include "master/haptic_arm/node.hpp"
 #include "common/testing/capture_bus.hpp"
+#include "common/testing/estop_station.hpp"
 #include "master/haptic_arm/test/rig.hpp"
 
 extern "C" {
@@ -154,6 +155,7 @@ TEST(NoMalloc, NodeCycleDoesNotAllocate) {
   wrench.valid = true;
   long allocations = 0;
   double t = 100.0;  // simulated monotonic time
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
   for (int k = 0; k < 1500; ++k) {
     t += 0.001;
     haptic_sensor_t s{};
@@ -164,6 +166,7 @@ TEST(NoMalloc, NodeCycleDoesNotAllocate) {
     bus.Deliver("PLATFORM_STATE", platform, t);
     wrench.seq = k;
     bus.Deliver("REMOTE_LEFT_WRENCH", wrench, t);
+    bus.Deliver(channels::kEstop, station.Next(), t);  // released and enabled, as by a stack's start
     if (k < 300) {
       node.Cycle(t, 0.001, &loop);  // warm-up: tare, first publications size the buffers
     } else {
