@@ -134,5 +134,28 @@ class FoxgloveServer(unittest.TestCase):
         self.assertGreaterEqual(min(gaps), int(1e9 / MAX_RATE_HZ))
 
 
+class LanePorts(unittest.TestCase):
+    """Which LCM ports the server keeps open: a lane's port until its channel was seen once, then
+    only while a client wants that channel or the 3D scene; the base port always."""
+
+    def test_a_lane_is_open_until_seen_and_then_only_while_wanted(self):
+        from tp_foxglove.server import Ports
+        base = "udpm://239.255.76.67:7790?ttl=0"
+        lanes = {"A": "udpm://239.255.76.67:7791?ttl=0", "B": "udpm://239.255.76.67:7792?ttl=0"}
+        ports = Ports(base, lanes, lambda channel, data: None)
+        ports.update(set(), False)
+        self.assertEqual(set(ports.open), {base, *lanes.values()}, "unseen channels: listening")
+        ports.seen.add("A")
+        ports.update(set(), False)
+        self.assertEqual(set(ports.open), {base, lanes["B"]}, "A seen and unwanted: its port closed")
+        ports.update({"A"}, False)
+        self.assertIn(lanes["A"], ports.open, "a client wants A: open again")
+        ports.seen.add("B")
+        ports.update(set(), False)
+        self.assertEqual(set(ports.open), {base})
+        ports.update(set(), True)
+        self.assertEqual(set(ports.open), {base, *lanes.values()}, "the 3D scene needs every lane")
+
+
 if __name__ == "__main__":
     unittest.main()
