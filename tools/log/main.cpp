@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   replay->add_flag("--loop", rep.loop, "start over at the end until stopped");
   replay->add_flag("--with-estop", rep.with_estop,
-                   "also replay TP_ESTOP (and do not stop on live e-stops)");
+                   "also replay the recorded e-stops that engage (never a release), and do not stop on live e-stops");
   replay->add_flag("--quiet", quiet, "no progress output");
 
   bool json = false;

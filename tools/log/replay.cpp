@@ -3,15 +3,27 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/runtime/estop.hpp"
+#include "tp/estop_t.hpp"
+
 namespace tp::log {
 
 namespace {
+
+// A recorded e-stop that stops things may be replayed; one that releases never is: a station's
+// released state replayed onto a live bus would count as the first released state of a process
+// that has just started.
+bool ReleasesTheEstop(const EventView& e) {
+  estop_t m;
+  if (m.decode(e.data, 0, e.size) != e.size) return true;  // undecodable: not replayed either
+  return !m.engaged;
+}
 
 bool Selected(const EventView& e, const ReplayOptions& o, ChannelFilter& filter,
               int64_t log_first_utime) {
   const double t = 1e-6 * static_cast<double>(e.timestamp - log_first_utime);
   if (t < o.start_s || t > o.end_s) return false;
-  if (!o.with_estop && *e.channel == "TP_ESTOP") return false;
+  if (*e.channel == channels::kEstop && (!o.with_estop || ReleasesTheEstop(e))) return false;
   return filter.Matches(*e.channel);
 }
 

@@ -15,8 +15,9 @@ struct ReplayOptions {
   double start_s = 0;        // skip events before log start + start_s
   double end_s = std::numeric_limits<double>::infinity();  // stop after log start + end_s
   bool loop = false;
-  bool with_estop = false;   // also replay TP_ESTOP (off by default: a replayed e-stop or reset
-                             // request would act on whatever live stack shares the bus)
+  bool with_estop = false;   // also replay the engaging TP_ESTOP messages (off by default: a
+                             // replayed e-stop acts on whatever live stack shares the bus);
+                             // released states are never replayed
 };
 
 // What a replay will play (one pass over the log, before playing).

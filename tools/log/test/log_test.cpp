@@ -365,9 +365,11 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
     const int64_t t0 = 1'000'000'000;
     for (int k = 0; k < 100; ++k) {
       r.Write(k % 2 ? "A" : "B", Wrench(k).data(), static_cast<int>(Wrench(k).size()), t0 + 20'000 * k);
-      if (k == 50) {
+      if (k == 50 || k == 51) {  // a station engaged, then released
         tp::estop_t e{};
-        e.engaged = false;
+        e.instance = 1;
+        e.source = "operator";
+        e.engaged = k == 50;
         r.Write("TP_ESTOP", Bytes(e).data(), static_cast<int>(Bytes(e).size()), t0 + 20'000 * k);
       }
     }
@@ -395,7 +397,7 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
   EXPECT_NEAR(progress.played_s, 1.0, 1e-9);
   for (const auto& c : channels) EXPECT_EQ(c, "A");
   o.with_estop = true;
-  EXPECT_EQ(PlanReplay(dir / "log.lcm", o).events, 27);
+  EXPECT_EQ(PlanReplay(dir / "log.lcm", o).events, 27) << "the engaged state, never the release";
   // Aborting stops at once.
   int published = 0;
   EXPECT_FALSE(PlayOnce(
