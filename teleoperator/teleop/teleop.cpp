@@ -112,6 +112,20 @@ TeleopBaseConfig LoadTeleopBaseConfig(const ConfigNode& root) {
     c.limits.max_yaw_accel =
         l.Get<double>("max_yaw_accel_radps2", r.max_yaw_accel, Range{0.01, r.max_yaw_accel});
   }
+  // The P law v = gain * error, accelerating and braking at most max_accel, stops at its target
+  // without overshoot from any error when gain * max_speed <= 2 * max_accel: it then never runs
+  // faster than it can brake within the error left (a burst of late platform states after an
+  // outage must not carry the base past where the platform stopped).
+  if (c.gain_translation * c.limits.max_speed > 2 * c.limits.max_accel + 1e-12)
+    root.Fail("gain_translation",
+              fmt::format("{:g} 1/s with max_speed {:g} m/s overshoots with max_accel {:g} m/s^2: at most "
+                          "2 * max_accel / max_speed = {:g}", c.gain_translation, c.limits.max_speed,
+                          c.limits.max_accel, 2 * c.limits.max_accel / c.limits.max_speed));
+  if (c.gain_rotation * c.limits.max_yaw_rate > 2 * c.limits.max_yaw_accel + 1e-12)
+    root.Fail("gain_rotation",
+              fmt::format("{:g} 1/s with max_yaw_rate {:g} rad/s overshoots with max_yaw_accel {:g} "
+                          "rad/s^2: at most {:g}", c.gain_rotation, c.limits.max_yaw_rate,
+                          c.limits.max_yaw_accel, 2 * c.limits.max_yaw_accel / c.limits.max_yaw_rate));
   root.CheckAllKeysUsed();
   return c;
 }

@@ -557,6 +557,40 @@ TEST(TeleopBase, StopsOnAPlatformStateOlderThanTheBound) {
   }
 }
 
+// Late data in a burst: the platform walks, the link goes quiet (0.5 s or 2 s; the platform walks
+// on for all but the last 0.1 s of it, then stops), then everything queued arrives at once. The
+// base stops on the silence, then drives to where the platform stopped, within its limits, and
+// never beyond it (a wall may be right there): the error after 2 s is 0.45 m, more than the P law
+// alone can stop from within the base's deceleration.
+TEST(TeleopBase, ALateBurstOfPlatformStatesDoesNotOvershootWhereThePlatformStopped) {
+  for (const double outage_s : {0.5, 2.0}) {
+    SCOPED_TRACE(outage_s);
+    BaseRig rig;
+    rig.platform.vx = 0.25;  // a walking operator
+    for (int i = 0; i < 580; ++i) rig.Cycle();  // 2.9 s
+    ASSERT_TRUE(rig.cmd.enable);
+    std::vector<platform_state_t> queued;
+    const int n = static_cast<int>(outage_s / 0.005 + 0.5);
+    for (int i = 0; i < n; ++i) {
+      if (i == n - 20) rig.platform.vx = 0;
+      rig.Cycle(0.005, /*send_platform=*/false);
+      queued.push_back(rig.platform);
+    }
+    EXPECT_FALSE(rig.cmd.enable) << "the silence stops the base";
+    const double x_stop = rig.platform.x;
+    EXPECT_NEAR(x_stop - rig.remote.base_x, 0.25 * (outage_s - 0.2), 0.01);
+    for (const platform_state_t& m : queued) rig.bus.Deliver("PLATFORM_STATE", m, rig.now);
+    double x_max = rig.remote.base_x;
+    for (int i = 0; i < 800; ++i) {
+      rig.Cycle();
+      x_max = std::max(x_max, rig.remote.base_x);
+    }
+    std::printf("[ measured ] outage %.1f s: overshoot %.2f mm\n", outage_s, (x_max - x_stop) * 1e3);
+    EXPECT_LE(x_max, x_stop + 0.002) << "overshoot " << (x_max - x_stop) * 1e3 << " mm";
+    EXPECT_NEAR(rig.remote.base_x, x_stop, 1e-3);
+  }
+}
+
 TEST(TeleopConfig, BadValuesNameTheKey) {
   try {
     LoadTeleopBaseConfig(ConfigNode::LoadString("limits: {max_speed_mps: 5.0}\n", "base.yaml"));
@@ -566,6 +600,15 @@ TEST(TeleopConfig, BadValuesNameTheKey) {
     EXPECT_NE(std::string(e.what()).find("base.yaml"), std::string::npos) << e.what();
   }
   EXPECT_THROW(LoadTeleopArmConfig(ConfigNode::LoadString("rate_hzz: 100\n", "arm.yaml")), ConfigError);
+  // A base gain that would overshoot its target (TeleopBase.ALateBurst...: 54 mm at 30 1/s).
+  try {
+    LoadTeleopBaseConfig(ConfigNode::LoadString("robot_file: " + ConfigFile("remote_robot.yaml") +
+                                                "\ngain_translation: 30\n", "base.yaml"));
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("gain_translation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 2"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
