@@ -184,7 +184,9 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     latched_status_ = first_stale >= 0 ? &wheel_silent_status_[first_stale]
                                        : &wheel_fault_status_[first_fatal];
     spdlog::warn("tp-platform: {}", *latched_status_);
-    estop_.RequireEnable(*latched_status_);
+    // A latch that only a fault reset clears also needs an enable after it; a module's silence
+    // that clears itself after stale_recovery_s of answers resumes like any stale input.
+    if (first_stale < 0 || c_.stale_recovery_s <= 0) estop_.RequireEnable(*latched_status_);
   }
   // The CAN transport itself (the interface down, the transmit queue full): no module can be
   // reached, whatever their last answers said. The modules brake by their own setpoint watchdog.

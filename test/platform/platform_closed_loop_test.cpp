@@ -340,10 +340,6 @@ TEST(PlatformClosedLoop, WithStaleRecoveryASilenceClearsAfterAHealthySpellButAFa
   EXPECT_TRUE(rig.node.wheel_stop_latched());
   rig.Run(0.2);
   EXPECT_FALSE(rig.node.wheel_stop_latched());
-  rig.Run(1.0);
-  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD) << "cleared, but nothing moves unasked";
-  EXPECT_LT(rig.Speed(), 1e-3);
-  rig.station.Enable();
   rig.Run(5.0);
   EXPECT_LT(std::hypot(rig.node.target().x_rel, rig.node.target().y_rel), 0.015);
 }
@@ -370,9 +366,6 @@ TEST(PlatformClosedLoop, TheCanInterfaceGoingDownStopsThePlatformWithAClearStatu
   EXPECT_TRUE(rig.node.wheel_stop_latched());  // not yet 0.5 s of answers
   rig.Run(0.5);
   EXPECT_FALSE(rig.node.wheel_stop_latched());
-  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD);
-  rig.station.Enable();
-  rig.Run(0.1);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
 }
 
@@ -396,6 +389,20 @@ TEST(PlatformClosedLoop, AFaultingWheelModuleStopsThePlatform) {
   EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_FAULT);
   EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_STOPPED);
   EXPECT_THAT(rig.node.status(), HasSubstr("RL reports a fault"));
+  // The module's fault goes away: still latched until a fault reset, then holding until an enable.
+  rig.sim.SetModuleFaults(2, 0);
+  rig.Run(1.0);
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  fault_reset_t m{};
+  m.source = "test";
+  rig.fault_reset.Publish(m);
+  rig.Run(1.0);
+  EXPECT_FALSE(rig.node.wheel_stop_latched());
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD) << "a fault reset moves nothing";
+  EXPECT_LT(rig.Speed(), 1e-3);
+  rig.station.Enable();
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
 }
 
 TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
