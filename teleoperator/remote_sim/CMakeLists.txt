@@ -8,11 +8,17 @@ target_include_directories(tp_bullet64 SYSTEM INTERFACE ${TP_BULLET_INCLUDE})
 target_compile_definitions(tp_bullet64 INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(tp_bullet64 INTERFACE ${TP_BULLET_DYNAMICS} ${TP_BULLET_COLLISION} ${TP_BULLET_LINEARMATH})
 
-add_library(tp_remote_sim scene.cpp remote_sim.cpp remote_sim_node.cpp)
+# The scene (YAML + meshes read with assimp), without Bullet: tp-hmd-view draws the same meshes.
+add_library(tp_remote_scene scene.cpp)
+add_library(tp::remote_scene ALIAS tp_remote_scene)
+target_include_directories(tp_remote_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tp_remote_scene PUBLIC tp::remote_model tp::runtime Eigen3::Eigen PRIVATE assimp::assimp)
+
+add_library(tp_remote_sim remote_sim.cpp remote_sim_node.cpp)
 add_library(tp::remote_sim ALIAS tp_remote_sim)
 target_include_directories(tp_remote_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_remote_sim PUBLIC tp::remote_model tp::runtime tp::geometry
-  PRIVATE tp_bullet64 assimp::assimp)
+target_link_libraries(tp_remote_sim PUBLIC tp::remote_scene tp::remote_model tp::runtime tp::geometry
+  PRIVATE tp_bullet64)
 
 add_executable(tp-remote-sim main.cpp)
 target_link_libraries(tp-remote-sim PRIVATE tp::remote_sim)

@@ -1,0 +1,40 @@
+#include "tools/hmd_view/hmd_view_node.hpp"
+
+namespace tp::hmd {
+
+HmdViewNode::HmdViewNode(Bus& bus, HeadView& view)
+    : view_(&view),
+      bodies_(bus, channels::kTrackingBodies),
+      remote_(bus, channels::kRemoteState, ValidateRemoteStateForView),
+      heartbeat_(bus, "tp-hmd-view"),
+      head_watch_(view.config().head_stale_s),
+      remote_watch_(view.config().remote_stale_s) {}
+
+const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
+  if (bodies_.Get(&bodies_sample_)) {
+    if (auto X = HeadPose(bodies_sample_.msg)) {
+      X_WHd_ = *X;
+      have_head_ = true;
+    }
+  }
+  const bool head_fresh = head_watch_.Update(bodies_.Age(now_s)) && have_head_;
+  const bool have_remote = remote_.Get(&remote_sample_);
+  const bool remote_fresh = remote_watch_.Update(remote_.Age(now_s));
+  const cv::Mat& frame = view_->Render(CameraPose(view_->config(), X_WHd_), have_remote ? &remote_sample_.msg : nullptr);
+  std::string note;
+  if (!have_head_) note = "no operator_head in TRACKING_BODIES";
+  else if (!head_fresh) note = "head pose stale";
+  if (!remote_fresh) note += std::string(note.empty() ? "" : ", ") + (have_remote ? "REMOTE_STATE stale" : "no REMOTE_STATE");
+  if (note.empty()) {
+    image_ = frame;
+  } else {
+    frame.copyTo(image_);
+    DrawNote(&image_, note);
+  }
+  ++frames_;
+  heartbeat_.Update(now_s, heartbeat_t::RUNNING, note, stats, bodies_.counters() + remote_.counters(),
+                    head_watch_.stale_events() + remote_watch_.stale_events(), 0);
+  return image_;
+}
+
+}  // namespace tp::hmd
