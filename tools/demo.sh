@@ -8,14 +8,18 @@ ROOT="${TP_ROOT:?run through tools/tp demo}"
 SCENARIO="paper_path"
 STRATEGY="manipulability"
 OUT=""
-VIEW=0
+VIEW=""
+VIDEO=1
 usage() {
   cat <<USAGE
-usage: tools/tp demo [--scenario NAME|FILE] [--strategy manipulability|arm_workspace|both] [--out DIR] [--view]
+usage: tools/tp demo [--scenario NAME|FILE] [--strategy manipulability|arm_workspace|both] [--out DIR]
+                     [--view [topdown|hmd]] [--no-video]
   --scenario   a scenario in config/scenarios/ (default paper_path) or a file
   --strategy   platform position strategy; 'both' runs the scenario once with each and compares them
   --out        output folder (default out/demo-<date>-<time>)
-  --view       open a live top-down window of the room (needs a display)
+  --view       open a live window (needs a display): the top-down view of the room (default), or
+               hmd: what the operator sees in the head-mounted display (tp-hmd-view)
+  --no-video   do not render head_view.mp4 after the run
 USAGE
 }
 while [ $# -gt 0 ]; do
@@ -23,7 +27,12 @@ while [ $# -gt 0 ]; do
     --scenario) SCENARIO="$2"; shift 2 ;;
     --strategy) STRATEGY="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    --view) VIEW=1; shift ;;
+    --view)
+      case "${2:-}" in
+        topdown|hmd) VIEW="$2"; shift 2 ;;
+        *) VIEW=topdown; shift ;;
+      esac ;;
+    --no-video) VIDEO=0; shift ;;
     -h|--help) usage; exit 0 ;;
     *) usage; echo "tp demo: unknown argument '$1'" >&2; exit 2 ;;
   esac
@@ -63,7 +72,10 @@ for strategy in "${STRATEGIES[@]}"; do
   pids+=($!)
   tp-progress 2>/dev/null &
   pids+=($!)
-  if [ "$VIEW" = 1 ]; then tp-report --live --scenario "$SCENARIO_FILE" >"$OUT/view.log" 2>&1 & pids+=($!); fi
+  case "$VIEW" in
+    topdown) tp-report --live --scenario "$SCENARIO_FILE" >"$OUT/view.log" 2>&1 & pids+=($!) ;;
+    hmd) tp-hmd-view --window >"$OUT/view.log" 2>&1 & pids+=($!) ;;
+  esac
   sleep 0.5
   set +e
   tp-launch "$ROOT/config/stacks/loopback.yaml" --var SCENARIO="$SCENARIO_FILE" \
@@ -78,8 +90,11 @@ for strategy in "${STRATEGIES[@]}"; do
     tail -n 20 "$OUT/$strategy-stack.log" >&2
     exit 1
   fi
-  tp-report "$session" --out "$session" --scenario "$SCENARIO_FILE" --strategy "$strategy" >/dev/null
+  video=(); [ "$VIDEO" = 1 ] && video=(--video)
+  tp-report "$session" --out "$session" --scenario "$SCENARIO_FILE" --strategy "$strategy" "${video[@]}" >/dev/null
   reports+=("$session/report.json")
 done
 tp-report --merge "${reports[@]}" --out "$OUT"
 echo "tp demo: report in $OUT/report.html (open it in a browser; data in report.json), pictures in ${reports[0]%/report.json}/*.png"
+[ "$VIDEO" = 1 ] && echo "tp demo: what the operator saw: ${reports[0]%/report.json}/head_view.mp4"
+exit 0

@@ -76,7 +76,12 @@ TEST(Demo, ShortScenarioBothStrategiesGivesASaneReport) {
     ASSERT_TRUE(run["processes"].IsMap());
     EXPECT_GE(run["processes"].size(), 10u);  // every process of the stack reported its loop
   }
-  for (const char* png : {"trajectory.png", "manipulability.png", "manipulability_map.png"}) {
+  // What the operator saw, rendered after each run (tp-report --video).
+  for (const char* strategy : {"manipulability", "arm_workspace"}) {
+    EXPECT_GT(fs::exists(out / strategy / "head_view.mp4") ? fs::file_size(out / strategy / "head_view.mp4") : 0, 10000u)
+        << strategy;
+  }
+  for (const char* png : {"trajectory.png", "manipulability.png", "manipulability_map.png", "head_view.png"}) {
     bool found = false;
     for (const auto& e : fs::recursive_directory_iterator(out))
       if (e.path().filename() == png && fs::file_size(e.path()) > 1000) found = true;

@@ -7,6 +7,6 @@ target_link_libraries(tp_report PUBLIC tp::runtime tp::kinematics tp::scenario E
   opencv_core opencv_imgproc opencv_imgcodecs opencv_highgui)
 
 add_executable(tp-report main.cpp)
-target_link_libraries(tp-report PRIVATE tp::report)
+target_link_libraries(tp-report PRIVATE tp::report tp::hmd_view)  # --video
 
 add_subdirectory(test)

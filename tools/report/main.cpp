@@ -14,6 +14,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/config.hpp"
+#include "tools/hmd_view/session_video.hpp"
 #include "tools/report/html.hpp"
 #include "tools/report/live.hpp"
 #include "tools/report/pictures.hpp"
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
   tp::AddCommonOptions(app, &common);
   std::vector<std::string> inputs, strategies;
   std::string out_dir, scenario_file, config_file;
-  bool json_only = false, merge = false, live = false;
+  bool json_only = false, merge = false, live = false, video = false;
   double live_rate_hz = 20.0, live_seconds = 0.0;
   app.add_option("inputs", inputs,
                  "session folders or .lcm logs, one run each (with --merge: report.json files)");
@@ -72,6 +73,9 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", strategies, "label of each run (default: from PLATFORM_TARGET or the manifest)");
   app.add_flag("--json-only", json_only, "write only report.json (no pictures) and print it instead of the table");
   app.add_flag("--merge", merge, "merge the runs of several report.json files into --out/report.json");
+  app.add_flag("--video", video,
+               "also render what the operator saw (tp-hmd-view, config/hmd_view.yaml) into --out/head_view.mp4, "
+               "its middle frame head_view.png among the pictures");
   app.add_flag("--live", live, "live top-down view of the running system (needs a display)");
   app.add_option("--live-rate", live_rate_hz, "live view refresh rate [Hz]")->check(CLI::Range(1.0, 100.0));
   app.add_option("--live-seconds", live_seconds, "close the live view after this long [s] (0: never)")
@@ -185,6 +189,17 @@ int main(int argc, char** argv) {
         pictures.push_back(RunInput{&active[i], &metrics[i], scenarios[i] ? &*scenarios[i] : nullptr});
       picture_files = WritePictures(pictures, config, dir);
       for (const auto& f : picture_files) spdlog::info("wrote {}", f);
+    }
+    if (video) {
+      tp::hmd::HeadView view(
+          tp::hmd::LoadHeadViewConfig(tp::ConfigNode::LoadFile(tp::hmd::DefaultHeadViewConfigFile())));
+      for (size_t i = 0; i < sessions.size(); ++i) {
+        const std::string name = sessions.size() > 1 ? "head_view_" + metrics[i].strategy : "head_view";
+        const tp::hmd::SessionVideo v = tp::hmd::RenderSessionVideo(
+            view, inputs[i], (fs::path(dir) / (name + ".mp4")).string(), (fs::path(dir) / (name + ".png")).string());
+        spdlog::info("wrote {} ({} frames, {:.1f} s) and {}", v.path, v.frames, v.duration_s, v.frame_png);
+        if (!json_only) picture_files.push_back(v.frame_png);
+      }
     }
     std::vector<HtmlSection> settings;
     for (size_t i = 0; i < sessions.size(); ++i) {
