@@ -17,14 +17,13 @@
 //    collinear, cos(beta) = 0).
 //  - E, the handle frame, sits where the axes of joints 4-7 intersect; it is also the force/torque
 //    sensor frame. Its position depends on q1, q2, q3 only.
-// Everything here is allocation free and never throws except LoadVishard7Model.
+// Everything here is allocation free and never throws; the model is read from a file by
+// LoadVishard7Model (common/config/model_config.hpp).
 #include <array>
 #include <cstdint>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
-#include "common/runtime/config.hpp"
 
 namespace tp {
 
@@ -72,10 +71,6 @@ struct Vishard7Model {
   // z_NE per motor radian of q1 [m/rad], eq. (4).
   double MetresPerRadian() const { return lead_m_per_rev / (2 * M_PI); }
 };
-
-// Reads a model section (keys in config/haptic_arm.yaml, `model:`); every value range-checked and
-// the combination checked for consistency. Throws ConfigError naming the key.
-Vishard7Model LoadVishard7Model(const ConfigNode& node);
 
 // ---------------------------------------------------------------------------------------------
 // Forward kinematics.

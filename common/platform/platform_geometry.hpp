@@ -1,13 +1,12 @@
 #pragma once
 // Geometry and limits of the four steer-and-drive wheel modules of the operator platform
-// (section 3.2). Read from the `wheels` section of config/platform.yaml by tp-platform and by the
-// wheel-module simulator, so both use one description of the hardware.
+// (section 3.2). Read from the `wheels` section of config/platform.yaml (LoadWheelGeometry in
+// common/config/model_config.hpp) by tp-platform and by the wheel-module simulator, so both use
+// one description of the hardware.
 #include <array>
 #include <string>
 
 #include <Eigen/Core>
-
-#include "common/runtime/config.hpp"
 
 namespace tp {
 
@@ -26,17 +25,5 @@ struct WheelGeometry {
   double accel_max = 3.0;         // wheel ground acceleration [m/s^2]
   double encoder_counts_per_m = 20000;  // drive encoder counts per metre of ground travel
 };
-
-// Reads a `wheels` section (all keys optional, defaults above); range-checks every value and
-// that the wheel positions are distinct and at least 5 cm from the centre. Throws ConfigError.
-WheelGeometry LoadWheelGeometry(const ConfigNode& wheels);
-
-// Loads the `wheels` section of a platform config file (other sections are left to their
-// owners) and checks that section for unknown keys. Throws ConfigError.
-WheelGeometry LoadWheelGeometryFile(const std::string& path);
-
-// Resolves `path` relative to the directory of the file `node` came from (absolute paths and
-// nodes that do not come from a file: unchanged, or relative to $TP_ROOT/config when set).
-std::string ResolveConfigPath(const ConfigNode& node, const std::string& path);
 
 }  // namespace tp

@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
-#include "common/runtime/config.hpp"
 #include "common/runtime/loop.hpp"
 
 namespace tp {

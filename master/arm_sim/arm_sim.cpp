@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/kinematics/config_vectors.hpp"
+#include "common/config/eigen_config.hpp"
 
 namespace tp {
 

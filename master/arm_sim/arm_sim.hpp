@@ -22,8 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "common/config/config.hpp"
 #include "common/kinematics/vishard7.hpp"
-#include "common/runtime/config.hpp"
 #include "common/runtime/messages.hpp"
 #include "tp/haptic_command_t.hpp"
 #include "tp/haptic_sensor_t.hpp"

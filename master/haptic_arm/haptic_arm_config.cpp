@@ -2,34 +2,10 @@
 
 #include <cmath>
 
-#include "common/geometry/geometry.hpp"
-#include "common/kinematics/config_vectors.hpp"
+#include "common/config/eigen_config.hpp"
+#include "common/config/model_config.hpp"
 
 namespace tp {
-namespace {
-
-MountingConfig LoadMounting(const ConfigNode& n, const std::string& side) {
-  const MountingConfig d = DefaultMounting(side);
-  MountingConfig m;
-  m.p_PN_P = GetVector<3>(n, "p_PN_P_m", d.p_PN_P, {-3.0, 3.0});
-  m.yaw_PN_rad = n.Get("yaw_PN_rad", d.yaw_PN_rad, {-M_PI, M_PI});
-  return m;
-}
-
-}  // namespace
-
-Eigen::Isometry3d MountingConfig::X_PN() const {
-  Eigen::Isometry3d X = PlanarPose(p_PN_P.x(), p_PN_P.y(), yaw_PN_rad);
-  X.translation().z() = p_PN_P.z();
-  return X;
-}
-
-MountingConfig DefaultMounting(const std::string& side) {
-  constexpr double kDp = 0.5, kNp = 0.15, kBaseHeight = 0.95;
-  MountingConfig m;
-  m.p_PN_P = Eigen::Vector3d(kNp, side == "left" ? -kDp / 2 : kDp / 2, kBaseHeight);
-  return m;
-}
 
 HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& side) {
   if (side != "left" && side != "right") {
@@ -89,8 +65,8 @@ HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& s
     t.Fail("sensor_s", "must be at least two control periods (loop.period_s)");
   }
 
-  const MountingConfig left = LoadMounting(root.Child("left").Child("mounting"), "left");
-  const MountingConfig right = LoadMounting(root.Child("right").Child("mounting"), "right");
+  const Vishard7Mounting left = LoadVishard7Mounting(root.Child("left").Child("mounting"), "left");
+  const Vishard7Mounting right = LoadVishard7Mounting(root.Child("right").Child("mounting"), "right");
   c.mounting = side == "left" ? left : right;
   return c;
 }

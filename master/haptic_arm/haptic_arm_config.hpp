@@ -5,8 +5,9 @@
 
 #include <Eigen/Geometry>
 
+#include "common/config/config.hpp"
+#include "common/kinematics/mounting.hpp"
 #include "common/kinematics/vishard7.hpp"
-#include "common/runtime/config.hpp"
 
 namespace tp {
 
@@ -54,13 +55,6 @@ struct PassivityConfig {
   bool enabled = true;
 };
 
-// Pose of the arm base N in the platform frame P (axes parallel to P by default).
-struct MountingConfig {
-  Eigen::Vector3d p_PN_P = Eigen::Vector3d::Zero();
-  double yaw_PN_rad = 0.0;
-  Eigen::Isometry3d X_PN() const;
-};
-
 struct HapticArmConfig {
   std::string side = "left";        // "left" or "right"
   Vishard7Model model;
@@ -70,7 +64,7 @@ struct HapticArmConfig {
   SensorConfig sensor;
   TimeoutConfig timeouts;
   PassivityConfig passivity;
-  MountingConfig mounting;          // of this side
+  Vishard7Mounting mounting;        // of this side
   std::string device = "sim";       // device implementation: "sim"
   double period_s = 0.001;          // control period (1 kHz)
   // "timer": cycles on the loop's own clock; "sensor": a cycle starts as each HAPTIC_<S>_SENSOR
@@ -82,10 +76,6 @@ struct HapticArmConfig {
   std::string SideUpper() const { return side == "left" ? "LEFT" : "RIGHT"; }
   int8_t SideIndex() const { return side == "left" ? 0 : 1; }
 };
-
-// Default mounting per DEVELOPING.md: N_L at (n_P, -d_P/2), N_R at (n_P, +d_P/2) in P, with
-// d_P = 0.5 m, n_P = 0.15 m, base height 0.95 m.
-MountingConfig DefaultMounting(const std::string& side);
 
 // Reads the whole file's sections (model, admittance, walls, sensor, timeouts, device, loop and
 // both `left` and `right` mountings, so CheckAllKeysUsed() on `root` passes afterwards) and returns

@@ -1,8 +1,8 @@
 // tp-haptic-arm --side left|right [--config FILE]: admittance control of one ViSHaRD7 arm at 1 kHz.
 #include <spdlog/spdlog.h>
 
+#include "common/config/config.hpp"
 #include "common/runtime/cli.hpp"
-#include "common/runtime/config.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/haptic_arm/node.hpp"
 

@@ -1,22 +1,16 @@
 # tp-master-sim: everything physical on the operator side (operator, ViSHaRD7 arms, wheel modules,
 # tracker) at 1 kHz.
-# Scenario files alone (also read by tp-report to draw the path).
-add_library(tp_scenario scenario.cpp)
-add_library(tp::scenario ALIAS tp_scenario)
-target_include_directories(tp_scenario PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_scenario PUBLIC tp::runtime tp::geometry Eigen3::Eigen)
-
 add_library(tp_master_sim walk.cpp operator_model.cpp tracker_sim.cpp master_sim.cpp)
 add_library(tp::master_sim ALIAS tp_master_sim)
 target_include_directories(tp_master_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_master_sim PUBLIC tp::scenario tp::runtime tp::geometry tp::dtrack tp::pose_config
-  tp::arm_sim tp::wheel_sim tp::haptic_arm tp::can tp::platform_math)
+target_link_libraries(tp_master_sim PUBLIC tp::scenario tp::runtime tp::geometry tp::dtrack tp::config
+  tp::model_config tp::arm_sim tp::wheel_sim tp::can tp::platform_math)
 
 add_executable(tp-master-sim main.cpp)
 target_link_libraries(tp-master-sim PRIVATE tp::master_sim)
 
 tp_add_gtest(master_sim_test
-  SOURCES test/scenario_test.cpp test/walk_test.cpp test/operator_model_test.cpp
+  SOURCES test/walk_test.cpp test/operator_model_test.cpp
           test/tracker_sim_test.cpp test/master_sim_test.cpp
   LIBS tp::master_sim tp::tracking)
 

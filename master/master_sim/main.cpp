@@ -5,10 +5,10 @@
 #include <cmath>
 #include <optional>
 
+#include "common/config/config.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
-#include "common/runtime/config.hpp"
-#include "common/tracking/udp.hpp"
+#include "common/runtime/udp.hpp"
 #include "master/master_sim/master_sim.hpp"
 
 int main(int argc, char** argv) {

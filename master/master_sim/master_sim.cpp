@@ -5,9 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/config/model_config.hpp"
 #include "common/geometry/geometry.hpp"
-#include "common/platform/platform_geometry.hpp"
-#include "master/haptic_arm/haptic_arm_config.hpp"
 
 namespace tp {
 namespace {
@@ -38,15 +37,18 @@ MasterSimConfig LoadMasterSimConfig(const ConfigNode& root, const Scenario& scen
   c.truth_rate_hz = root.Get("truth_rate_hz", c.truth_rate_hz, Range{1, 1000});
   c.command_timeout_s = root.Get("command_timeout_s", c.command_timeout_s, Range{0.001, 10});
 
-  // "" takes the built-in defaults of tp-haptic-arm (for tests without files).
+  // The arms' model and mounting from the haptic arm's file, read by the same loaders as
+  // tp-haptic-arm (the controller's own sections are its business). "" takes the built-in
+  // defaults (for tests without files).
   const std::string arm_file = root.Get<std::string>("haptic_arm_file", "haptic_arm.yaml");
   const ConfigNode arm_root = arm_file.empty()
                                   ? ConfigNode::Empty()
                                   : ConfigNode::LoadFile(ResolveConfigPath(root, arm_file));
+  const Vishard7Model model = LoadVishard7Model(arm_root.Child("model"));
   for (int s = 0; s < 2; ++s) {
-    const HapticArmConfig a = LoadHapticArmConfig(arm_root, s == 0 ? "left" : "right");
-    c.model[s] = a.model;
-    c.X_PN[s] = a.mounting.X_PN();
+    const std::string side = s == 0 ? "left" : "right";
+    c.model[s] = model;
+    c.X_PN[s] = LoadVishard7Mounting(arm_root.Child(side).Child("mounting"), side).X_PN();
   }
   c.arm_sim = LoadArmSimConfig(root.Child("arm_sim"));
   c.platform = LoadPlatformSimConfig(root.Child("platform"));

@@ -11,8 +11,8 @@
 
 #include <Eigen/Geometry>
 
-#include "common/runtime/config.hpp"
-#include "master/master_sim/scenario.hpp"
+#include "common/config/config.hpp"
+#include "common/scenario/scenario.hpp"
 #include "master/master_sim/walk.hpp"
 
 namespace tp {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "common/tracking/pose_config.hpp"
+#include "common/config/eigen_config.hpp"
 
 namespace tp {
 

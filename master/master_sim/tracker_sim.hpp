@@ -9,7 +9,7 @@
 
 #include <Eigen/Geometry>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "common/tracking/dtrack.hpp"
 
 namespace tp {

@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include "common/runtime/config.hpp"
-#include "master/master_sim/scenario.hpp"
+#include "common/config/config.hpp"
+#include "common/scenario/scenario.hpp"
 
 namespace tp {
 

@@ -1,7 +1,7 @@
 add_library(tp_platform platform_config.cpp platform_node.cpp)
 add_library(tp::platform ALIAS tp_platform)
 target_include_directories(tp_platform PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_platform PUBLIC tp::platform_math tp::can tp::runtime)
+target_link_libraries(tp_platform PUBLIC tp::model_config tp::platform_math tp::can tp::runtime)
 
 add_executable(tp-platform main.cpp)
 target_link_libraries(tp-platform PRIVATE tp::platform)

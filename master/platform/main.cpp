@@ -4,9 +4,9 @@
 #include <memory>
 
 #include "common/can/can_bus.hpp"
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
-#include "common/runtime/config.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/platform/platform_config.hpp"
 #include "master/platform/platform_node.hpp"

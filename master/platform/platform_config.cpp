@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common/can/wheel_protocol.hpp"
+#include "common/config/model_config.hpp"
 
 namespace tp {
 namespace {

@@ -2,10 +2,10 @@
 // Configuration of tp-platform (config/platform.yaml; keys documented there and in README.md).
 #include <string>
 
+#include "common/config/config.hpp"
 #include "common/platform/odometry.hpp"
 #include "common/platform/platform_cycle.hpp"
 #include "common/platform/platform_geometry.hpp"
-#include "common/runtime/config.hpp"
 
 namespace tp {
 

@@ -2,7 +2,7 @@
 add_library(tp_tracking tracking.cpp tracking_node.cpp)
 add_library(tp::tracking ALIAS tp_tracking)
 target_include_directories(tp_tracking PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_tracking PUBLIC tp::dtrack tp::pose_config tp::runtime tp::geometry)
+target_link_libraries(tp_tracking PUBLIC tp::dtrack tp::config tp::runtime tp::geometry)
 
 add_executable(tp-tracking main.cpp)
 target_link_libraries(tp-tracking PRIVATE tp::tracking)

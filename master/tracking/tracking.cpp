@@ -4,8 +4,8 @@
 #include <cmath>
 #include <set>
 
+#include "common/config/eigen_config.hpp"
 #include "common/geometry/geometry.hpp"
-#include "common/tracking/pose_config.hpp"
 
 namespace tp {
 namespace {

@@ -12,7 +12,7 @@
 
 #include <Eigen/Geometry>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/tracking/dtrack.hpp"
 #include "tp/tracking_bodies_t.hpp"

@@ -8,7 +8,7 @@
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
-#include "common/tracking/udp.hpp"
+#include "common/runtime/udp.hpp"
 #include "master/tracking/tracking.hpp"
 
 namespace tp {

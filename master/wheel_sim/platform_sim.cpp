@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/config/model_config.hpp"
 #include "common/geometry/geometry.hpp"
 #include "common/platform/wheel_kinematics.hpp"
 

@@ -13,8 +13,8 @@
 
 #include "common/can/can_frame.hpp"
 #include "common/can/wheel_protocol.hpp"
+#include "common/config/config.hpp"
 #include "common/platform/platform_geometry.hpp"
-#include "common/runtime/config.hpp"
 
 namespace tp {
 

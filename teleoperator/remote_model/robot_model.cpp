@@ -1,6 +1,5 @@
 #include "teleoperator/remote_model/robot_model.hpp"
 
-#include <filesystem>
 
 namespace tp::remote {
 namespace {
@@ -143,13 +142,6 @@ RemoteRobotModel LoadRemoteRobotModelFile(const std::string& path) {
   RemoteRobotModel m = LoadRemoteRobotModel(root);
   root.CheckAllKeysUsed();
   return m;
-}
-
-std::string ResolveConfigPath(const ConfigNode& node, const std::string& path) {
-  const std::filesystem::path p(path);
-  if (p.is_absolute()) return path;
-  const std::filesystem::path dir = std::filesystem::path(node.file()).parent_path();
-  return (dir / p).lexically_normal().string();
 }
 
 }  // namespace tp::remote

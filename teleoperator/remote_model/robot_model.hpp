@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "teleoperator/remote_model/arm_kinematics.hpp"
 #include "teleoperator/remote_model/motion_limits.hpp"
 
@@ -64,8 +64,5 @@ struct RemoteRobotModel {
 RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node);
 // Loads a robot file and rejects unknown keys.
 RemoteRobotModel LoadRemoteRobotModelFile(const std::string& path);
-
-// `path` as given, or relative to the directory of the file `node` was loaded from.
-std::string ResolveConfigPath(const ConfigNode& node, const std::string& path);
 
 }  // namespace tp::remote

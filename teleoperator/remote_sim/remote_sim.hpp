@@ -31,7 +31,7 @@
 
 #include <Eigen/Geometry>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 #include "teleoperator/remote_sim/scene.hpp"
 

@@ -9,7 +9,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 
 namespace tp::remote {

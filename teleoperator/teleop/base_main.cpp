@@ -3,9 +3,9 @@
 
 #include <memory>
 
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
-#include "common/runtime/config.hpp"
 #include "teleoperator/teleop/teleop.hpp"
 
 int main(int argc, char** argv) {

@@ -28,7 +28,7 @@ SiteOffset LoadSite(const ConfigNode& root) {
 remote::RemoteRobotModel LoadRobot(const ConfigNode& root) {
   if (!root.Has("robot_file")) return remote::RemoteRobotModel();
   return remote::LoadRemoteRobotModelFile(
-      remote::ResolveConfigPath(root, root.Require<std::string>("robot_file")));
+      ResolveConfigPath(root, root.Require<std::string>("robot_file")));
 }
 
 // Planar pose (x, y, psi) of W'-frame quantities from a W-frame pose through the site offset.

@@ -36,8 +36,8 @@
 
 #include <Eigen/Geometry>
 
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
-#include "common/runtime/config.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"

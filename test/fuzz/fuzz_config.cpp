@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 65536) return 0;

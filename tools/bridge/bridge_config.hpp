@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 
 namespace tp::bridge {
 

@@ -71,12 +71,12 @@ HeadViewConfig LoadHeadViewConfig(const ConfigNode& root) {
   // The remote world and robot as tp-remote-sim loads them, the head mapped as tp-teleop-arm maps
   // the hands (their files are read for these keys only).
   const std::string sim_file =
-      remote::ResolveConfigPath(root, root.Get<std::string>("remote_sim_config", "remote_sim.yaml"));
+      ResolveConfigPath(root, root.Get<std::string>("remote_sim_config", "remote_sim.yaml"));
   const ConfigNode sim = ConfigNode::LoadFile(sim_file);
-  c.scene_file = remote::ResolveConfigPath(sim, sim.Require<std::string>("scene_file"));
-  c.robot_file = remote::ResolveConfigPath(sim, sim.Require<std::string>("robot_file"));
+  c.scene_file = ResolveConfigPath(sim, sim.Require<std::string>("scene_file"));
+  c.robot_file = ResolveConfigPath(sim, sim.Require<std::string>("robot_file"));
   const std::string teleop_file =
-      remote::ResolveConfigPath(root, root.Get<std::string>("teleop_config", "teleop_arm.yaml"));
+      ResolveConfigPath(root, root.Get<std::string>("teleop_config", "teleop_arm.yaml"));
   const ConfigNode teleop = ConfigNode::LoadFile(teleop_file);
   if (teleop.Has("site_offset")) {
     const ConfigNode s = teleop.Child("site_offset");

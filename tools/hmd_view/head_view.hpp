@@ -17,7 +17,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 #include "teleoperator/remote_sim/scene.hpp"
 #include "tools/hmd_view/gl_renderer.hpp"

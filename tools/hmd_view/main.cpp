@@ -11,7 +11,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "tools/hmd_view/hmd_view_node.hpp"
 #include "tools/log/log_io.hpp"
 #include "tools/hmd_view/session_video.hpp"

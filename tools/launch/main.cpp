@@ -1,8 +1,8 @@
 // tp-launch STACK.yaml [--group master|teleoperator] [--var NAME=VALUE ...]
 #include <spdlog/spdlog.h>
 
+#include "common/config/config.hpp"
 #include "common/runtime/cli.hpp"
-#include "common/runtime/config.hpp"
 #include "tools/launch/launcher.hpp"
 
 int main(int argc, char** argv) {

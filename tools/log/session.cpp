@@ -13,7 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "tools/launch/launcher.hpp"
+#include "common/config/stack.hpp"
 
 namespace tp::log {
 

@@ -3,7 +3,7 @@ add_library(tp_report
   json.cpp session.cpp metrics.cpp scenario.cpp report.cpp html.cpp draw.cpp pictures.cpp live.cpp)
 add_library(tp::report ALIAS tp_report)
 target_include_directories(tp_report PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_report PUBLIC tp::runtime tp::kinematics tp::scenario Eigen3::Eigen yaml-cpp
+target_link_libraries(tp_report PUBLIC tp::runtime tp::model_config tp::scenario Eigen3::Eigen yaml-cpp
   opencv_core opencv_imgproc opencv_imgcodecs opencv_highgui)
 
 add_executable(tp-report main.cpp)

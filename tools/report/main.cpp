@@ -11,9 +11,9 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
-#include "common/runtime/config.hpp"
 #include "tools/hmd_view/session_video.hpp"
 #include "tools/report/html.hpp"
 #include "tools/report/live.hpp"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "tools/report/json.hpp"
 #include "tools/report/metrics.hpp"
 #include "tools/report/scenario.hpp"

@@ -6,7 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "master/master_sim/scenario.hpp"
+#include "common/scenario/scenario.hpp"
 
 namespace tp::report {
 

@@ -396,46 +396,5 @@ TEST(Vishard7, HomeConfigurationPutsTheHandleOnTheOptimalCircleStraightAhead) {
   EXPECT_NEAR(q[5], M_PI / 2, 1e-12);  // wrist in the middle of its yaw range
 }
 
-TEST(Vishard7Config, DefaultsAreTheTablesAndKeysOverrideThem) {
-  const Vishard7Model d = LoadVishard7Model(ConfigNode::Empty());
-  EXPECT_EQ(d.l2, 0.35);
-  EXPECT_EQ(d.l4v, 0.3411);
-  EXPECT_NEAR(d.qd_max[0] * d.MetresPerRadian(), 0.895, 1e-3);  // 5370 rpm x 10 mm
-  EXPECT_EQ(d.force_vertical_max, 533.0);
-  const ConfigNode n = ConfigNode::LoadString(R"(
-l2_m: 0.30
-joints:
-  q1: {min_m: -0.2, max_m: 0.25}
-  q3: {v_max_rad_s: 3.0}
-workspace: {r_max_m: 0.55}
-peak: {force_horizontal_N: 100}
-)", "test.yaml");
-  const Vishard7Model m = LoadVishard7Model(n);
-  n.CheckAllKeysUsed();
-  EXPECT_EQ(m.l2, 0.30);
-  EXPECT_NEAR(m.q_min[0] * m.MetresPerRadian(), -0.2, 1e-12);
-  EXPECT_NEAR(m.q_max[0] * m.MetresPerRadian(), 0.25, 1e-12);
-  EXPECT_EQ(m.qd_max[2], 3.0);
-  EXPECT_EQ(m.r_max, 0.55);
-  EXPECT_EQ(m.force_horizontal_max, 100.0);
-}
-
-TEST(Vishard7Config, InconsistentLimitsAreRejectedNamingTheKey) {
-  auto load = [](const std::string& text) {
-    return LoadVishard7Model(ConfigNode::LoadString(text, "arm.yaml"));
-  };
-  EXPECT_THROW(load("joints: {q3: {max_deg: 10}}"), ConfigError);
-  EXPECT_THROW(load("joints: {q6: {min_deg: -10}}"), ConfigError);
-  EXPECT_THROW(load("joints: {q2: {min_deg: 50, max_deg: 40}}"), ConfigError);
-  EXPECT_THROW(load("workspace: {r_min_m: 0.6, r_max_m: 0.5}"), ConfigError);
-  EXPECT_THROW(load("l2_m: -1"), ConfigError);
-  try {
-    load("joints: {q3: {max_deg: 10}}");
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("q3"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("arm.yaml"), std::string::npos) << e.what();
-  }
-}
-
 }  // namespace
 }  // namespace tp

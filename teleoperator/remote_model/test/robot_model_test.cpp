@@ -60,11 +60,5 @@ TEST(LoadRemoteRobotModel, RejectsInconsistentValuesNamingTheKey) {
   EXPECT_THROW(LoadRemoteRobotModel(ConfigNode::LoadString("arm: {elbow: sideways}")), ConfigError);
 }
 
-TEST(ResolveConfigPath, IsRelativeToTheFileThatNamesIt) {
-  const ConfigNode n = ConfigNode::LoadString("{}", "/etc/tp/remote_sim.yaml");
-  EXPECT_EQ(ResolveConfigPath(n, "scenes/room.yaml"), "/etc/tp/scenes/room.yaml");
-  EXPECT_EQ(ResolveConfigPath(n, "/abs/x.yaml"), "/abs/x.yaml");
-}
-
 }  // namespace
 }  // namespace tp::remote

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "teleoperator/remote_sim/scene.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
 

@@ -8,7 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 #include "tools/hmd_view/test/view_test_util.hpp"
 
 namespace tp::hmd {

@@ -1,4 +1,4 @@
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -183,6 +183,19 @@ std::string ResolveNamedFile(const std::string& name_or_path, const std::string&
   for (const auto& n : stems) names += (names.empty() ? "" : ", ") + n;
   throw ConfigError("'" + name_or_path + "': no " + file.string() + " (names in " + dir.string() +
                     ": " + (names.empty() ? "none" : names) + "; or give a path)");
+}
+
+std::string ResolveConfigPath(const ConfigNode& node, const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  if (p.is_absolute()) return path;
+  const fs::path origin(node.file());
+  std::error_code ec;
+  if (origin.is_absolute() || fs::is_regular_file(origin, ec))
+    return (origin.parent_path() / p).lexically_normal().string();
+  if (const char* root = std::getenv("TP_ROOT"); root && *root)
+    return (fs::path(root) / "config" / p).lexically_normal().string();
+  return path;
 }
 
 }  // namespace tp

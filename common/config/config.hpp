@@ -88,6 +88,12 @@ class ConfigNode {
 // naming the argument, the file looked for and the fix when it does not exist.
 std::string ResolveNamedFile(const std::string& name_or_path, const std::string& folder);
 
+// A file named inside a config file (`robot_file: robot.yaml`): an absolute `path` as given;
+// otherwise relative to the folder of the file `node` was read from (when that origin is an
+// absolute path or an existing file), else relative to $TP_ROOT/config, else as given. Normalised
+// lexically; the file is not required to exist.
+std::string ResolveConfigPath(const ConfigNode& node, const std::string& path);
+
 }  // namespace tp
 
-#include "common/runtime/config_impl.hpp"
+#include "common/config/config_impl.hpp"

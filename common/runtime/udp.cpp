@@ -1,4 +1,4 @@
-#include "common/tracking/udp.hpp"
+#include "common/runtime/udp.hpp"
 
 #include <arpa/inet.h>
 #include <errno.h>

@@ -1,4 +1,4 @@
-#include "common/tracking/pose_config.hpp"
+#include "common/config/eigen_config.hpp"
 
 #include <cmath>
 

@@ -24,7 +24,7 @@
 
 #include <Eigen/Core>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 
 namespace tp {
 

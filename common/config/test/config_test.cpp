@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "common/runtime/config.hpp"
+#include "common/config/config.hpp"
 
 namespace tp {
 namespace {

@@ -1,5 +1,5 @@
 #pragma once
-// Minimal UDP sockets for DTrack datagrams: a non-blocking receiver (unicast or multicast) and a
+// Minimal UDP sockets (the DTrack datagrams): a non-blocking receiver (unicast or multicast) and a
 // sender. Set-up errors throw std::runtime_error naming the address and the fix; Receive/Send never
 // throw and never allocate.
 #include <cstddef>

@@ -1,4 +1,4 @@
-#include "master/master_sim/scenario.hpp"
+#include "common/scenario/scenario.hpp"
 
 #include <cmath>
 #include <sstream>
