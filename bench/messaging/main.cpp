@@ -31,6 +31,7 @@
 #include "bench/loop/report.hpp"
 #include "bench/messaging/latency.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"

@@ -1,5 +1,6 @@
 #pragma once
 // The message bus: a small interface over LCM with a real (udpm) and an in-memory implementation.
+// Knows no channel of the application.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -37,25 +38,8 @@ class Bus {
 // The default LCM URL: $TP_LCM_URL if set, else udpm://239.255.76.67:7667?ttl=0.
 std::string DefaultLcmUrl();
 
-// Opens a real LCM bus on `url`. The URL is LCM's with one option of ours: `lanes=1`
-// (udpm://ADDRESS:PORT?ttl=0&lanes=1) carries each channel of LaneChannels() on a multicast port
-// of its own (PORT + 1000 * (i + 1)) and the rest on PORT, so a process only receives the
-// high-rate streams it subscribes to. Every process of a stack must agree on it; upstream lcm-spy
-// and lcm-logger on PORT then see only the channels that are not on lanes (tp-spy and tp-log see
-// all). A lane is received without LCM's receive thread: the bus reads the lane's multicast
-// socket itself, on the thread that calls Handle(), and parses LCM's datagrams (short and
-// fragmented; publishing goes through LCM). Throws std::invalid_argument naming the URL when the
-// option is malformed. When self_test is true, checks that a message published on the
-// bus comes back (multicast loopback works) and throws std::runtime_error with one line that names
-// the URL and the commands that fix it when it does not.
-std::unique_ptr<Bus> MakeLcmBus(const std::string& url, bool self_test = true);
-
-// The channels that travel on lanes of their own with lanes=1, in port order.
-const std::vector<std::string>& LaneChannels();
-
-// For a lanes=1 URL, each lane's channel and the plain LCM URL of its port, in port order (what an
-// upstream LCM client opens to hear that channel); empty without lanes. Throws like MakeLcmBus.
-std::vector<std::pair<std::string, std::string>> LaneUrls(const std::string& url);
+// The LCM buses: lcm_bus.hpp (one URL), lanes.hpp (the lanes=1 option, MakeLcmBus with a lane
+// list); channels.hpp opens the application's (MakeLcmBus(url) with channels::Lanes()).
 
 // In-memory bus for tests: Publish() queues, Handle() delivers queued messages in order to every
 // matching subscriber. Thread-safe. Several MemoryBus handles may share one Medium to emulate

@@ -5,34 +5,13 @@
 #include <string>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/estop.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "tp/heartbeat_t.hpp"
 
 namespace tp {
-
-// Channel names (the contract, see ARCHITECTURE.md).
-namespace channels {
-inline constexpr const char* kHeartbeat = "TP_HEARTBEAT";
-inline constexpr const char* kPlatformState = "PLATFORM_STATE";
-inline constexpr const char* kPlatformTarget = "PLATFORM_TARGET";
-inline constexpr const char* kTrackingOperator = "TRACKING_OPERATOR";
-inline constexpr const char* kTrackingPlatform = "TRACKING_PLATFORM";
-inline constexpr const char* kTrackingBodies = "TRACKING_BODIES";
-inline constexpr const char* kCanTx = "CAN_PLATFORM_TX";
-inline constexpr const char* kCanRx = "CAN_PLATFORM_RX";
-inline constexpr const char* kRemoteState = "REMOTE_STATE";
-inline constexpr const char* kRemoteBaseCommand = "REMOTE_BASE_COMMAND";
-// side: "LEFT" or "RIGHT"
-inline std::string HapticSensor(const std::string& side) { return "HAPTIC_" + side + "_SENSOR"; }
-inline std::string HapticCommand(const std::string& side) { return "HAPTIC_" + side + "_COMMAND"; }
-inline std::string HapticState(const std::string& side) { return "HAPTIC_" + side + "_STATE"; }
-inline std::string RemoteWrench(const std::string& side) { return "REMOTE_" + side + "_WRENCH"; }
-inline std::string RemoteArmCommand(const std::string& side) {
-  return "REMOTE_" + side + "_ARM_COMMAND";
-}
-}  // namespace channels
 
 // Publishes TP_HEARTBEAT at a fixed rate from inside the loop.
 class HeartbeatPublisher {

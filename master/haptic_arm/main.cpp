@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/config/config.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/haptic_arm/node.hpp"

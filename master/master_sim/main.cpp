@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common/config/config.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/udp.hpp"

@@ -6,6 +6,7 @@
 #include "common/can/can_bus.hpp"
 #include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/platform/platform_config.hpp"

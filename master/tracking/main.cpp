@@ -3,6 +3,7 @@
 
 #include <optional>
 
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "master/tracking/tracking_node.hpp"

@@ -1,6 +1,7 @@
 // tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
 #include <spdlog/spdlog.h>
 
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"

@@ -5,6 +5,7 @@
 
 #include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "teleoperator/teleop/teleop.hpp"
 

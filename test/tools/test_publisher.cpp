@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"

@@ -2,6 +2,7 @@
 // over UDP unicast (for links that do not carry multicast). See docs/two_sites.md.
 #include <spdlog/spdlog.h>
 
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "tools/bridge/bridge_node.hpp"
 

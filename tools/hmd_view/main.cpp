@@ -8,13 +8,14 @@
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
-#include "common/config/config.hpp"
 #include "tools/hmd_view/hmd_view_node.hpp"
-#include "tools/log/log_io.hpp"
 #include "tools/hmd_view/session_video.hpp"
+#include "tools/log/log_io.hpp"
 #include "tools/report/live.hpp"
 
 int main(int argc, char** argv) {

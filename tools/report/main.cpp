@@ -13,6 +13,7 @@
 
 #include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "tools/hmd_view/session_video.hpp"
 #include "tools/report/html.hpp"

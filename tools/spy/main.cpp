@@ -17,6 +17,7 @@
 #include "common/lcmreflect/schema.hpp"
 #include "common/lcmreflect/stream.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"

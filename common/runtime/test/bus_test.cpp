@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
+#include "common/runtime/lanes.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/messages.hpp"
 #include "tp/estop_t.hpp"
@@ -267,7 +269,7 @@ TEST(LcmBus, OneHandleDispatchesABoundedBatchAndTheNextCallsTheRest) {
 
 // The port of `channel`'s lane for base port `base_port` (PORT + 1000 * (i + 1)).
 int LanePort(int base_port, const std::string& channel) {
-  const auto& lanes = LaneChannels();
+  const auto& lanes = channels::Lanes();
   return base_port + 1000 * static_cast<int>(std::find(lanes.begin(), lanes.end(), channel) - lanes.begin() + 1);
 }
 
@@ -275,11 +277,11 @@ int LanePort(int base_port, const std::string& channel) {
 TEST(LcmBus, LaneUrlsNameEachLaneChannelWithItsPlainUrl) {
   EXPECT_TRUE(LaneUrls("udpm://239.255.76.67:7713?ttl=0").empty());
   const auto urls = LaneUrls("udpm://239.255.76.67:7713?ttl=0&lanes=1");
-  ASSERT_EQ(urls.size(), LaneChannels().size());
+  ASSERT_EQ(urls.size(), channels::Lanes().size());
   for (size_t i = 0; i < urls.size(); ++i) {
-    EXPECT_EQ(urls[i].first, LaneChannels()[i]);
+    EXPECT_EQ(urls[i].first, channels::Lanes()[i]);
     EXPECT_EQ(urls[i].second, "udpm://239.255.76.67:" +
-                                  std::to_string(LanePort(7713, LaneChannels()[i])) + "?ttl=0");
+                                  std::to_string(LanePort(7713, channels::Lanes()[i])) + "?ttl=0");
   }
   EXPECT_THROW(LaneUrls("udpm://239.255.76.67:65000?ttl=0&lanes=1"), std::invalid_argument);
 }
@@ -288,7 +290,7 @@ TEST(LcmBus, LaneUrlsNameEachLaneChannelWithItsPlainUrl) {
 // plain LCM buses opened on those ports (what any other LCM program would see).
 TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
   const std::string base = "udpm://239.255.76.67:7713?ttl=0";
-  const auto& lanes = LaneChannels();
+  const auto& lanes = channels::Lanes();
   ASSERT_NE(std::find(lanes.begin(), lanes.end(), "HAPTIC_LEFT_SENSOR"), lanes.end());
   const std::string lane_url = "udpm://239.255.76.67:" + std::to_string(LanePort(7713, "HAPTIC_LEFT_SENSOR")) +
                                "?ttl=0";
@@ -327,6 +329,39 @@ TEST(LcmBus, LanesCarryEachHighRateChannelOnItsOwnPort) {
   EXPECT_EQ(base_heard_lane.load(), 0) << "a lane channel reached the base port";
   EXPECT_GE(laned_literal.load(), 20);
   EXPECT_GE(laned_all.load(), 40) << "a pattern must hear the base port and the lanes it matches";
+}
+
+// The transport knows no channel of the application: the lanes are the list its caller gives.
+TEST(LcmBus, LanesAreTheChannelsTheCallerGives) {
+  const std::string base = "udpm://239.255.76.67:7710?ttl=0";
+  const std::vector<std::string> lanes{"TP_TEST_LANE_A", "TP_TEST_LANE_B"};
+  const auto urls = LaneUrls(base + "&lanes=1", lanes);
+  ASSERT_EQ(urls.size(), 2u);
+  EXPECT_EQ(urls[1].first, "TP_TEST_LANE_B");
+  EXPECT_EQ(urls[1].second, "udpm://239.255.76.67:9710?ttl=0");
+  auto laned = MakeLcmBus(base + "&lanes=1", lanes);
+  auto plain_base = MakeLcmBus(base, std::vector<std::string>{});
+  auto plain_lane = MakeLcmBus(urls[1].second, std::vector<std::string>{});
+  std::atomic<int> base_heard_b{0}, base_heard_app{0}, lane_heard_b{0};
+  plain_base->Subscribe(".*", [&](const std::string& c, const void*, int, double) {
+    if (c == "TP_TEST_LANE_B") ++base_heard_b;
+    if (c == "HAPTIC_LEFT_SENSOR") ++base_heard_app;  // an application lane, not one of this list
+  });
+  plain_lane->Subscribe("TP_TEST_LANE_B", [&](const std::string&, const void*, int, double) {
+    ++lane_heard_b;
+  });
+  BusThread t1(*plain_base), t2(*plain_lane);
+  const uint8_t bytes[4] = {1, 2, 3, 4};
+  const double deadline = MonotonicSeconds() + 5.0;
+  while ((lane_heard_b < 20 || base_heard_app < 20) && MonotonicSeconds() < deadline) {
+    laned->Publish("TP_TEST_LANE_B", bytes, sizeof(bytes));
+    laned->Publish("HAPTIC_LEFT_SENSOR", bytes, sizeof(bytes));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_GE(lane_heard_b.load(), 20);
+  EXPECT_GE(base_heard_app.load(), 20);
+  EXPECT_EQ(base_heard_b.load(), 0) << "a lane of the given list reached the base port";
 }
 
 TEST(LcmBus, RefusesAMalformedLanesOption) {
