@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "common/runtime/loop.hpp"
+
 namespace tp::bench {
 
 Summary Summarize(std::vector<double> v) {
@@ -15,11 +17,9 @@ Summary Summarize(std::vector<double> v) {
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
-  auto at = [&](double p) {
-    const double rank = std::ceil(p * static_cast<double>(n));
-    const size_t k = rank < 1 ? 0 : std::min(n - 1, static_cast<size_t>(rank) - 1);
-    return v[k];
-  };
+  std::vector<double> scratch(n);
+  // The percentile rule of the loops' own statistics (common/runtime/loop.hpp).
+  auto at = [&](double p) { return Percentile(v.data(), n, p, scratch.data()); };
   double sum = 0;
   for (double x : v) sum += x;
   s.count = static_cast<int64_t>(n);

@@ -7,7 +7,8 @@
 
 namespace tp::bench {
 
-// Order statistics of a sample set, nearest-rank percentiles (p_k = sorted[ceil(k n) - 1]).
+// Order statistics of a sample set; percentiles by the rule of tp::Percentile (loop.hpp):
+// nearest rank, p_k = sorted[ceil(k n) - 1].
 struct Summary {
   int64_t count = 0;
   double min = 0, mean = 0, p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0;

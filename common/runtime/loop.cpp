@@ -102,13 +102,24 @@ bool TryEnableRealtime(int priority, bool lock_memory) {
   return ok && priority > 0;
 }
 
+namespace {
+
+// The one percentile rule of every figure (loop stats, heartbeats, benchmarks): nearest rank,
+// the smallest value with at least p n values at or below it, sorted[ceil(p n) - 1] (p = 0: the
+// minimum). Reorders v[0, n); n > 0.
+double PercentileInPlace(double* v, size_t n, double p) {
+  const size_t k = std::min(n - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(n))) -
+                                       (p > 0 ? 1 : 0));
+  std::nth_element(v, v + k, v + n);
+  return v[k];
+}
+
+}  // namespace
+
 double Percentile(const double* values, size_t n, double p, double* scratch) {
   if (n == 0) return 0.0;
   std::copy(values, values + n, scratch);
-  const size_t k = std::min(n - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(n))) -
-                                       (p > 0 ? 1 : 0));
-  std::nth_element(scratch, scratch + k, scratch + n);
-  return scratch[k];
+  return PercentileInPlace(scratch, n, p);
 }
 
 void LoopTrigger::Notify() {
@@ -209,14 +220,9 @@ LoopStats PeriodicLoop::Stats() const {
     double tmp_max = 0;
     for (size_t i = 0; i < n; ++i) tmp_max = std::max(tmp_max, scratch[i]);
     s.jitter_max_s = tmp_max;
-    std::nth_element(scratch, scratch + n / 2, scratch + n);
-    s.jitter_p50_s = scratch[n / 2];
-    const size_t k99 = std::min(n - 1, static_cast<size_t>(0.99 * n));
-    std::nth_element(scratch, scratch + k99, scratch + n);
-    s.jitter_p99_s = scratch[k99];
-    const size_t k999 = std::min(n - 1, static_cast<size_t>(0.999 * n));
-    std::nth_element(scratch, scratch + k999, scratch + n);
-    s.jitter_p999_s = scratch[k999];
+    s.jitter_p50_s = PercentileInPlace(scratch, n, 0.50);
+    s.jitter_p99_s = PercentileInPlace(scratch, n, 0.99);
+    s.jitter_p999_s = PercentileInPlace(scratch, n, 0.999);
   }
   s.compute_p50_s = Percentile(computes_.data(), n, 0.50, scratch);
   s.compute_max_s = *std::max_element(computes_.begin(), computes_.begin() + n);

@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include <gtest/gtest.h>
+
+#include "common/runtime/loop.hpp"
 
 namespace tp::bench {
 namespace {
@@ -28,6 +31,23 @@ TEST(Summarize, TakesTheLargestValueForTailPercentilesOfSmallSets) {
   EXPECT_EQ(s.p50, 2.0);   // ceil(1.5) = 2nd
   EXPECT_EQ(s.p99, 3.0);
   EXPECT_EQ(s.p999, 3.0);
+}
+
+// One percentile rule for every figure: the benchmarks' summaries and the loops' own statistics
+// (heartbeats) agree sample for sample.
+TEST(Summarize, UsesThePercentileRuleOfTheLoops) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int n = 1; n <= 60; ++n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = u(rng);
+    std::vector<double> scratch(n);
+    const Summary s = Summarize(v);
+    EXPECT_EQ(s.p50, Percentile(v.data(), v.size(), 0.50, scratch.data())) << n;
+    EXPECT_EQ(s.p90, Percentile(v.data(), v.size(), 0.90, scratch.data())) << n;
+    EXPECT_EQ(s.p99, Percentile(v.data(), v.size(), 0.99, scratch.data())) << n;
+    EXPECT_EQ(s.p999, Percentile(v.data(), v.size(), 0.999, scratch.data())) << n;
+  }
 }
 
 TEST(Summarize, IsAllZerosForNoSamples) {
