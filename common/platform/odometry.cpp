@@ -1,6 +1,7 @@
 #include "common/platform/odometry.hpp"
 
 #include <cmath>
+#include <Eigen/Geometry>
 
 #include "common/geometry/geometry.hpp"
 
@@ -19,16 +20,17 @@ bool PoseEstimator::Predict(const WheelArray& angle, const WheelArray& speed,
                             const WheelArray& weight, double dt) {
   const bool ok = PlatformVelocityFromWheels(g_, angle, speed, weight, &v_P_, &residual_);
   const double psi_mid = psi_ + 0.5 * v_P_.z() * dt;
-  const double c = std::cos(psi_mid), s = std::sin(psi_mid);
-  x_ += (c * v_P_.x() - s * v_P_.y()) * dt;
-  y_ += (s * v_P_.x() + c * v_P_.y()) * dt;
+  const Eigen::Vector2d v_W = Eigen::Rotation2Dd(psi_mid) * v_P_.head<2>();
+  x_ += v_W.x() * dt;
+  y_ += v_W.y() * dt;
   psi_ = WrapAngle(psi_ + v_P_.z() * dt);
   return ok;
 }
 
 Eigen::Vector3d PoseEstimator::v_W() const {
-  const double c = std::cos(psi_), s = std::sin(psi_);
-  return {c * v_P_.x() - s * v_P_.y(), s * v_P_.x() + c * v_P_.y(), v_P_.z()};
+  Eigen::Vector3d v;
+  v << Eigen::Rotation2Dd(psi_) * v_P_.head<2>(), v_P_.z();
+  return v;
 }
 
 void PoseEstimator::FuseTracking(double x, double y, double psi, double age_s, double dt) {

@@ -2,17 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <Eigen/Geometry>
 
 #include "common/geometry/geometry.hpp"
 #include "tp/platform_target_t.hpp"
 
 namespace tp {
 namespace {
-
-Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double a) {
-  const double c = std::cos(a), s = std::sin(a);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
-}
 
 // Unit normal of the base line pointing from the platform towards the hands.
 Eigen::Vector2d BaseNormal(const ArmMounting& m) {
@@ -74,7 +70,7 @@ OptimalPose OptimalRelativePose(const Eigen::Vector2d& p_PL, const Eigen::Vector
   // from the fixed mounting offset X_PNb.
   const double psi_Nb = std::atan2(n.y(), n.x());
   const double psi = WrapAngle(psi_Nb - theta_Nb);
-  const Eigen::Vector2d p = x_M - n_base * n - Rotate(p_PNb, psi);
+  const Eigen::Vector2d p = x_M - n_base * n - Eigen::Rotation2Dd(psi) * p_PNb;
   out.x = p.x();
   out.y = p.y();
   out.psi = psi;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <Eigen/Geometry>
 
 #include "common/config/model_config.hpp"
 #include "common/geometry/geometry.hpp"
@@ -116,8 +117,7 @@ void PlatformSim::Step(double dt, std::vector<CanFrame>* status_out) {
   Eigen::Vector3d v_P;
   PlatformVelocityFromWheels(c_.geometry, angle, speed, {1, 1, 1, 1}, &v_P);
   const double psi_mid = psi_ + 0.5 * v_P.z() * dt;
-  const double c = std::cos(psi_mid), s = std::sin(psi_mid);
-  v_W_ = Eigen::Vector3d(c * v_P.x() - s * v_P.y(), s * v_P.x() + c * v_P.y(), v_P.z());
+  v_W_ << Eigen::Rotation2Dd(psi_mid) * v_P.head<2>(), v_P.z();
   x_ += v_W_.x() * dt;
   y_ += v_W_.y() * dt;
   psi_ = WrapAngle(psi_ + v_P.z() * dt);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include "common/geometry/geometry.hpp"
 #include "teleoperator/remote_model/motion_limits.hpp"
@@ -33,8 +34,9 @@ remote::RemoteRobotModel LoadRobot(const ConfigNode& root) {
 
 // Planar pose (x, y, psi) of W'-frame quantities from a W-frame pose through the site offset.
 Eigen::Vector3d MapPlanar(const SiteOffset& s, double x, double y, double psi) {
-  const double c = std::cos(s.psi), sn = std::sin(s.psi);
-  return Eigen::Vector3d(s.x + c * x - sn * y, s.y + sn * x + c * y, WrapAngle(psi + s.psi));
+  const Eigen::Vector2d p =
+      Eigen::Vector2d(s.x, s.y) + Eigen::Rotation2Dd(s.psi) * Eigen::Vector2d(x, y);
+  return Eigen::Vector3d(p.x(), p.y(), WrapAngle(psi + s.psi));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include <opencv2/imgproc.hpp>
+#include <Eigen/Geometry>
 
 namespace tp::report {
 
@@ -89,11 +90,6 @@ cv::Point2d Px(const RoomView& v, const Eigen::Vector2d& p) {
   return cv::Point2d(q.x, q.y);
 }
 
-Eigen::Vector2d Rotate(double psi, const Eigen::Vector2d& p) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  return Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
-}
-
 // A rectangle of length x width centred on (x, y), heading psi, with an arrow along its x axis.
 void Footprint(cv::Mat& img, const RoomView& v, double x, double y, double psi, double length,
                double width, const cv::Scalar& colour, int thickness, bool dashed) {
@@ -101,10 +97,10 @@ void Footprint(cv::Mat& img, const RoomView& v, double x, double y, double psi, 
   std::vector<cv::Point2d> corners;
   for (const auto& k : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
                         Eigen::Vector2d(1, -1)}) {
-    corners.push_back(Px(v, c + Rotate(psi, Eigen::Vector2d(k.x() * length / 2, k.y() * width / 2))));
+    corners.push_back(Px(v, c + Eigen::Rotation2Dd(psi) * Eigen::Vector2d(k.x() * length / 2, k.y() * width / 2)));
   }
   Polyline(img, corners, colour, thickness, dashed, true);
-  const cv::Point2d a = Px(v, c), b = Px(v, c + Rotate(psi, Eigen::Vector2d(length * 0.35, 0)));
+  const cv::Point2d a = Px(v, c), b = Px(v, c + Eigen::Rotation2Dd(psi) * Eigen::Vector2d(length * 0.35, 0));
   if (dashed) {
     DashedPolyline(img, {a, b}, colour, thickness);
   } else {
@@ -205,13 +201,13 @@ void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const Scene
     for (int arm : {kLeft, kRight}) {
       if (!s.handle[arm]) continue;
       const cv::Scalar& col = arm == kLeft ? color::kLeft : color::kRight;
-      const Eigen::Vector2d p_WN = p_WP + Rotate(P.psi, s.handle[arm]->p_PN_P.head<2>());
+      const Eigen::Vector2d p_WN = p_WP + Eigen::Rotation2Dd(P.psi) * s.handle[arm]->p_PN_P.head<2>();
       // Half annulus r_min..r_max towards +x_N (the operator), and the r_opt arc.
       auto arc = [&](double r) {
         std::vector<cv::Point2d> pts;
         for (int k = 0; k <= 36; ++k) {
           const double th = -M_PI / 2 + M_PI * k / 36;
-          pts.push_back(Px(v, p_WN + Rotate(P.psi, r * Eigen::Vector2d(std::cos(th), std::sin(th)))));
+          pts.push_back(Px(v, p_WN + Eigen::Rotation2Dd(P.psi) * (r * Eigen::Vector2d(std::cos(th), std::sin(th)))));
         }
         return pts;
       };
@@ -246,7 +242,7 @@ void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const Scene
       std::vector<cv::Point> corners;
       for (const auto& k : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
                             Eigen::Vector2d(1, -1)}) {
-        const cv::Point2d q = Px(v, box->p.head<2>() + Rotate(box->yaw, 0.15 * k));
+        const cv::Point2d q = Px(v, box->p.head<2>() + Eigen::Rotation2Dd(box->yaw) * (0.15 * k));
         corners.emplace_back(cvRound(q.x), cvRound(q.y));
       }
       cv::fillConvexPoly(img, corners, color::kBox, cv::LINE_AA);
@@ -259,7 +255,7 @@ void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const Scene
   if (s.torso) {
     const Eigen::Vector2d p = s.torso->p_WT.head<2>();
     cv::circle(img, Px(v, p), v.Pixels(0.18), color::kOperator, 2, cv::LINE_AA);
-    const cv::Point2d a = Px(v, p), b = Px(v, p + Rotate(s.torso->yaw, Eigen::Vector2d(0.3, 0)));
+    const cv::Point2d a = Px(v, p), b = Px(v, p + Eigen::Rotation2Dd(s.torso->yaw) * Eigen::Vector2d(0.3, 0));
     cv::arrowedLine(img, cv::Point(cvRound(a.x), cvRound(a.y)), cv::Point(cvRound(b.x), cvRound(b.y)),
                     color::kOperator, 2, cv::LINE_AA, 0, 0.3);
   }
