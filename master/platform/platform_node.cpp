@@ -66,7 +66,7 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
              [](const haptic_state_t& m) { return ValidateHapticState(m, haptic_state_t::RIGHT); }),
       operator_(bus, channels::kTrackingOperator, ValidateTrackingOperator),
       tracking_(bus, channels::kTrackingPlatform, ValidateTrackingPlatform),
-      estop_(bus, kProcessName, std::move(estop), [this] { return wheel_fault_now_.load(); }),
+      estop_(bus, kProcessName, std::move(estop), [this] { return wheel_fault_blocks_release_; }),
       reset_watch_(bus, channels::kFaultReset,
                    [](const fault_reset_t& m) { return m.source.size() > 64 || m.target.size() > 64 ? "oversized strings" : ""; }),
       state_pub_(bus, channels::kPlatformState),
@@ -201,7 +201,12 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     logged_bus_fault_ = &bus_fault;
   }
   const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal || bus_down);
-  wheel_fault_now_.store(fault_now);
+  // An e-stop release is refused while a module reports a fault or a latch waits for a fault
+  // reset; a module that is only silent for a moment does not refuse it (the platform stays
+  // stopped by the silence itself until the module answers again).
+  wheel_fault_blocks_release_ =
+      any_fatal || (wheel_latched_ && (latched_flags_ == platform_state_t::FLAG_WHEEL_FAULT ||
+                                       c_.stale_recovery_s <= 0));
   if (reset_requested_.exchange(false) && wheel_latched_ && !fault_now) {
     wheel_latched_ = false;
     latched_flags_ = 0;

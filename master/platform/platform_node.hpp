@@ -89,7 +89,7 @@ class PlatformNode {
   EstopGuard estop_;
   Subscriber<fault_reset_t> reset_watch_;  // TP_FAULT_RESET: clears the wheel latch
   std::atomic<bool> reset_requested_{false};
-  std::atomic<bool> wheel_fault_now_{false};
+  bool wheel_fault_blocks_release_ = false;  // a reported fault or a latch that needs a fault reset
   Publisher<platform_state_t> state_pub_;
   Publisher<platform_target_t> target_pub_;
   HeartbeatPublisher heartbeat_;

@@ -294,6 +294,11 @@ TEST_F(StackTest, AnEstopHoldsThroughARestartAndAReleaseAloneMovesNothing) {
       if (HeartbeatState(p) != state) return false;
     return true;
   };
+  auto state_list = [&] {  // for the failure messages
+    std::string out;
+    for (const std::string& p : actuators) out += " " + p + "=" + std::to_string(HeartbeatState(p));
+    return out;
+  };
   auto none_stopped = [&] {  // every process heard, none stopped by the e-stop
     for (const std::string& p : actuators) {
       const int s = HeartbeatState(p);
@@ -313,10 +318,10 @@ TEST_F(StackTest, AnEstopHoldsThroughARestartAndAReleaseAloneMovesNothing) {
   left_cmd->Arm(0);
   WatchHeartbeats();
   ASSERT_NO_FATAL_FAILURE(StartStack(left_cmd.get()));
-  ASSERT_TRUE(WaitFor(none_stopped, 20.0)) << "the stack's start did not enable every process";
+  ASSERT_TRUE(WaitFor(none_stopped, 20.0)) << "the stack's start did not enable every process:" << state_list();
 
   ASSERT_TRUE(Station("engage fault test"));
-  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::ESTOPPED); }, 10.0)) << "not every process stopped";
+  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::ESTOPPED); }, 10.0)) << "not every process stopped:" << state_list();
   const std::vector<pid_t> pids = FindProcesses(stack_->pid(), {"tp-teleop-arm", "--side left"});
   ASSERT_EQ(pids.size(), 1u);
   ForgetHeartbeat("tp-teleop-arm-left");
@@ -328,7 +333,7 @@ TEST_F(StackTest, AnEstopHoldsThroughARestartAndAReleaseAloneMovesNothing) {
 
   // Released: every process holds; the remote robot does not move while it does.
   ASSERT_TRUE(Station("release"));
-  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::HOLD); }, 10.0)) << "not every process holds";
+  ASSERT_TRUE(WaitFor([&] { return all_in(heartbeat_t::HOLD); }, 10.0)) << "not every process holds:" << state_list();
   size_t from;
   {
     std::lock_guard<std::mutex> lock(m);
@@ -351,7 +356,7 @@ TEST_F(StackTest, AnEstopHoldsThroughARestartAndAReleaseAloneMovesNothing) {
   // Enabled: the loop closes again, from where everything stands.
   left_cmd->Arm(MonotonicSeconds());
   ASSERT_TRUE(Station("enable"));
-  EXPECT_TRUE(WaitFor(none_stopped, 20.0)) << "not every process was enabled";
+  EXPECT_TRUE(WaitFor(none_stopped, 20.0)) << "not every process was enabled:" << state_list();
   EXPECT_TRUE(WaitFor([&] { return !left_cmd->currently_safe(); }, 20.0)) << "the remote arm does not follow again";
 }
 

@@ -405,6 +405,30 @@ TEST(PlatformClosedLoop, AFaultingWheelModuleStopsThePlatform) {
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
 }
 
+// An e-stop release is refused while a wheel module reports a fault, but not for a module that is
+// silent for a moment (the platform stays stopped by the silence itself until it answers again).
+TEST(PlatformClosedLoop, AnEstopReleaseIsRefusedForAFaultNotForAMomentsSilence) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.station.Engage("test");
+  rig.Run(0.5);
+  rig.sim.SetModuleSilent(1, true);
+  rig.Run(0.2);
+  rig.station.Release();
+  rig.Run(0.1);
+  EXPECT_NE(rig.node.heartbeat_state(), +heartbeat_t::ESTOPPED) << "released despite the silence";
+  EXPECT_LT(rig.Speed(), 1e-3);
+  rig.sim.SetModuleSilent(1, false);
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD) << rig.node.status();
+  rig.station.Engage("test");
+  rig.sim.SetModuleFaults(2, wheelcan::kFaultDriveOvercurrent);
+  rig.Run(0.5);
+  rig.station.Release();
+  rig.Run(0.5);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::ESTOPPED) << "a reported fault refuses the release";
+}
+
 TEST(PlatformClosedLoop, EstopDeceleratesToAStopAndHoldsUntilReset) {
   Rig rig;
   DriveFast(&rig);

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "common/runtime/estop.hpp"
 #include "tp/estop_t.hpp"
 
 namespace tp::log {
@@ -23,7 +22,7 @@ bool Selected(const EventView& e, const ReplayOptions& o, ChannelFilter& filter,
               int64_t log_first_utime) {
   const double t = 1e-6 * static_cast<double>(e.timestamp - log_first_utime);
   if (t < o.start_s || t > o.end_s) return false;
-  if (*e.channel == channels::kEstop && (!o.with_estop || ReleasesTheEstop(e))) return false;
+  if (*e.channel == "TP_ESTOP" && (!o.with_estop || ReleasesTheEstop(e))) return false;
   return filter.Matches(*e.channel);
 }
 

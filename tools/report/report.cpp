@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "common/config/model_config.hpp"
 #include "common/runtime/node.hpp"
 
 namespace tp::report {
