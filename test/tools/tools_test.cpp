@@ -295,7 +295,13 @@ TEST_F(ToolsTest, SigkillOfTheRecorderLeavesALogThatReadsCleanly) {
 
 // A recorder on a disk that fills up says so, exits with an error, and leaves a log that ends
 // with its last complete event (the upstream reader reads all of them); nothing else is lost.
-TEST_F(ToolsTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
+// With split_mb the log is in parts, and each part ends with a complete event.
+class DiskFullTest : public ToolsTest {
+ protected:
+  void RecordUntilTheDiskIsFull(const std::string& split_mb, size_t* parts_written);
+};
+
+void DiskFullTest::RecordUntilTheDiskIsFull(const std::string& split_mb, size_t* parts_written) {
   const std::string disk = Path("small_disk");
   fs::create_directories(disk);
   if (std::system(("mount -t tmpfs -o size=192k tmpfs " + disk + " 2>/dev/null").c_str()) != 0) {
@@ -305,8 +311,8 @@ TEST_F(ToolsTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
     std::string d;
     ~Unmount() { std::system(("umount " + d).c_str()); }
   } unmount{disk};
-  Child rec({"tp-log", "record", "--dir", disk, "--name", "full", "--lcm-url", Url(7763)}, Path("rec.out"),
-            Path("rec.err"));
+  Child rec({"tp-log", "record", "--dir", disk, "--name", "full", "--lcm-url", Url(7763), "--split-mb", split_mb},
+            Path("rec.out"), Path("rec.err"));
   const std::string log_path = disk + "/full/log.lcm";
   ASSERT_TRUE(WaitFor([&] { return fs::exists(log_path); }, 20)) << ReadFile(Path("rec.err"));
   Child pub({Publisher(), "--lcm-url", Url(7763), "--duration", "60", "--stream",
@@ -315,18 +321,36 @@ TEST_F(ToolsTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
   EXPECT_EQ(rec.Wait(60), std::optional<int>(1)) << "the recorder did not stop with an error on a full disk";
   const std::string err = ReadFile(Path("rec.err"));
   EXPECT_NE(err.find("disk full"), std::string::npos) << err;
-  log::ReadSummary s;
-  const auto evs = Events(log_path, &s);
-  EXPECT_EQ(s.trailing_bytes(), 0) << "a torn event at the end of the log";
-  EXPECT_GT(evs.size(), 100u);
+  const log::LogParts parts = log::ResolveSession(disk + "/full").logs;
+  size_t events = 0;
+  for (const std::string& part : parts) {
+    log::ReadSummary s;
+    events += Events(part, &s).size();
+    EXPECT_EQ(s.trailing_bytes(), 0) << "a torn event at the end of " << part;
+  }
+  EXPECT_GT(events, 100u);
   int rc_py = -1;
-  const std::string py = RunAndCapture(
-      {"python3", "-c", "import lcm,sys\nprint(sum(1 for e in lcm.EventLog(sys.argv[1],'r')))", log_path},
-      Path("py.out"), 30, &rc_py);
+  std::vector<std::string> cmd = {"python3", "-c",
+                                  "import lcm,sys\nprint(sum(1 for p in sys.argv[1:] for e in lcm.EventLog(p,'r')))"};
+  cmd.insert(cmd.end(), parts.begin(), parts.end());
+  const std::string py = RunAndCapture(cmd, Path("py.out"), 30, &rc_py);
   ASSERT_EQ(rc_py, 0);
-  EXPECT_EQ(std::stoul(py), evs.size());
-  std::printf("[ measured ] 192 kB disk: %zu events kept, file %ju B\n", evs.size(),
-              static_cast<uintmax_t>(fs::file_size(log_path)));
+  EXPECT_EQ(std::stoul(py), events);
+  std::printf("[ measured ] 192 kB disk, split %s MB: %zu events kept in %zu file(s), the last %ju B\n",
+              split_mb.c_str(), events, parts.size(), static_cast<uintmax_t>(fs::file_size(parts.back())));
+  *parts_written = parts.size();
+}
+
+TEST_F(DiskFullTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
+  size_t parts = 0;
+  RecordUntilTheDiskIsFull("0", &parts);
+  if (!IsSkipped()) EXPECT_EQ(parts, 1u);
+}
+
+TEST_F(DiskFullTest, ARecorderSplittingBySizeKeepsEveryCompleteEventInEachPart) {
+  size_t parts = 0;
+  RecordUntilTheDiskIsFull("0.05", &parts);  // parts of 50 kB on a 192 kB disk
+  if (!IsSkipped()) EXPECT_GE(parts, 3u);
 }
 
 // Killed in the middle of heavy traffic, the log still reads cleanly up to its last complete event.

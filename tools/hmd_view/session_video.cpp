@@ -20,7 +20,7 @@ SessionVideo RenderSessionVideo(HeadView& view, const std::string& session, cons
   const log::SessionPaths paths = log::ResolveSession(session);
   // First pass: the time span, hence the frame count.
   int64_t first_us = -1, last_us = -1;
-  log::ForEachEvent(paths.log, [&](const log::EventView& e) {
+  log::ForEachEvent(paths.logs, [&](const log::EventView& e) {
     if (first_us < 0) first_us = e.timestamp;
     last_us = std::max(last_us, e.timestamp);
     return true;
@@ -72,7 +72,7 @@ SessionVideo RenderSessionVideo(HeadView& view, const std::string& session, cons
       if (progress && (next % 300 == 0 || next == total)) progress(next, total);
     }
   };
-  log::ForEachEvent(paths.log, [&](const log::EventView& e) {
+  log::ForEachEvent(paths.logs, [&](const log::EventView& e) {
     emit_until(e.timestamp, false);
     if (*e.channel == channels::kTrackingBodies) {
       if (!DecodeAndValidate<tracking_bodies_t>(e.data, e.size, {}, &bodies).empty()) {

@@ -69,13 +69,13 @@ std::string ChannelFileName(const std::string& channel) {
   return s;
 }
 
-ExportResult ExportCsv(const std::string& log_path, const lr::TypeRegistry& types,
+ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
                        ChannelFilter& filter, const std::string& out_dir) {
   ExportResult result;
   std::map<std::string, Channel> channels;
   std::map<std::string, std::string> unknown;  // channel -> fingerprint
   // Pass 1: columns.
-  ForEachEvent(log_path, [&](const EventView& e) {
+  ForEachEvent(log, [&](const EventView& e) {
     if (!filter.Matches(*e.channel)) return true;
     const lr::Decoded d = lr::Decode(types, e.data, static_cast<size_t>(e.size));
     Channel& c = channels[*e.channel];
@@ -120,7 +120,7 @@ ExportResult ExportCsv(const std::string& log_path, const lr::TypeRegistry& type
 
   // Pass 2: rows.
   std::vector<std::string> row;
-  ForEachEvent(log_path, [&](const EventView& e) {
+  ForEachEvent(log, [&](const EventView& e) {
     auto it = channels.find(*e.channel);
     if (it == channels.end() || !it->second.exported) return true;
     Channel& c = it->second;

@@ -28,7 +28,7 @@ struct ExportResult {
 // columns of their longest occurrence; shorter rows leave those cells empty. Booleans are 1/0,
 // reals in shortest round-trip form. Reads the log twice (columns, then rows).
 // Throws std::runtime_error on I/O errors.
-ExportResult ExportCsv(const std::string& log_path, const lcmreflect::TypeRegistry& types,
+ExportResult ExportCsv(const LogParts& log, const lcmreflect::TypeRegistry& types,
                        ChannelFilter& filter, const std::string& out_dir);
 
 // A channel name as a file name: characters other than [A-Za-z0-9_.-] become '_'.

@@ -34,7 +34,7 @@ LogInfo ComputeInfo(const SessionPaths& paths, const lr::TypeRegistry& types) {
   info.paths = paths;
   if (std::filesystem::exists(paths.manifest)) info.manifest = ReadManifest(paths.manifest);
   std::map<std::string, Accumulator> acc;
-  const ReadSummary s = ForEachEvent(paths.log, [&](const EventView& e) {
+  const ReadSummary s = ForEachEvent(paths.logs, [&](const EventView& e) {
     if (info.events == 0) info.first_utime = e.timestamp;
     info.last_utime = std::max(info.last_utime, e.timestamp);
     ++info.events;
@@ -78,7 +78,9 @@ LogInfo ComputeInfo(const SessionPaths& paths, const lr::TypeRegistry& types) {
 std::string InfoText(const LogInfo& info) {
   std::ostringstream o;
   o << "session   " << info.paths.dir << "\n";
-  o << "log       " << info.paths.log << "  (" << Fmt("%.1f", info.file_bytes / 1e6) << " MB)\n";
+  o << "log       " << info.paths.log << "  (" << Fmt("%.1f", info.file_bytes / 1e6) << " MB";
+  if (info.paths.logs.size() > 1) o << " in " << info.paths.logs.size() << " files, to " << info.paths.logs.back();
+  o << ")\n";
   if (info.manifest) {
     const Manifest& m = *info.manifest;
     o << "recorded  " << IsoTime(m.start_utime) << " on " << m.host << " by " << m.user << ", "
@@ -126,6 +128,9 @@ std::string InfoText(const LogInfo& info) {
 std::string InfoJson(const LogInfo& info) {
   std::ostringstream o;
   o << "{\"session\":" << lr::JsonQuote(info.paths.dir) << ",\"log\":" << lr::JsonQuote(info.paths.log)
+    << ",\"logs\":[";
+  for (size_t i = 0; i < info.paths.logs.size(); ++i) o << (i ? "," : "") << lr::JsonQuote(info.paths.logs[i]);
+  o << "]"
     << ",\"events\":" << info.events << ",\"first_utime\":" << info.first_utime
     << ",\"last_utime\":" << info.last_utime << ",\"duration_s\":" << lr::JsonNumber(info.duration_s)
     << ",\"file_bytes\":" << info.file_bytes << ",\"trailing_bytes\":" << info.trailing_bytes;

@@ -1,5 +1,6 @@
 #include "tools/log/log_io.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
@@ -10,6 +11,21 @@ namespace tp::log {
 
 namespace fs = std::filesystem;
 
+std::string LogPartPath(const std::string& first, int index) {
+  if (index == 0) return first;
+  const fs::path p(first);
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, ".%03d", index);
+  return (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
+}
+
+LogParts FindLogParts(const std::string& first) {
+  LogParts parts{first};
+  std::error_code ec;
+  for (int i = 1; fs::is_regular_file(LogPartPath(first, i), ec); ++i) parts.push_back(LogPartPath(first, i));
+  return parts;
+}
+
 SessionPaths ResolveSession(const std::string& session) {
   SessionPaths p;
   std::error_code ec;
@@ -18,6 +34,7 @@ SessionPaths ResolveSession(const std::string& session) {
     const fs::path log = fs::path(session) / kLogFileName;
     if (fs::is_regular_file(log, ec)) {
       p.log = log.string();
+      p.logs = FindLogParts(p.log);
     } else {
       std::vector<fs::path> found;
       for (const auto& e : fs::directory_iterator(session, ec))
@@ -26,9 +43,11 @@ SessionPaths ResolveSession(const std::string& session) {
         throw std::runtime_error(session + ": not a session folder (no " + kLogFileName +
                                  (found.empty() ? " and no *.lcm file)" : ", several *.lcm files)"));
       p.log = found[0].string();
+      p.logs = {p.log};
     }
   } else if (fs::is_regular_file(session, ec)) {
     p.log = session;
+    p.logs = {p.log};
     p.dir = fs::path(session).parent_path().string();
     if (p.dir.empty()) p.dir = ".";
   } else {
@@ -79,6 +98,21 @@ ReadSummary ForEachEvent(const std::string& log_path,
     }
   }
   return s;
+}
+
+ReadSummary ForEachEvent(const LogParts& parts, const std::function<bool(const EventView&)>& fn) {
+  ReadSummary total;
+  for (const std::string& part : parts) {
+    const ReadSummary s = ForEachEvent(part, fn);
+    total.events += s.events;
+    total.file_bytes += s.file_bytes;
+    total.complete_bytes += s.complete_bytes;
+    if (s.stopped) {
+      total.stopped = true;
+      break;
+    }
+  }
+  return total;
 }
 
 }  // namespace tp::log

@@ -6,6 +6,7 @@
 #include <map>
 #include <regex>
 #include <string>
+#include <vector>
 
 namespace tp::log {
 
@@ -13,14 +14,24 @@ namespace tp::log {
 inline constexpr const char* kLogFileName = "log.lcm";
 inline constexpr const char* kManifestFileName = "manifest.yaml";
 
+// The files of one event log in order: a session recorded with `tp-log record --split-mb` is
+// log.lcm, log.001.lcm, log.002.lcm, ... (LogPartPath); each part is a complete LCM log.
+using LogParts = std::vector<std::string>;
+
+// Part `index` of the log whose first part is `first` (index 0: `first` itself; 1: dir/log.001.lcm).
+std::string LogPartPath(const std::string& first, int index);
+// `first` and the parts after it that exist, in order (a gap ends the list).
+LogParts FindLogParts(const std::string& first);
+
 struct SessionPaths {
   std::string dir;        // the session folder
-  std::string log;        // the event log
+  std::string log;        // the event log (its first part)
+  LogParts logs;          // every part of the event log, in order
   std::string manifest;   // dir/manifest.yaml (may not exist, e.g. for a bare lcm-logger file)
 };
 
-// SESSION is a session folder (with log.lcm, or exactly one *.lcm file) or a log file path.
-// Throws std::runtime_error naming what was looked for.
+// SESSION is a session folder (with log.lcm and its parts, or exactly one *.lcm file) or a log
+// file path (that file alone). Throws std::runtime_error naming what was looked for.
 SessionPaths ResolveSession(const std::string& session);
 
 // Whole-name channel match with an ECMAScript regex (LCM subscriptions also match whole names);
@@ -60,5 +71,8 @@ struct ReadSummary {
 // corrupt tail ends the reading cleanly (see ReadSummary::trailing_bytes). Throws
 // std::runtime_error when the file cannot be opened.
 ReadSummary ForEachEvent(const std::string& log_path, const std::function<bool(const EventView&)>& fn);
+// The same over every part in order; the summary adds up the parts (a torn tail of a part that
+// is not the last one counts in trailing_bytes too).
+ReadSummary ForEachEvent(const LogParts& parts, const std::function<bool(const EventView&)>& fn);
 
 }  // namespace tp::log

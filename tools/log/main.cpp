@@ -45,8 +45,16 @@ struct RecordOptions {
   std::string stack;
   std::vector<std::string> configs;
   double duration_s = 0;
+  double split_mb = 0;
   std::string note;
 };
+
+// The file names of the recorder's parts, for the manifest.
+std::vector<std::string> PartNames(const tp::log::Recorder& rec) {
+  std::vector<std::string> names;
+  for (const auto& p : rec.parts()) names.push_back(fs::path(p).filename().string());
+  return names;
+}
 
 std::string DefaultSessionsDir() {
   const char* d = std::getenv("TP_SESSIONS_DIR");
@@ -97,7 +105,8 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
   const std::string manifest_path = (fs::path(folder) / tp::log::kManifestFileName).string();
   tp::log::WriteManifest(manifest_path, m);
 
-  tp::log::Recorder rec((fs::path(folder) / tp::log::kLogFileName).string());
+  tp::log::Recorder rec((fs::path(folder) / tp::log::kLogFileName).string(),
+                        static_cast<int64_t>(std::llround(o.split_mb * 1e6)));
   bool write_failed = false;
   bus->Subscribe(o.channels, [&](const std::string& channel, const void* data, int size, double t) {
     if (tp::lcmreflect::IsBusSelfTestChannel(channel) || write_failed) return;
@@ -128,6 +137,7 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
       next_manifest = now + 5.0;
       m.events = rec.events();
       m.bytes = rec.bytes();
+      m.logs = PartNames(rec);
       try {
         tp::log::WriteManifest(manifest_path, m);
       } catch (const std::exception& e) {
@@ -140,6 +150,7 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
   m.clean_stop = !write_failed;
   m.events = rec.events();
   m.bytes = rec.bytes();
+  m.logs = PartNames(rec);
   try {
     tp::log::WriteManifest(manifest_path, m);
   } catch (const std::exception& e) {  // the log itself is complete up to its last event
@@ -147,9 +158,10 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
     write_failed = true;
   }
   if (tty) std::fprintf(stderr, "\n");
-  std::fprintf(stderr, "tp-log: recorded %lld events on %zu channels (%s) in %.1f s into %s\n",
+  std::fprintf(stderr, "tp-log: recorded %lld events on %zu channels (%s) in %.1f s into %s (%zu file%s)\n",
                static_cast<long long>(rec.events()), rec.per_channel().size(), Mb(rec.bytes()).c_str(),
-               tp::MonotonicSeconds() - start_mono, folder.c_str());
+               tp::MonotonicSeconds() - start_mono, folder.c_str(), rec.parts().size(),
+               rec.parts().size() == 1 ? "" : "s");
   std::printf("%s\n", folder.c_str());
   if (write_failed) {
     std::fprintf(stderr, "tp-log: error: recording stopped: cannot write %s (disk full?); it holds "
@@ -175,7 +187,7 @@ std::string ProgressBar(double fraction, int width) {
 int Replay(const std::string& session, const tp::log::ReplayOptions& o,
            const tp::CommonOptions& common, bool quiet) {
   const auto paths = tp::log::ResolveSession(session);
-  const tp::log::ReplayPlan plan = tp::log::PlanReplay(paths.log, o);
+  const tp::log::ReplayPlan plan = tp::log::PlanReplay(paths.logs, o);
   if (plan.events == 0) throw std::runtime_error(paths.log + ": no event matches the selection");
   auto bus = tp::MakeLcmBus(common.lcm_url);
   // --rt-priority: messages leave on time even on a loaded machine (the player only sleeps).
@@ -249,7 +261,7 @@ int Replay(const std::string& session, const tp::log::ReplayOptions& o,
   int64_t published = 0;
   do {
     last_decile = 0;
-    completed = tp::log::PlayOnce(paths.log, o, plan, tp::MonotonicSeconds(), wait_until, publish,
+    completed = tp::log::PlayOnce(paths.logs, o, plan, tp::MonotonicSeconds(), wait_until, publish,
                                   &progress, &errors);
     published += progress.events;
     draw(true);
@@ -288,6 +300,9 @@ int main(int argc, char** argv) {
   record->add_option("--duration", rec.duration_s, "stop after this many seconds (0: at Ctrl-C)")
       ->check(CLI::Range(0.0, 1e7));
   record->add_option("--note", rec.note, "free text stored in the manifest");
+  record->add_option("--split-mb", rec.split_mb, "write the log in parts of at most this many MB "
+                                                 "(log.lcm, log.001.lcm, ...; 0: one file)")
+      ->check(CLI::Range(0.0, 1e7));
 
   std::string session;
   tp::log::ReplayOptions rep;
@@ -330,7 +345,7 @@ int main(int argc, char** argv) {
     }
     tp::log::ChannelFilter filter(export_channels);
     const auto paths = tp::log::ResolveSession(session);
-    const auto r = tp::log::ExportCsv(paths.log, registry, filter, csv_dir);
+    const auto r = tp::log::ExportCsv(paths.logs, registry, filter, csv_dir);
     for (const auto& w : r.warnings) std::fprintf(stderr, "tp-log: warning: %s\n", w.c_str());
     for (const auto& f : r.files)
       std::printf("%s  %lld rows  (%s)\n", f.path.c_str(), static_cast<long long>(f.rows),

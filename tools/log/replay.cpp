@@ -28,13 +28,13 @@ bool Selected(const EventView& e, const ReplayOptions& o, ChannelFilter& filter,
 
 }  // namespace
 
-ReplayPlan PlanReplay(const std::string& log_path, const ReplayOptions& o) {
+ReplayPlan PlanReplay(const LogParts& log, const ReplayOptions& o) {
   if (!(o.speed > 0 && std::isfinite(o.speed))) throw std::runtime_error("--speed must be > 0");
   if (o.end_s < o.start_s) throw std::runtime_error("--end must not be before --start");
   ChannelFilter filter(o.channels);
   ReplayPlan plan;
   bool first = true;
-  ForEachEvent(log_path, [&](const EventView& e) {
+  ForEachEvent(log, [&](const EventView& e) {
     if (first) {
       plan.log_first_utime = e.timestamp;
       first = false;
@@ -48,7 +48,7 @@ ReplayPlan PlanReplay(const std::string& log_path, const ReplayOptions& o) {
   return plan;
 }
 
-bool PlayOnce(const std::string& log_path, const ReplayOptions& o, const ReplayPlan& plan,
+bool PlayOnce(const LogParts& log, const ReplayOptions& o, const ReplayPlan& plan,
               double pass_start_s, const std::function<bool(double)>& wait_until,
               const std::function<bool(const EventView&)>& publish, ReplayProgress* progress,
               int64_t* publish_errors) {
@@ -56,7 +56,7 @@ bool PlayOnce(const std::string& log_path, const ReplayOptions& o, const ReplayP
   bool aborted = false;
   progress->events = 0;
   progress->played_s = 0;
-  ForEachEvent(log_path, [&](const EventView& e) {
+  ForEachEvent(log, [&](const EventView& e) {
     if (!Selected(e, o, filter, plan.log_first_utime)) return true;
     // Events are in receive order; a timestamp that goes backwards plays at once.
     const double log_s = 1e-6 * static_cast<double>(e.timestamp - plan.first_utime);

@@ -30,7 +30,7 @@ struct ReplayPlan {
 };
 
 // Throws std::runtime_error when the log cannot be read or the regex is bad.
-ReplayPlan PlanReplay(const std::string& log_path, const ReplayOptions& options);
+ReplayPlan PlanReplay(const LogParts& log, const ReplayOptions& options);
 
 // Progress of one pass, for the caller's progress bar.
 struct ReplayProgress {
@@ -44,7 +44,7 @@ struct ReplayProgress {
 // caller passes its clock's time at the start as pass_start_s) and returns false to abort.
 // `publish` returns false on a transport error (counted, playback goes on). Returns false when
 // aborted.
-bool PlayOnce(const std::string& log_path, const ReplayOptions& options, const ReplayPlan& plan,
+bool PlayOnce(const LogParts& log, const ReplayOptions& options, const ReplayPlan& plan,
               double pass_start_s, const std::function<bool(double due_s)>& wait_until,
               const std::function<bool(const EventView&)>& publish, ReplayProgress* progress,
               int64_t* publish_errors);

@@ -75,6 +75,7 @@ void WriteManifest(const std::string& path, const Manifest& m) {
       << YAML::Value << m.git_revision << YAML::Key << "dirty" << YAML::Value << m.git_dirty
       << YAML::EndMap;
   out << YAML::Key << "log" << YAML::Value << m.log;
+  out << YAML::Key << "logs" << YAML::Value << YAML::Flow << (m.logs.empty() ? std::vector<std::string>{m.log} : m.logs);
   out << YAML::Key << "events" << YAML::Value << m.events;
   out << YAML::Key << "bytes" << YAML::Value << m.bytes;
   EmitFiles(out, "stack", m.stack);
@@ -119,6 +120,7 @@ Manifest ReadManifest(const std::string& path) {
     m.git_revision = n["git"]["revision"].as<std::string>("");
     m.git_dirty = n["git"]["dirty"].as<bool>(false);
     m.log = n["log"].as<std::string>("log.lcm");
+    m.logs = n["logs"] ? n["logs"].as<std::vector<std::string>>() : std::vector<std::string>{m.log};
     m.events = n["events"].as<int64_t>(0);
     m.bytes = n["bytes"].as<int64_t>(0);
     m.stack = ReadFiles(n["stack"]);

@@ -30,6 +30,7 @@ struct Manifest {
   int64_t events = 0;
   int64_t bytes = 0;
   std::string log = "log.lcm";
+  std::vector<std::string> logs;    // every part of the log in order (file names; one without a split)
   std::vector<CopiedFile> stack;    // the stack file and the files it extends
   std::vector<CopiedFile> configs;  // --config files and files named in the stack's commands
   std::string note;                 // --note

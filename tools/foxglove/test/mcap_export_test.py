@@ -1,5 +1,6 @@
-"""tp-log export --mcap: a log written here with known values, exported, read back with the
-official MCAP reader, checked channel by channel against the log."""
+"""tp-log export --mcap: a log written here with known values (in two parts, as
+`tp-log record --split-mb` writes them), exported, read back with the official MCAP reader, checked
+channel by channel against the log."""
 import json
 import math
 import os
@@ -70,6 +71,9 @@ class McapExport(unittest.TestCase):
             cls.events.setdefault(channel, []).append((t, data))
 
         for i in range(50):
+            if i == 25:   # the second part: log.001.lcm
+                log.close()
+                log = lcm.EventLog(os.path.join(cls.dir, "log.001.lcm"), "w", overwrite=True)
             write("TP_HEARTBEAT", heartbeat("tp-a", i))
             write("TP_HEARTBEAT", heartbeat("tp-b", 1000 + i))
             write("HAPTIC_LEFT_STATE", haptic(0, i))

@@ -20,34 +20,53 @@ from .scene import Scene
 from .sink import Writer
 
 
-def resolve_log(path: str) -> str:
-    """The LCM log of a session folder (its log.lcm) or the file itself; SystemExit when missing."""
+def log_parts(first: str) -> list[str]:
+    """first and the parts after it that exist (log.lcm, log.001.lcm, ...: tp-log record --split-mb)."""
+    stem, ext = os.path.splitext(first)
+    parts = [first]
+    while os.path.isfile(f"{stem}.{len(parts):03d}{ext}"):
+        parts.append(f"{stem}.{len(parts):03d}{ext}")
+    return parts
+
+
+def resolve_log(path: str) -> list[str]:
+    """The LCM log of a session folder (log.lcm and its parts) or the file itself; SystemExit when missing."""
     if os.path.isdir(path):
         log = os.path.join(path, "log.lcm")
         if not os.path.isfile(log):
             raise SystemExit(f"tp-log export: session folder {path} has no log.lcm")
-        return log
+        return log_parts(log)
     if not os.path.isfile(path):
         raise SystemExit(f"tp-log export: {path}: no such session folder or LCM log file")
-    return path
+    return [path]
 
 
-def export(log_path: str, out_path: str, channels: str = ".*", scene: Scene | None = None):
+def events(parts: list[str]):
+    """Every event of the parts in order."""
+    for part in parts:
+        try:
+            log = lcm.EventLog(part, "r")
+        except OSError as e:
+            raise SystemExit(f"tp-log export: cannot read LCM log {part} ({e})")
+        try:
+            yield from log
+        finally:
+            log.close()
+
+
+def export(log_path: str | list[str], out_path: str, channels: str = ".*", scene: Scene | None = None):
     """Writes out_path; returns the Writer (its counts and the decoder's unknown/failed counts)."""
     try:
         pattern = re.compile(channels)
     except re.error as e:
         raise SystemExit(f"tp-log export: --channels {channels!r} is not a regular expression ({e})")
-    try:
-        log = lcm.EventLog(log_path, "r")
-    except OSError as e:
-        raise SystemExit(f"tp-log export: cannot read LCM log {log_path} ({e})")
+    parts = [log_path] if isinstance(log_path, str) else log_path
     ctx = foxglove.Context()
     writer = Writer(ctx, lcm_json.Decoder(), scene)
     last_ns = 0
     mcap = foxglove.open_mcap(out_path, allow_overwrite=True, context=ctx)
     try:
-        for event in log:
+        for event in events(parts):
             channel = event.channel
             if not pattern.fullmatch(channel) or lcm_json.SELF_TEST.fullmatch(channel):
                 continue
@@ -56,7 +75,6 @@ def export(log_path: str, out_path: str, channels: str = ".*", scene: Scene | No
         writer.finish(last_ns)
     finally:
         mcap.close()
-        log.close()
     return writer
 
 

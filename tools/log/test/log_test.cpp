@@ -96,14 +96,63 @@ struct Ev {
   std::vector<uint8_t> data;
 };
 
-std::vector<Ev> ReadAll(const std::string& path, ReadSummary* summary = nullptr) {
+std::vector<Ev> ReadAll(const LogParts& parts, ReadSummary* summary = nullptr) {
   std::vector<Ev> out;
-  const ReadSummary s = ForEachEvent(path, [&](const EventView& e) {
+  const ReadSummary s = ForEachEvent(parts, [&](const EventView& e) {
     out.push_back({*e.channel, e.timestamp, std::vector<uint8_t>(e.data, e.data + e.size)});
     return true;
   });
   if (summary) *summary = s;
   return out;
+}
+std::vector<Ev> ReadAll(const std::string& path, ReadSummary* summary = nullptr) {
+  return ReadAll(LogParts{path}, summary);
+}
+
+void ExpectSameEvents(const std::vector<Ev>& back, const std::vector<Ev>& written) {
+  ASSERT_EQ(back.size(), written.size());
+  for (size_t k = 0; k < back.size(); ++k) {
+    EXPECT_EQ(back[k].channel, written[k].channel);
+    EXPECT_EQ(back[k].t, written[k].t);
+    EXPECT_EQ(back[k].data, written[k].data);
+  }
+}
+
+// Split by size: every part is a complete LCM log within the size (read on its own by LCM's
+// reader), a session folder resolves to all of them in order, and they read back as the one
+// stream that was written; an event larger than the size gets a part of its own.
+TEST(Recorder, SplitsTheLogIntoCompletePartsWithinTheSize) {
+  TempDir dir;
+  const int64_t split = 4096;
+  std::vector<Ev> written;
+  std::vector<std::string> parts;
+  {
+    Recorder r(dir / "log.lcm", split);
+    for (int k = 0; k < 200; ++k) {
+      Ev e{"WRENCH", 1'700'000'000'000'000 + 1000 * k, Wrench(k)};
+      if (k == 100) e = Ev{"BIG", e.t, std::vector<uint8_t>(3 * split, 0x5a)};
+      ASSERT_TRUE(r.Write(e.channel, e.data.data(), static_cast<int>(e.data.size()), e.t));
+      written.push_back(e);
+    }
+    parts = r.parts();
+  }
+  ASSERT_GT(parts.size(), 3u);
+  EXPECT_EQ(parts[1], dir / "log.001.lcm");
+  size_t events = 0;
+  for (const std::string& part : parts) {
+    const auto in_part = ReadAll(part);
+    ASSERT_FALSE(in_part.empty()) << part;
+    events += in_part.size();
+    const bool big = in_part.size() == 1 && in_part[0].channel == "BIG";
+    if (!big) EXPECT_LE(static_cast<int64_t>(std::filesystem::file_size(part)), split) << part;
+  }
+  EXPECT_EQ(events, written.size());
+  const SessionPaths paths = ResolveSession(dir.str());
+  EXPECT_EQ(paths.logs, parts);
+  ReadSummary s;
+  ExpectSameEvents(ReadAll(paths.logs, &s), written);
+  EXPECT_EQ(s.trailing_bytes(), 0);
+  EXPECT_EQ(ResolveSession(dir / "log.lcm").logs, LogParts{dir / "log.lcm"}) << "a file is that file alone";
 }
 
 TEST(Recorder, LogReadsBackEveryEventInOrderWithItsTime) {
@@ -120,13 +169,7 @@ TEST(Recorder, LogReadsBackEveryEventInOrderWithItsTime) {
     EXPECT_EQ(r.per_channel().at("OTHER"), 17);
   }
   ReadSummary s;
-  const auto back = ReadAll(dir / "log.lcm", &s);
-  ASSERT_EQ(back.size(), written.size());
-  for (size_t k = 0; k < back.size(); ++k) {
-    EXPECT_EQ(back[k].channel, written[k].channel);
-    EXPECT_EQ(back[k].t, written[k].t);
-    EXPECT_EQ(back[k].data, written[k].data);
-  }
+  ExpectSameEvents(ReadAll(dir / "log.lcm", &s), written);
   EXPECT_EQ(s.trailing_bytes(), 0);
   EXPECT_EQ(s.complete_bytes, s.file_bytes);
 }
@@ -311,7 +354,7 @@ TEST(Export, CsvHasUnionColumnsDecodedValuesAndLogTime) {
     }
   }
   ChannelFilter filter("REMOTE_.*|MYSTERY");
-  const ExportResult res = ExportCsv(dir / "log.lcm", Reg(), filter, dir / "csv");
+  const ExportResult res = ExportCsv(LogParts{dir / "log.lcm"}, Reg(), filter, dir / "csv");
   ASSERT_EQ(res.files.size(), 1u);
   EXPECT_EQ(res.files[0].rows, 4);
   ASSERT_EQ(res.warnings.size(), 1u);
@@ -379,7 +422,7 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
   o.start_s = 0.5;   // from k = 25
   o.end_s = 1.5;     // to k = 75
   o.speed = 4.0;
-  const ReplayPlan plan = PlanReplay(dir / "log.lcm", o);
+  const ReplayPlan plan = PlanReplay(LogParts{dir / "log.lcm"}, o);
   EXPECT_EQ(plan.events, 26);  // odd k in 25..75, no TP_ESTOP without --with-estop
   EXPECT_EQ(plan.first_utime, 1'000'000'000 + 20'000 * 25);
   std::vector<double> dues;
@@ -387,7 +430,7 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
   ReplayProgress progress;
   int64_t errors = 0;
   const bool done = PlayOnce(
-      dir / "log.lcm", o, plan, 100.0,
+      LogParts{dir / "log.lcm"}, o, plan, 100.0,
       [&](double due) { dues.push_back(due); return true; },
       [&](const EventView& e) { channels.push_back(*e.channel); return true; }, &progress, &errors);
   EXPECT_TRUE(done);
@@ -397,15 +440,15 @@ TEST(Replay, PlansAndPlaysTheSelectionWithScaledTiming) {
   EXPECT_NEAR(progress.played_s, 1.0, 1e-9);
   for (const auto& c : channels) EXPECT_EQ(c, "A");
   o.with_estop = true;
-  EXPECT_EQ(PlanReplay(dir / "log.lcm", o).events, 27) << "the engaged state, never the release";
+  EXPECT_EQ(PlanReplay(LogParts{dir / "log.lcm"}, o).events, 27) << "the engaged state, never the release";
   // Aborting stops at once.
   int published = 0;
   EXPECT_FALSE(PlayOnce(
-      dir / "log.lcm", o, plan, 0, [&](double) { return published < 3; },
+      LogParts{dir / "log.lcm"}, o, plan, 0, [&](double) { return published < 3; },
       [&](const EventView&) { ++published; return true; }, &progress, &errors));
   EXPECT_EQ(published, 3);
   o.speed = 0;
-  EXPECT_THROW(PlanReplay(dir / "log.lcm", o), std::runtime_error);
+  EXPECT_THROW(PlanReplay(LogParts{dir / "log.lcm"}, o), std::runtime_error);
 }
 
 TEST(ChannelFilter, MatchesWholeNamesAndRejectsBadRegexes) {
