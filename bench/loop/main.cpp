@@ -80,7 +80,7 @@ int Run(const Options& o, const tp::CommonOptions& common) {
   std::unique_ptr<tp::BusThread> bus_thread;
   if (listen) {
     beats_sub = std::make_unique<tp::QueueSubscriber<tp::heartbeat_t>>(
-        *bus, tp::channels::kHeartbeat, 1 << 16);
+        *bus, tp::channels::kHeartbeat, 1 << 16, tp::Validator<tp::heartbeat_t>{}, tp::Publishers::kMany);
     bus_thread = std::make_unique<tp::BusThread>(*bus);
   }
   SleepUntil(tp::MonotonicSeconds() + settle_s);

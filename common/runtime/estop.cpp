@@ -42,7 +42,7 @@ void ValidateEstopConfig(const EstopConfig& config) {
 
 EstopGuard::EstopGuard(Bus& bus, std::string process, EstopConfig config,
                        std::function<bool()> fault_active)
-    : sub_(bus, channels::kEstop, 64, ValidateEstop),
+    : sub_(bus, channels::kEstop, 64, ValidateEstop, Publishers::kMany),
       pub_(bus, channels::kEstop),
       process_(std::move(process)),
       config_(std::move(config)),

@@ -18,45 +18,89 @@ namespace tp {
 
 // Counters every subscriber keeps; summed into the heartbeat.
 struct RxCounters {
-  int64_t accepted = 0;    // decoded, validated, stored
-  int64_t rejected = 0;    // failed to decode or failed validation
+  int64_t accepted = 0;    // decoded, validated, in order, stored
+  int64_t rejected = 0;    // failed to decode or validation, or out of order (below)
   int64_t lost = 0;        // messages missing according to seq gaps
-  int64_t reordered = 0;   // seq went backwards (publisher restart or reordering), counted, accepted
+  int64_t reordered = 0;   // out of order: seq not above the last one of its publisher instance,
+                           // or an older instance while the newer is heard (replays, late
+                           // datagrams); rejected, and counted in `rejected` too
+  int64_t restarts = 0;    // a new publisher instance took over the stream
 };
 
-// Counts seq gaps (lost) and seq going backwards (reordered, or a publisher restart) of one
-// stream. Any pair of seq values is safe (a hostile seq of INT64_MAX or INT64_MIN overflows
-// nothing; the counters saturate).
-struct SeqCount {
+// How long a publisher instance must be silent before an older instance may take the stream
+// over (a publisher restarted while its host's clock stepped back).
+constexpr double kInstanceTakeoverS = 1.0;
+
+// The order of the messages of one publisher: (instance, seq), where instance is the
+// publisher's start time and seq counts its messages. A seq at or below the last one of the same
+// instance is rejected (a replay of a captured message, or a datagram overtaken on the way); a
+// newer instance is the publisher restarted and takes over; an older instance is rejected while
+// the newer one is heard within kInstanceTakeoverS, so a hostile instance far in the future
+// blocks the stream only as long as it is sent. Any int64 values are safe: nothing overflows,
+// the counters saturate.
+struct SeqOrder {
   bool has = false;
+  int64_t instance = 0;
   int64_t last = 0;
-  void Take(int64_t seq, RxCounters* c) {
-    if (has && seq > last) {
-      const uint64_t gap = static_cast<uint64_t>(seq) - static_cast<uint64_t>(last) - 1;
-      const uint64_t room = static_cast<uint64_t>(INT64_MAX - c->lost);
-      c->lost += static_cast<int64_t>(gap < room ? gap : room);
-    } else if (has && c->reordered < INT64_MAX) {
-      ++c->reordered;
-    }
-    has = true;
-    last = seq;
-  }
+  double heard_s = -INFINITY;
+  // Returns true when the message is to be accepted; counts into *c (lost, reordered, restarts).
+  bool Take(int64_t msg_instance, int64_t seq, double t_s, RxCounters* c);
 };
 
-// Publishes messages of type Msg on one channel; stamps `utime` (now) and `seq` (+1 per message).
+// SeqOrder for a channel with several publishers (heartbeats, tools): one order per instance,
+// for up to kStreams at once (the least recently heard is forgotten beyond that). Without one
+// publisher per channel an older instance cannot be told from another publisher, so only seq
+// going backwards within an instance is rejected.
+class SeqOrderMany {
+ public:
+  static constexpr int kStreams = 32;
+  bool Take(int64_t msg_instance, int64_t seq, double t_s, RxCounters* c);
+
+ private:
+  SeqOrder& Slot(int64_t msg_instance);
+  SeqOrder streams_[kStreams];
+};
+
+// Whether a channel has one publisher (the default: its streams are ordered by SeqOrder) or
+// several (SeqOrderMany).
+enum class Publishers { kOne, kMany };
+
+// The order check a subscriber applies, one of the two above.
+class InOrder {
+ public:
+  explicit InOrder(Publishers p) : many_(p == Publishers::kMany) {}
+  bool Take(int64_t msg_instance, int64_t seq, double t_s, RxCounters* c) {
+    return many_ ? many_order_.Take(msg_instance, seq, t_s, c) : one_.Take(msg_instance, seq, t_s, c);
+  }
+
+ private:
+  bool many_;
+  SeqOrder one_;
+  SeqOrderMany many_order_;
+};
+
+// A new publisher instance: the wall-clock time in us, strictly increasing within the process
+// (two publishers made in the same microsecond get different instances).
+int64_t NewPublisherInstance();
+
+// Publishes messages of type Msg on one channel; stamps `utime` (now), `seq` (+1 per message) and
+// `instance` (this publisher's start, NewPublisherInstance).
 template <class Msg>
 class Publisher {
  public:
-  Publisher(Bus& bus, std::string channel) : bus_(&bus), channel_(std::move(channel)) {
+  Publisher(Bus& bus, std::string channel)
+      : bus_(&bus), channel_(std::move(channel)), instance_(NewPublisherInstance()) {
     buffer_.reserve(1024);
   }
-  // Stamps msg.utime and msg.seq and publishes it. Returns false if encoding or sending failed.
+  // Stamps msg.utime, msg.seq and msg.instance and publishes it. Returns false if encoding or
+  // sending failed.
   bool Publish(Msg& msg) {
     msg.utime = NowUtime();
     msg.seq = next_seq_++;
+    msg.instance = instance_;
     return PublishAsIs(msg);
   }
-  // Publishes without touching utime/seq (replay, bridges, hostile-input tests).
+  // Publishes without touching utime/seq/instance (replay, bridges, hostile-input tests).
   bool PublishAsIs(const Msg& msg) {
     const int n = msg.getEncodedSize();
     if (n < 0) return false;
@@ -66,11 +110,13 @@ class Publisher {
   }
   const std::string& channel() const { return channel_; }
   int64_t next_seq() const { return next_seq_; }
+  int64_t instance() const { return instance_; }
 
  private:
   Bus* bus_;
   std::string channel_;
   std::vector<uint8_t> buffer_;
+  int64_t instance_;
   int64_t next_seq_ = 0;
 };
 
@@ -81,6 +127,9 @@ struct Sample {
   double receive_time_s = 0;  // MonotonicSeconds() at receipt
   double Age(double now_s) const { return now_s - receive_time_s; }
 };
+
+// The reject reason of a message out of order (SeqOrder).
+inline constexpr const char* kOutOfOrder = "out of order: seq not newer than the last of its publisher instance";
 
 // Validation hook: return an empty string to accept, or a reason to reject.
 template <class Msg>
@@ -99,13 +148,13 @@ std::string DecodeAndValidate(const void* data, int size, const Validator<Msg>& 
 }
 
 // Keeps the latest valid message of one channel. Thread-safe: the bus thread writes, the control
-// loop reads. Seq gaps are counted as lost messages; a seq that goes backwards is treated as a
-// publisher restart (counted, accepted).
+// loop reads. Messages out of order (InOrder) are rejected; seq gaps are counted as lost.
 template <class Msg>
 class Subscriber {
  public:
-  Subscriber(Bus& bus, std::string channel, Validator<Msg> validator = {})
-      : bus_(&bus), channel_(std::move(channel)), validator_(std::move(validator)) {
+  Subscriber(Bus& bus, std::string channel, Validator<Msg> validator = {},
+             Publishers publishers = Publishers::kOne)
+      : bus_(&bus), channel_(std::move(channel)), validator_(std::move(validator)), order_(publishers) {
     id_ = bus_->Subscribe(channel_, [this](const std::string&, const void* data, int size,
                                            double t) { OnRaw(data, size, t); });
   }
@@ -154,12 +203,12 @@ class Subscriber {
     Sample<Msg> copy;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (reason.empty() && !order_.Take(msg.instance, msg.seq, t, &counters_)) reason = kOutOfOrder;
       if (!reason.empty()) {
         ++counters_.rejected;
         last_reject_ = reason;
         return;
       }
-      seq_.Take(msg.seq, &counters_);
       ++counters_.accepted;
       latest_.msg = std::move(msg);
       latest_.receive_time_s = t;
@@ -179,7 +228,7 @@ class Subscriber {
   mutable std::mutex mutex_;
   Sample<Msg> latest_{};
   bool has_ = false;
-  SeqCount seq_;
+  InOrder order_;
   RxCounters counters_;
   std::string last_reject_;
   std::function<void(const Sample<Msg>&)> callback_;
@@ -190,9 +239,10 @@ class Subscriber {
 template <class Msg>
 class QueueSubscriber {
  public:
-  QueueSubscriber(Bus& bus, std::string channel, size_t capacity, Validator<Msg> validator = {})
+  QueueSubscriber(Bus& bus, std::string channel, size_t capacity, Validator<Msg> validator = {},
+                  Publishers publishers = Publishers::kOne)
       : bus_(&bus), channel_(std::move(channel)), capacity_(capacity),
-        validator_(std::move(validator)) {
+        validator_(std::move(validator)), order_(publishers) {
     id_ = bus_->Subscribe(channel_, [this](const std::string&, const void* data, int size,
                                            double t) { OnRaw(data, size, t); });
   }
@@ -222,11 +272,10 @@ class QueueSubscriber {
     Msg msg;
     const std::string reason = DecodeAndValidate(data, size, validator_, &msg);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!reason.empty()) {
+    if (!reason.empty() || !order_.Take(msg.instance, msg.seq, t, &counters_)) {
       ++counters_.rejected;
       return;
     }
-    seq_.Take(msg.seq, &counters_);
     ++counters_.accepted;
     last_t_ = t;
     if (queue_.size() >= capacity_) {
@@ -243,7 +292,7 @@ class QueueSubscriber {
   int id_ = -1;
   mutable std::mutex mutex_;
   std::deque<Sample<Msg>> queue_;
-  SeqCount seq_;
+  InOrder order_;
   double last_t_ = -INFINITY;
   RxCounters counters_;
 };

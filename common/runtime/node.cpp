@@ -2,12 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace tp {
 
 HeartbeatPublisher::HeartbeatPublisher(Bus& bus, std::string process, double rate_hz)
     : pub_(bus, channels::kHeartbeat), period_s_(1.0 / rate_hz) {
   msg_.process = std::move(process);
   msg_.status.reserve(256);
+  msg_.stale_input.reserve(64);
+  msg_.stale_max_age_s = msg_.stale_last_input_s = msg_.stale_detected_s = msg_.stale_previous_cycle_s = NAN;
 }
 
 void HeartbeatPublisher::Update(double now_s, int8_t state, const std::string& status,
@@ -33,7 +38,28 @@ void HeartbeatPublisher::Update(double now_s, int8_t state, const std::string& s
   msg_.rx_lost = rx.lost;
   msg_.rx_stale_events = stale_events;
   msg_.flags = flags;
+  FillStale();
   pub_.Publish(msg_);
+}
+
+void HeartbeatPublisher::Report(std::initializer_list<const StaleWatch*> watches) {
+  if (watches.size() > watches_.size()) throw std::logic_error("HeartbeatPublisher::Report: too many watches");
+  watches_.fill(nullptr);
+  std::copy(watches.begin(), watches.end(), watches_.begin());
+}
+
+void HeartbeatPublisher::FillStale() {
+  const StaleTransition* latest = nullptr;
+  for (const StaleWatch* w : watches_) {
+    if (w == nullptr || std::isnan(w->last_transition().detected_s)) continue;
+    if (latest == nullptr || w->last_transition().detected_s > latest->detected_s) latest = &w->last_transition();
+  }
+  if (latest == nullptr) return;
+  msg_.stale_input = latest->input;  // a short name: fits the string reserved at construction
+  msg_.stale_max_age_s = latest->max_age_s;
+  msg_.stale_last_input_s = latest->last_input_s;
+  msg_.stale_detected_s = latest->detected_s;
+  msg_.stale_previous_cycle_s = latest->previous_cycle_s;
 }
 
 }  // namespace tp

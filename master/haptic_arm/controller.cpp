@@ -75,9 +75,9 @@ HapticArmController::HapticArmController(const HapticArmConfig& config)
       q_cmd_(HomeConfiguration(config.model)),
       kStatusWaiting("waiting for HAPTIC_" + config.SideUpper() + "_SENSOR"),
       kStatusStale("HAPTIC_" + config.SideUpper() + "_SENSOR stale: holding"),
-      sensor_watch_(config.timeouts.sensor_s),
-      platform_watch_(config.timeouts.platform_s),
-      feedback_watch_(config.timeouts.feedback_s) {
+      sensor_watch_(config.timeouts.sensor_s, "HAPTIC_SENSOR"),
+      platform_watch_(config.timeouts.platform_s, "PLATFORM_STATE"),
+      feedback_watch_(config.timeouts.feedback_s, "REMOTE_WRENCH") {
   tare_done_ = !config.sensor.tare_on_start;
 }
 
@@ -88,8 +88,8 @@ double HapticArmController::StepLength(double dt_s) const {
 }
 
 void HapticArmController::UpdatePlatform(const ControllerInput& in, int32_t* flags) {
-  const bool fresh = in.platform != nullptr && platform_watch_.Update(in.platform_age_s);
-  if (in.platform == nullptr) platform_watch_.Update(INFINITY);
+  const bool fresh = in.platform != nullptr && platform_watch_.Update(in.now_s, in.platform_age_s);
+  if (in.platform == nullptr) platform_watch_.Update(in.now_s, INFINITY);
   if (fresh) {
     const platform_state_t& p = *in.platform;
     // Stale -> fresh (or the first pose): the new pose may differ from the one we kept. Keep the
@@ -116,8 +116,8 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
   const Eigen::Isometry3d X_WN = X_WP_ * X_PN_;
 
   // Sensor stream.
-  const bool sensor_fresh = in.sensor != nullptr && sensor_watch_.Update(in.sensor_age_s);
-  if (in.sensor == nullptr) sensor_watch_.Update(INFINITY);
+  const bool sensor_fresh = in.sensor != nullptr && sensor_watch_.Update(in.now_s, in.sensor_age_s);
+  if (in.sensor == nullptr) sensor_watch_.Update(in.now_s, INFINITY);
   if (!sensor_fresh) flags |= F::FLAG_SENSOR_STALE;
   const bool fault = sensor_fresh && in.sensor->fault != 0;
   const bool saturated = sensor_fresh && in.sensor->ft_saturated;
@@ -137,8 +137,8 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
   }
 
   // Remote feedback: dropped when stale or marked invalid.
-  const bool fb_fresh = in.feedback != nullptr && feedback_watch_.Update(in.feedback_age_s);
-  if (in.feedback == nullptr) feedback_watch_.Update(INFINITY);
+  const bool fb_fresh = in.feedback != nullptr && feedback_watch_.Update(in.now_s, in.feedback_age_s);
+  if (in.feedback == nullptr) feedback_watch_.Update(in.now_s, INFINITY);
   if (fb_fresh && in.feedback->valid) {
     f_env_W_ = -Vec3(in.feedback->force);     // the environment's reaction on the remote hand
     tau_env_W_ = -Vec3(in.feedback->torque);

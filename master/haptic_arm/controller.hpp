@@ -17,6 +17,7 @@
 //    down where its work on the measured handle motion would exceed the energy the remote side put
 //    into the channel (REMOTE_<S>_WRENCH energy_in_J). The handle's own energy goes out in
 //    HAPTIC_<S>_STATE energy_in_J.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -38,6 +39,7 @@ namespace tp {
 
 // The latest inputs of one cycle; a null pointer means "never received". Ages in seconds.
 struct ControllerInput {
+  double now_s = 0;                          // the cycle's monotonic time (for StaleWatch records)
   double dt_s = 0.001;                       // time since the previous cycle
   const haptic_sensor_t* sensor = nullptr;   // validated by the device
   double sensor_age_s = INFINITY;
@@ -85,6 +87,7 @@ class HapticArmController {
   const Admittance& admittance() const { return admittance_; }
   const HapticArmConfig& config() const { return config_; }
   // Transitions of the sensor, platform and feedback streams into staleness.
+  std::array<const StaleWatch*, 3> watches() const { return {&sensor_watch_, &platform_watch_, &feedback_watch_}; }
   int64_t stale_events() const {
     return sensor_watch_.stale_events() + platform_watch_.stale_events() +
            feedback_watch_.stale_events();

@@ -31,6 +31,8 @@ HapticArmNode::HapticArmNode(Bus& bus, const HapticArmConfig& config,
       estop_(bus, ProcessName(), std::move(estop), [this] { return device_fault_.load(); }),
       state_pub_(bus, channels::HapticState(config.SideUpper())),
       heartbeat_(bus, ProcessName(), config.heartbeat_hz) {
+  const auto watches = controller_.watches();
+  heartbeat_.Report({watches[0], watches[1], watches[2]});
   device_->Configure();
   device_->Activate();
 }
@@ -39,6 +41,7 @@ HapticArmNode::~HapticArmNode() { Shutdown(); }
 
 bool HapticArmNode::Cycle(double now_s, double dt_s, const PeriodicLoop* loop) {
   ControllerInput in;
+  in.now_s = now_s;
   in.dt_s = dt_s;
   double age = INFINITY;
   if (device_->Read(now_s, &sensor_, &age)) {

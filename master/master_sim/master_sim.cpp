@@ -76,8 +76,10 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
       truth_pub_(bus, kMasterSimTruthChannel),
       estop_(bus, "tp-master-sim", std::move(estop)),
       heartbeat_(bus, "tp-master-sim", kHeartbeatRateHz),
-      cmd_watch_{StaleWatch(config.command_timeout_s), StaleWatch(config.command_timeout_s)},
+      cmd_watch_{StaleWatch(config.command_timeout_s, "HAPTIC_LEFT_COMMAND"),
+                 StaleWatch(config.command_timeout_s, "HAPTIC_RIGHT_COMMAND")},
       can_(MakeModuleCanBus(config.can_backend, config.can_interface, bus)) {
+  heartbeat_.Report({&cmd_watch_[0], &cmd_watch_[1]});
   for (int s = 0; s < 2; ++s) {
     arms_[s] = std::make_unique<ArmSim>(config.arm_sim, config.model[s], config.seed + 11 + s);
   }
@@ -138,7 +140,7 @@ void MasterSim::Step(double dt) {
         arms_[s]->ApplyCommand(cmd.msg);
       }
     }
-    cmd_watch_[s].Update(subs[s]->Age(now));
+    cmd_watch_[s].Update(now, subs[s]->Age(now));
   }
   for (int n = kCanBatch; n == kCanBatch;) {
     n = can_->Receive(can_in_.data(), kCanBatch);

@@ -75,14 +75,16 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
       cycle_(config.geometry, config.cycle),
       estimator_(config.geometry, config.fusion),
       mounting_(SymmetricMounting(config.fallback_d_P, config.fallback_n_P)),
-      left_watch_(config.handle_timeout_s),
-      right_watch_(config.handle_timeout_s),
-      tracking_watch_(config.tracking_max_age_s),
-      wheel_watch_{StaleWatch(config.status_timeout_s), StaleWatch(config.status_timeout_s),
-                   StaleWatch(config.status_timeout_s), StaleWatch(config.status_timeout_s)},
+      left_watch_(config.handle_timeout_s, "HAPTIC_LEFT_STATE"),
+      right_watch_(config.handle_timeout_s, "HAPTIC_RIGHT_STATE"),
+      tracking_watch_(config.tracking_max_age_s, "TRACKING_PLATFORM"),
+      wheel_watch_{StaleWatch(config.status_timeout_s, "CAN status FL"), StaleWatch(config.status_timeout_s, "CAN status FR"),
+                   StaleWatch(config.status_timeout_s, "CAN status RL"), StaleWatch(config.status_timeout_s, "CAN status RR")},
       status_(&kStatusWaitWheels),
       latched_status_(&kStatusWaitWheels) {
   logged_bus_fault_ = &can.fault();
+  heartbeat_.Report({&left_watch_, &right_watch_, &tracking_watch_, &wheel_watch_[0], &wheel_watch_[1],
+                     &wheel_watch_[2], &wheel_watch_[3]});
   reset_watch_.OnMessage([this](const Sample<fault_reset_t>& s) {
     if (s.msg.target.empty() || s.msg.target == kProcessName) reset_requested_.store(true);
   });
@@ -159,7 +161,7 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   int first_stale = -1, first_fatal = -1;
   for (int i = 0; i < kPlatformWheels; ++i) {
     const WheelFeedback& w = wheels_[i];
-    const bool fresh = wheel_watch_[i].Update(now_s - w.last_status_s);
+    const bool fresh = wheel_watch_[i].Update(now_s, now_s - w.last_status_s);
     angle[i] = w.status.angle;
     speed[i] = w.status.speed;
     weight[i] = fresh ? 1.0 : 0.0;
@@ -231,14 +233,14 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   if (tracking_.Get(&tracking_sample_)) {
     const tracking_platform_t& m = tracking_sample_.msg;
     const double age = m.age_s + tracking_age_.Update(now_s, tracking_.counters().accepted);
-    fused = tracking_watch_.Update(m.stale ? INFINITY : age);
+    fused = tracking_watch_.Update(now_s, m.stale ? INFINITY : age);
     if (fused) estimator_.FuseTracking(m.x, m.y, m.psi, age, dt);
   }
 
   // Handles and the arm mounting they report.
   const bool have_l = left_.Get(&left_sample_), have_r = right_.Get(&right_sample_);
-  const bool fresh_l = left_watch_.Update(have_l ? left_age_.Update(now_s, left_.counters().accepted) : INFINITY);
-  const bool fresh_r = right_watch_.Update(have_r ? right_age_.Update(now_s, right_.counters().accepted) : INFINITY);
+  const bool fresh_l = left_watch_.Update(now_s, have_l ? left_age_.Update(now_s, left_.counters().accepted) : INFINITY);
+  const bool fresh_r = right_watch_.Update(now_s, have_r ? right_age_.Update(now_s, right_.counters().accepted) : INFINITY);
   const bool handles_fresh = fresh_l && fresh_r;
   const haptic_state_t& ml = left_sample_.msg;
   const haptic_state_t& mr = right_sample_.msg;

@@ -41,8 +41,10 @@ RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfi
       estop_(bus, process, std::move(estop)),
       state_pub_(bus, channels::kRemoteState),
       heartbeat_(bus, process, config.heartbeat_rate_hz),
-      arm_watch_{StaleWatch(config.arm_stale_s), StaleWatch(config.arm_stale_s)},
-      base_watch_(config.base_stale_s) {
+      arm_watch_{StaleWatch(config.arm_stale_s, "REMOTE_LEFT_ARM_COMMAND"),
+                 StaleWatch(config.arm_stale_s, "REMOTE_RIGHT_ARM_COMMAND")},
+      base_watch_(config.base_stale_s, "REMOTE_BASE_COMMAND") {
+  heartbeat_.Report({&arm_watch_[0], &arm_watch_[1], &base_watch_});
   publish_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (config.state_rate_hz * config.time_step_s))));
   const auto& objects = sim_.objects();
   state_.num_objects = static_cast<int32_t>(objects.size());
@@ -60,7 +62,7 @@ bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch*
     in->accepted = accepted;
     in->last_rx_s = now_s;
   }
-  return watch->Update(now_s - in->last_rx_s);
+  return watch->Update(now_s, now_s - in->last_rx_s);
 }
 
 void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {

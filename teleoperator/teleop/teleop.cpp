@@ -204,17 +204,19 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
       cmd_pub_(bus, channels::RemoteArmCommand(remote::ChannelSide(side))),
       wrench_pub_(bus, channels::RemoteWrench(remote::ChannelSide(side))),
       heartbeat_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
-      handle_watch_(config.handle_stale_s),
-      remote_watch_(config.remote_stale_s),
+      handle_watch_(config.handle_stale_s, "HAPTIC_STATE"),
+      remote_watch_(config.remote_stale_s, "REMOTE_STATE"),
       status_too_old_(fmt::format("handle state older than {:g} s (handle_max_age_s): remote arm holding",
-                                  config.handle_max_age_s)) {}
+                                  config.handle_max_age_s)) {
+  heartbeat_.Report({&handle_watch_, &remote_watch_});
+}
 
 void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
   const int s = remote::Index(side_);
   const bool have_handle = handle_sub_.Get(&handle_);
   const bool have_remote = remote_sub_.Get(&remote_);
-  const bool handle_fresh = handle_watch_.Update(have_handle ? handle_.Age(now_s) : INFINITY);
-  const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
+  const bool handle_fresh = handle_watch_.Update(now_s, have_handle ? handle_.Age(now_s) : INFINITY);
+  const bool remote_fresh = remote_watch_.Update(now_s, have_remote ? remote_.Age(now_s) : INFINITY);
   estop_.Update(now_s);
   const bool estop = estop_.stopped();
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
@@ -410,15 +412,17 @@ TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopCo
       estop_(bus, "tp-teleop-base", std::move(estop)),
       cmd_pub_(bus, channels::kRemoteBaseCommand),
       heartbeat_(bus, "tp-teleop-base"),
-      platform_watch_(config.platform_stale_s),
-      remote_watch_(config.remote_stale_s) {}
+      platform_watch_(config.platform_stale_s, "PLATFORM_STATE"),
+      remote_watch_(config.remote_stale_s, "REMOTE_STATE") {
+  heartbeat_.Report({&platform_watch_, &remote_watch_});
+}
 
 void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
   const bool have_platform = platform_sub_.Get(&platform_);
   const bool have_remote = remote_sub_.Get(&remote_);
   const bool platform_fresh =
-      platform_watch_.Update(have_platform ? platform_.Age(now_s) : INFINITY);
-  const bool remote_fresh = remote_watch_.Update(have_remote ? remote_.Age(now_s) : INFINITY);
+      platform_watch_.Update(now_s, have_platform ? platform_.Age(now_s) : INFINITY);
+  const bool remote_fresh = remote_watch_.Update(now_s, have_remote ? remote_.Age(now_s) : INFINITY);
   estop_.Update(now_s);
   const bool estop = estop_.stopped();
   clock_.Update(now_s, now_utime);

@@ -6,9 +6,10 @@
 //  - flood our channels with malformed and hostile messages and LCM with unrelated traffic: the
 //    loops keep running, nothing invalid is commanded, the rejections are counted (the loop rates
 //    under the flood are printed, not asserted: they depend on the machine's load).
-// The reaction times are printed ("[ measured ]") and quoted in the README's safety section. The
-// bounds asserted here are generous multiples of the configured stale times: they catch a missing
-// safe action, not a slow machine.
+// Each consumer's reaction is judged from its own record (the stale_* fields of its heartbeat, on
+// this host's monotonic clock: its last accepted input and the cycle that took the safe action),
+// not from a wall-clock bound seen from here; the reaction times are printed ("[ measured ]") and
+// quoted in the README's safety section.
 #include <dirent.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -24,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -183,11 +185,19 @@ class StackTest : public ::testing::Test {
   }
   // The latest heartbeat state of every process (TP_HEARTBEAT).
   void WatchHeartbeats() {
-    heartbeats_ = std::make_unique<Subscriber<heartbeat_t>>(*bus_, channels::kHeartbeat);
+    heartbeats_ = std::make_unique<Subscriber<heartbeat_t>>(*bus_, channels::kHeartbeat, Validator<heartbeat_t>{}, Publishers::kMany);
     heartbeats_->OnMessage([this](const Sample<heartbeat_t>& s) {
       std::lock_guard<std::mutex> lock(hb_mutex_);
       hb_state_[s.msg.process] = s.msg.state;
+      hb_last_[s.msg.process] = s.msg;
     });
+  }
+  // The latest heartbeat of a process, if one arrived.
+  std::optional<heartbeat_t> LastHeartbeat(const std::string& process) {
+    std::lock_guard<std::mutex> lock(hb_mutex_);
+    const auto it = hb_last_.find(process);
+    if (it == hb_last_.end()) return std::nullopt;
+    return it->second;
   }
   int HeartbeatState(const std::string& process) {
     std::lock_guard<std::mutex> lock(hb_mutex_);
@@ -205,6 +215,7 @@ class StackTest : public ::testing::Test {
   std::unique_ptr<Subscriber<heartbeat_t>> heartbeats_;
   std::mutex hb_mutex_;
   std::map<std::string, int> hb_state_;
+  std::map<std::string, heartbeat_t> hb_last_;
   std::unique_ptr<BusThread> thread_;
   std::unique_ptr<Child> stack_;
 };
@@ -216,7 +227,28 @@ struct Victim {
   Watch* watch;                    // a consumer's safe state
   const char* safe_action;         // what the consumer does
   double stale_s;                  // the consumer's configured stale time
+  std::string consumer;            // the consumer's heartbeat name
+  std::string input;               // the consumer's name of the input that goes stale
 };
+
+// Judges a consumer's watchdog from its own record (the stale_* fields of its heartbeat, on this
+// host's monotonic clock): the record is of this kill and of the configured watchdog, and the
+// safe action was taken in the first cycle after the watchdog expired. A late cycle on a loaded
+// machine makes the reaction late, never wrong, so the bound is in the consumer's cycles, not in
+// milliseconds; the milliseconds are printed.
+void ExpectReactedInTheFirstCycleAfterTheWatchdog(const heartbeat_t& hb, const Victim& v, double t_kill) {
+  EXPECT_EQ(hb.stale_input, v.input);
+  EXPECT_DOUBLE_EQ(hb.stale_max_age_s, v.stale_s) << "the watchdog the consumer applied";
+  ASSERT_FALSE(std::isnan(hb.stale_last_input_s)) << "no last input recorded";
+  EXPECT_GT(hb.stale_last_input_s, t_kill - 1.0) << "the input flowed until the kill";
+  const double expired = hb.stale_last_input_s + hb.stale_max_age_s;
+  EXPECT_GT(hb.stale_detected_s, expired) << "found stale before its watchdog expired";
+  EXPECT_LE(hb.stale_previous_cycle_s, expired) << "a cycle after the watchdog expired did not act";
+  std::cout << "[ measured ] " << v.consumer << " (its own clock): " << v.input << " last accepted, safe action "
+            << (hb.stale_detected_s - hb.stale_last_input_s) * 1e3 << " ms later (watchdog "
+            << v.stale_s * 1e3 << " ms, its previous cycle " << (hb.stale_detected_s - hb.stale_previous_cycle_s) * 1e3
+            << " ms before)\n";
+}
 
 TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRestart) {
   using RS = remote_state_t;
@@ -239,14 +271,14 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
   std::this_thread::sleep_for(std::chrono::seconds(3));  // walking
 
   const std::vector<Victim> victims = {
-      {"haptic-arm-left", "tp-haptic-arm-left", {"tp-haptic-arm", "--side left"}, left_cmd.get(), "remote left arm holds", 0.02},
-      {"haptic-arm-right", "tp-haptic-arm-right", {"tp-haptic-arm", "--side right"}, right_cmd.get(), "remote right arm holds", 0.02},
-      {"teleop-arm-left", "tp-teleop-arm-left", {"tp-teleop-arm", "--side left"}, arm_stale.get(), "remote sim stops the arm", 0.02},
-      {"teleop-base", "tp-teleop-base", {"tp-teleop-base", "--config"}, base_stale.get(), "remote sim stops the base", 0.1},
-      {"remote-sim", "tp-remote-sim", {"tp-remote-sim", "--config"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05},
-      {"platform", "tp-platform", {"tp-platform", "--config"}, base_cmd.get(), "teleop base disables", 0.1},
-      {"tracking", "", {"tp-tracking", "--config"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1},
-      {"master-sim", "tp-master-sim", {"tp-master-sim", "--config"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02},
+      {"haptic-arm-left", "tp-haptic-arm-left", {"tp-haptic-arm", "--side left"}, left_cmd.get(), "remote left arm holds", 0.02, "tp-teleop-arm-left", "HAPTIC_STATE"},
+      {"haptic-arm-right", "tp-haptic-arm-right", {"tp-haptic-arm", "--side right"}, right_cmd.get(), "remote right arm holds", 0.02, "tp-teleop-arm-right", "HAPTIC_STATE"},
+      {"teleop-arm-left", "tp-teleop-arm-left", {"tp-teleop-arm", "--side left"}, arm_stale.get(), "remote sim stops the arm", 0.02, "tp-remote-sim", "REMOTE_LEFT_ARM_COMMAND"},
+      {"teleop-base", "tp-teleop-base", {"tp-teleop-base", "--config"}, base_stale.get(), "remote sim stops the base", 0.1, "tp-remote-sim", "REMOTE_BASE_COMMAND"},
+      {"remote-sim", "tp-remote-sim", {"tp-remote-sim", "--config"}, left_cmd.get(), "teleop arm disables (robot gone)", 0.05, "tp-teleop-arm-left", "REMOTE_STATE"},
+      {"platform", "tp-platform", {"tp-platform", "--config"}, base_cmd.get(), "teleop base disables", 0.1, "tp-teleop-base", "PLATFORM_STATE"},
+      {"tracking", "", {"tp-tracking", "--config"}, tracking.get(), "platform flags tracking stale (odometry only)", 0.1, "tp-platform", "TRACKING_PLATFORM"},
+      {"master-sim", "tp-master-sim", {"tp-master-sim", "--config"}, handle_hold.get(), "haptic arm holds (sensor stale)", 0.02, "tp-haptic-arm-left", "HAPTIC_SENSOR"},
   };
   for (const Victim& v : victims) {
     SCOPED_TRACE(v.name);
@@ -261,6 +293,12 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
     ASSERT_EQ(kill(pids[0], SIGKILL), 0);
     ASSERT_TRUE(WaitFor([&] { return !std::isnan(v.watch->safe_at()); }, 5.0)) << v.safe_action << " never";
     const double react = v.watch->safe_at() - t_kill;
+    std::optional<heartbeat_t> record;
+    ASSERT_TRUE(WaitFor([&] {
+      record = LastHeartbeat(v.consumer);
+      return record && record->stale_input == v.input && record->stale_detected_s > t_kill;
+    }, 5.0)) << v.consumer << " published no record of " << v.input << " going stale";
+    ExpectReactedInTheFirstCycleAfterTheWatchdog(*record, v, t_kill);
     // Restarted by tp-launch (a new pid), and the consumer resumes.
     ASSERT_TRUE(WaitFor([&] { const auto p = FindProcesses(stack_->pid(), v.match); return p.size() == 1 && p[0] != pids[0]; }, 10.0))
         << "not restarted";
@@ -273,8 +311,7 @@ TEST_F(StackTest, KillingEachProcessMakesItsConsumersSafeAndTheyResumeAfterTheRe
     ASSERT_TRUE(WaitFor([&] { return !std::isnan(v.watch->resumed_at()); }, 30.0)) << "never resumed";
     const double resume = v.watch->resumed_at() - t_kill;
     std::cout << "[ measured ] kill -9 " << v.name << ": " << v.safe_action << " after " << react * 1e3
-              << " ms (stale time " << v.stale_s * 1e3 << " ms); resumed " << resume << " s after the kill\n";
-    EXPECT_LT(react, 10 * v.stale_s + 0.2);  // generous: catches a missing safe action
+              << " ms seen from here (stale time " << v.stale_s * 1e3 << " ms); resumed " << resume << " s after the kill\n";
     if (v.name == "master-sim") {
       // The simulated wheel modules went with it: the platform stopped too.
       EXPECT_FALSE(std::isnan(wheel_stale->safe_at())) << "platform did not see the wheel modules go";
@@ -452,7 +489,7 @@ TEST_F(StackTest, FloodsOfHostileAndUnrelatedTrafficAreRejectedAndNothingUnsafeI
   });
   std::mutex m;
   std::map<std::string, heartbeat_t> beats;
-  Subscriber<heartbeat_t> hb(*bus_, "TP_HEARTBEAT");
+  Subscriber<heartbeat_t> hb(*bus_, "TP_HEARTBEAT", {}, Publishers::kMany);
   hb.OnMessage([&](const Sample<heartbeat_t>& s) {
     std::lock_guard<std::mutex> lock(m);
     beats[s.msg.process] = s.msg;

@@ -67,7 +67,7 @@ struct Rig {
         op(world, channels::kTrackingOperator),
         estop(world, channels::kEstop),
         fault_reset(world, channels::kFaultReset),
-        heartbeat(world, channels::kHeartbeat) {
+        heartbeat(world, channels::kHeartbeat, {}, Publishers::kMany) {
     platform_test::OptimalHandlesInP(arms.mounting, arms.r_opt, 0.4, &arms.p_WL, &arms.p_WR);
     p_WT = 0.5 * (arms.p_WL + arms.p_WR) + Vector2d(0.37, 0.0);
   }

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     tp::Subscriber<tp::platform_state_t> state_sub(*bus, tp::channels::kPlatformState);
     int8_t platform_hb = -1;
     std::string platform_status;
-    tp::Subscriber<tp::heartbeat_t> hb_sub(*bus, tp::channels::kHeartbeat);
+    tp::Subscriber<tp::heartbeat_t> hb_sub(*bus, tp::channels::kHeartbeat, {}, tp::Publishers::kMany);
     // The operator's e-stop station: released at the start, and an enable whenever the platform
     // holds for one (at the start, and after each fault it recovered from).
     tp::estop::StationOptions station_options;

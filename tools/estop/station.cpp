@@ -8,8 +8,8 @@ namespace tp::estop {
 
 Station::Station(Bus& bus, StationOptions options)
     : options_(std::move(options)),
-      events_(bus, channels::kEstop, 64),
-      heartbeats_(bus, channels::kHeartbeat, 256),
+      events_(bus, channels::kEstop, 64, {}, Publishers::kMany),
+      heartbeats_(bus, channels::kHeartbeat, 256, {}, Publishers::kMany),
       pub_(bus, channels::kEstop),
       heartbeat_(bus, "tp-estop-" + options_.name),
       start_enable_pending_(!options_.enable_when_holding.empty()) {

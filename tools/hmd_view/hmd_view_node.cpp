@@ -7,8 +7,10 @@ HmdViewNode::HmdViewNode(Bus& bus, HeadView& view)
       bodies_(bus, channels::kTrackingBodies),
       remote_(bus, channels::kRemoteState, ValidateRemoteStateForView),
       heartbeat_(bus, "tp-hmd-view"),
-      head_watch_(view.config().head_stale_s),
-      remote_watch_(view.config().remote_stale_s) {}
+      head_watch_(view.config().head_stale_s, "TRACKING_BODIES"),
+      remote_watch_(view.config().remote_stale_s, "REMOTE_STATE") {
+  heartbeat_.Report({&head_watch_, &remote_watch_});
+}
 
 const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
   if (bodies_.Get(&bodies_sample_)) {
@@ -17,9 +19,9 @@ const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
       have_head_ = true;
     }
   }
-  const bool head_fresh = head_watch_.Update(bodies_.Age(now_s)) && have_head_;
+  const bool head_fresh = head_watch_.Update(now_s, bodies_.Age(now_s)) && have_head_;
   const bool have_remote = remote_.Get(&remote_sample_);
-  const bool remote_fresh = remote_watch_.Update(remote_.Age(now_s));
+  const bool remote_fresh = remote_watch_.Update(now_s, remote_.Age(now_s));
   const cv::Mat& frame = view_->Render(CameraPose(view_->config(), X_WHd_), have_remote ? &remote_sample_.msg : nullptr);
   std::string note;
   if (!have_head_) note = "no operator_head in TRACKING_BODIES";

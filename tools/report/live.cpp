@@ -40,8 +40,8 @@ LiveView::LiveView(Bus& bus, const ReportConfig& config, ScenarioPath scenario)
                return r.empty() && m.side != haptic_state_t::RIGHT ? "side is not RIGHT" : r;
              }),
       remote_(bus, channels::kRemoteState, ValidateRemoteState),
-      heartbeat_(bus, channels::kHeartbeat, ValidateHeartbeat),
-      estop_(bus, channels::kEstop, ValidateEstop) {
+      heartbeat_(bus, channels::kHeartbeat, ValidateHeartbeat, Publishers::kMany),
+      estop_(bus, channels::kEstop, ValidateEstop, Publishers::kMany) {
   torso_.OnMessage([this](const Sample<tracking_operator_t>& s) {
     Extend(&operator_trail_, Eigen::Vector2d(s.msg.p_WT[0], s.msg.p_WT[1]));
   });

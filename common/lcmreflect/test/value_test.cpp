@@ -154,8 +154,8 @@ TEST(Decode, HugeOrNegativeLengthsAreRejectedBeforeAnyWork) {
 
 TEST(Decode, BadStringLengthsAndMissingTerminatorsAreErrors) {
   auto bytes = EncodeGenerated(SampleHeartbeat());
-  // process string length at offset 8 + 16.
-  const size_t at = 24;
+  // process string length at offset 8 + 24 (hash; utime, seq, instance).
+  const size_t at = 32;
   auto set_len = [&](int32_t n) {
     for (int k = 0; k < 4; ++k) bytes[at + k] = static_cast<uint8_t>(static_cast<uint32_t>(n) >> (24 - 8 * k));
   };
@@ -242,10 +242,10 @@ TEST(Decode, ReadsALeadingStringWithoutDecodingAndRejectsABadLength) {
   EXPECT_EQ(ReadLeadingString(*hb, "status", bytes.data(), bytes.size()), std::nullopt);  // after a string
   EXPECT_EQ(ReadLeadingString(*hb, "seq", bytes.data(), bytes.size()), std::nullopt);     // not a string
   EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), 30), std::nullopt);           // too short
-  bytes[8 + 16 + 3] = 13;  // one byte longer than "tp-platform" and its NUL: no NUL at its end
+  bytes[8 + 24 + 3] = 13;  // one byte longer than "tp-platform" and its NUL: no NUL at its end
   EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), std::nullopt);
-  bytes[8 + 16 + 3] = 0x7f;
-  bytes[8 + 16 + 2] = 0x7f;  // longer than the message
+  bytes[8 + 24 + 3] = 0x7f;
+  bytes[8 + 24 + 2] = 0x7f;  // longer than the message
   EXPECT_EQ(ReadLeadingString(*hb, "process", bytes.data(), bytes.size()), std::nullopt);
 }
 
@@ -294,8 +294,8 @@ TEST(Format, FlattensNestedArraysIntoDottedIndexedPaths) {
   EXPECT_EQ(cells.at("q_left[6]"), "1.5");
   EXPECT_EQ(cells.at("grasp_right"), "1");
   EXPECT_EQ(cells.at("utime"), "1700000000123456");
-  // 9 scalars + 4 x 7 + 2 x 3 + 2 x 6 arrays + 2 booleans + num_objects + 3 x 8 + flags.
-  EXPECT_EQ(paths.size(), 9u + 28 + 6 + 12 + 2 + 1 + 24 + 1);
+  // 10 scalars + 4 x 7 + 2 x 3 + 2 x 6 arrays + 2 booleans + num_objects + 3 x 8 + flags.
+  EXPECT_EQ(paths.size(), 10u + 28 + 6 + 12 + 2 + 1 + 24 + 1);
 }
 
 TEST(Format, JsonIsValidAndKeepsValues) {

@@ -92,21 +92,89 @@ TEST(MemoryBus, CountsSeqGapsAsLostMessages) {
 
 // Hostile seq values (the extremes of int64) neither overflow (UBSan would say so) nor drive the
 // counters negative; the counts are what the gaps are, saturated at INT64_MAX.
-TEST(SeqCount, ExtremeSeqValuesOverflowNothing) {
+TEST(SeqOrder, ExtremeSeqValuesOverflowNothing) {
   RxCounters c;
-  SeqCount s;
-  s.Take(INT64_MIN, &c);
-  s.Take(INT64_MAX, &c);  // a gap of 2^64 - 2: saturates
+  SeqOrder s;
+  EXPECT_TRUE(s.Take(1, INT64_MIN, 0, &c));
+  EXPECT_TRUE(s.Take(1, INT64_MAX, 0, &c));  // a gap of 2^64 - 2: saturates
   EXPECT_EQ(c.lost, INT64_MAX);
-  s.Take(INT64_MIN, &c);
+  EXPECT_FALSE(s.Take(1, INT64_MIN, 0, &c));
   EXPECT_EQ(c.reordered, 1);
-  s.Take(INT64_MAX, &c);
+  EXPECT_FALSE(s.Take(1, INT64_MAX, 0, &c));  // not above the last: a replay
+  EXPECT_EQ(c.reordered, 2);
   EXPECT_EQ(c.lost, INT64_MAX);
   RxCounters d;
-  SeqCount t;
-  for (int64_t seq : {int64_t{5}, int64_t{9}, int64_t{7}, int64_t{8}}) t.Take(seq, &d);
-  EXPECT_EQ(d.lost, 3 + 0);  // 6, 7, 8 missing after 9; 7 -> 8 is no gap
+  SeqOrder t;
+  for (int64_t seq : {int64_t{5}, int64_t{9}, int64_t{7}, int64_t{10}}) t.Take(1, seq, 0, &d);
+  EXPECT_EQ(d.lost, 3 + 0);  // 6, 7, 8 missing after 9; 7 rejected; 9 -> 10 is no gap
   EXPECT_EQ(d.reordered, 1);
+}
+
+// A publisher's stream: a captured message replayed is rejected, a restarted publisher (a newer
+// instance, seq from 0) is taken at once, and its predecessor's late messages are rejected while
+// the new one is heard; an older instance takes over only after kInstanceTakeoverS of silence.
+TEST(SeqOrder, RejectsReplaysAndAcceptsARestartedPublisher) {
+  RxCounters c;
+  SeqOrder s;
+  EXPECT_TRUE(s.Take(100, 0, 0.0, &c));
+  EXPECT_TRUE(s.Take(100, 1, 0.001, &c));
+  EXPECT_FALSE(s.Take(100, 1, 0.002, &c)) << "a replay of the last message";
+  EXPECT_FALSE(s.Take(100, 0, 0.003, &c)) << "a replay of an older message";
+  EXPECT_TRUE(s.Take(200, 0, 0.5, &c)) << "the publisher restarted";
+  EXPECT_EQ(c.restarts, 1);
+  EXPECT_FALSE(s.Take(100, 2, 0.6, &c)) << "the old instance, while the new one is heard";
+  EXPECT_TRUE(s.Take(200, 1, 0.7, &c));
+  EXPECT_FALSE(s.Take(50, 9, 0.7 + kInstanceTakeoverS - 0.01, &c));
+  EXPECT_TRUE(s.Take(50, 9, 0.7 + kInstanceTakeoverS + 0.01, &c)) << "the newer instance went silent";
+  EXPECT_EQ(c.restarts, 2);
+  EXPECT_EQ(c.reordered, 4);
+  EXPECT_EQ(c.lost, 0);
+}
+
+// Several publishers on one channel (heartbeats): each instance is ordered on its own, none
+// shuts another out, and more instances than slots forget the least recently heard.
+TEST(SeqOrderMany, OrdersEachPublisherOnItsOwn) {
+  RxCounters c;
+  SeqOrderMany m;
+  for (int64_t seq = 0; seq < 3; ++seq)
+    for (int64_t inst : {300, 100, 200}) EXPECT_TRUE(m.Take(inst, seq, 0.01 * seq, &c));
+  EXPECT_FALSE(m.Take(100, 1, 0.1, &c));
+  EXPECT_FALSE(m.Take(300, 2, 0.1, &c));
+  EXPECT_EQ(c.reordered, 2);
+  EXPECT_EQ(c.lost, 0);
+  for (int64_t inst = 1000; inst < 1000 + SeqOrderMany::kStreams; ++inst) EXPECT_TRUE(m.Take(inst, 0, 1.0, &c));
+  EXPECT_TRUE(m.Take(100, 1, 1.1, &c)) << "forgotten: starts again";
+}
+
+// Through the typed subscriber: a replayed message does not replace the latest and is counted
+// as rejected; a publisher made later (a restart) is taken.
+TEST(Subscriber, RejectsAReplayedMessageAndTakesARestartedPublisher) {
+  MemoryBus bus;
+  Subscriber<wrench_t> sub(bus, "W");
+  wrench_t captured{};
+  {
+    Publisher<wrench_t> pub(bus, "W");
+    for (int i = 0; i < 3; ++i) {
+      wrench_t w{};
+      w.force[0] = i;
+      pub.Publish(w);
+      if (i == 1) captured = w;
+    }
+    bus.HandleAll();
+    pub.PublishAsIs(captured);
+    bus.HandleAll();
+    EXPECT_EQ(sub.Latest()->msg.force[0], 2.0);
+    EXPECT_EQ(sub.counters().rejected, 1);
+    EXPECT_EQ(sub.last_reject_reason(), kOutOfOrder);
+  }
+  Publisher<wrench_t> restarted(bus, "W");
+  EXPECT_GT(restarted.instance(), captured.instance);
+  wrench_t w{};
+  w.force[0] = 7;
+  restarted.Publish(w);
+  bus.HandleAll();
+  EXPECT_EQ(sub.Latest()->msg.force[0], 7.0);
+  EXPECT_EQ(sub.counters().restarts, 1);
 }
 
 TEST(MemoryBus, RejectsUndecodableAndInvalidMessages) {

@@ -85,7 +85,7 @@ TEST(EstopGuard, SilenceEngagesAndOnlyANewReleaseAndEnableMoveAgain) {
 
 TEST(EstopGuard, AnyoneEngagesOnlyAConfiguredStationReleases) {
   Rig rig;
-  EstopStation station, intruder("intruder");
+  EstopStation station, intruder("intruder", /*released=*/true, /*instance=*/3000);
   ASSERT_NO_FATAL_FAILURE(rig.StartEnabled(&station));
   rig.Deliver(EstopStation::EngageEvent("tp-platform"));
   EXPECT_TRUE(rig.guard.latched()) << "an ENGAGE event from anyone stops at once";
@@ -118,8 +118,9 @@ TEST(EstopGuard, ReplayedStatesAndOlderInstancesAreRejectedARestartedStationIsAc
   station.Engage("pressed");
   rig.Run(0.1, &station);
   ASSERT_TRUE(rig.guard.latched());
-  rig.Deliver(released);  // replayed: its seq is behind
+  rig.Deliver(released);  // replayed: its seq is behind (the subscriber's order rejects it)
   EXPECT_TRUE(rig.guard.latched());
+  EXPECT_EQ(rig.guard.rx().reordered, 1);
   estop_t older = released;
   older.instance -= 1;
   older.seq += 1000;
@@ -127,7 +128,7 @@ TEST(EstopGuard, ReplayedStatesAndOlderInstancesAreRejectedARestartedStationIsAc
   rig.Deliver(older);  // an older instance
   rig.Run(0.1, &station);
   EXPECT_TRUE(rig.guard.latched());
-  EXPECT_EQ(rig.guard.counters().rejected, 2);
+  EXPECT_EQ(rig.guard.counters().rejected, 1) << "the older instance, rejected by the guard";
   // The station restarts (engaged, counts from zero): its new instance is taken, and released.
   station.Restart(5000);
   rig.Run(0.1, &station);
@@ -161,7 +162,7 @@ TEST(EstopGuard, EveryConfiguredStationMustBePresentAndReleased) {
   EstopConfig config;
   config.stations = {"operator", "robot"};
   Rig rig(config);
-  EstopStation op("operator"), robot("robot", /*released=*/false);
+  EstopStation op("operator"), robot("robot", /*released=*/false, /*instance=*/4000);
   for (int i = 0; i < 20; ++i) {
     rig.Deliver(op.Next());
   }

@@ -100,12 +100,16 @@ TEST(PlatformNode, StepDoesNotAllocateOnceRunning) {
   op.p_WSl[0] = op.p_WSr[0] = 1.2;
   tracking_platform_t tr{};
   testutil::EstopStation station = testutil::EstopStation::StackStart();
-  for (int k = 0; k < 200; ++k) {  // warm up: every input arrives, the node runs
+  for (int k = 0; k < 200; ++k) {  // warm up: every input arrives (in order: seq k), the node runs
+    auto in_order = [k](auto m) {
+      m.seq = k;
+      return m;
+    };
     bus.Deliver(channels::kEstop, station.Next(), t);
-    bus.Deliver(channels::HapticState("LEFT"), Arm(haptic_state_t::LEFT), t);
-    bus.Deliver(channels::HapticState("RIGHT"), Arm(haptic_state_t::RIGHT), t);
-    bus.Deliver(channels::kTrackingOperator, op, t);
-    bus.Deliver(channels::kTrackingPlatform, tr, t);
+    bus.Deliver(channels::HapticState("LEFT"), in_order(Arm(haptic_state_t::LEFT)), t);
+    bus.Deliver(channels::HapticState("RIGHT"), in_order(Arm(haptic_state_t::RIGHT)), t);
+    bus.Deliver(channels::kTrackingOperator, in_order(op), t);
+    bus.Deliver(channels::kTrackingPlatform, in_order(tr), t);
     node.Step(t, 0.004, stats);
     t += 0.004;
   }

@@ -306,7 +306,7 @@ TEST(TrackingNode, PublishesTheThreeMessagesAndCountsCutDatagrams) {
   Subscriber<tracking_operator_t> op(bus, channels::kTrackingOperator);
   Subscriber<tracking_platform_t> pl(bus, channels::kTrackingPlatform);
   Subscriber<tracking_bodies_t> bodies(bus, channels::kTrackingBodies);
-  Subscriber<heartbeat_t> hb(bus, channels::kHeartbeat);
+  Subscriber<heartbeat_t> hb(bus, channels::kHeartbeat, {}, Publishers::kMany);
   TrackingNode node(bus, DefaultConfig(), 0.0);
   const std::string d = Datagram(1, 1.0, {{0, {2.5, 3.5, 1.3}, 0}, {2, {2.5, 4.5, 0}, M_PI}});
   node.OnReceived(d.data(), d.size(), static_cast<long>(d.size()), 1.0);

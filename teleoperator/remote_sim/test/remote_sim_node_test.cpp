@@ -29,7 +29,7 @@ class RemoteSimNodeTest : public ::testing::Test {
         base_(bus_, channels::kRemoteBaseCommand),
         estop_pub_(bus_, channels::kEstop),
         state_(bus_, channels::kRemoteState),
-        heartbeat_(bus_, channels::kHeartbeat) {
+        heartbeat_(bus_, channels::kHeartbeat, {}, Publishers::kMany) {
     for (Side s : kSides) {
       arm_[Index(s)] = remote_arm_command_t{};
       const ArmVector home = config_.robot.HomeConfiguration(s);
