@@ -85,7 +85,7 @@ void WriteManifest(const std::string& path, const Manifest& m) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
-    f << "# tp-log session manifest (see tools/README.md)\n" << out.c_str() << "\n";
+    f << "# tp-log session manifest (README.md, Tools; tools/log/session.hpp)\n" << out.c_str() << "\n";
     f.close();  // a full disk often shows only here
     if (!f) {
       fs::remove(tmp);
