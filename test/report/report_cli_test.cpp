@@ -99,6 +99,12 @@ TEST_F(ReportCli, WritesTheReportTheTableAndThePictures) {
   EXPECT_EQ(run.Get("processes").Get("tp-platform").Get("overruns").as_number(), 3);
   EXPECT_EQ(run.Get("processes").Get("tp-haptic-arm-left").Get("rx_lost").as_number(), 1);
   EXPECT_EQ(run.Get("inputs").Get("REMOTE_STATE").Get("rejected").as_number(), 1);
+  // Passivity (the reference ledgers, worked out in synthetic_log.hpp and passivity_test.cpp).
+  const Json& passivity = run.Get("passivity");
+  EXPECT_NEAR(passivity.Get("dissipated_operator_J").Get("left").as_number(), 0.1, 1e-9);
+  EXPECT_NEAR(passivity.Get("lowest_channel_energy_J").Get("left").as_number(), -0.6983, 1e-9);
+  EXPECT_EQ(passivity.Get("active_fraction_remote").Get("right").as_number(), 0.0);  // off, not null
+  EXPECT_NE(r.out.find("passivity: lowest channel energy [J] (L / R)"), std::string::npos) << r.out;
 
   // The table on stdout, the log lines on stderr.
   EXPECT_NE(r.out.find("distance_m"), std::string::npos) << r.out;
@@ -106,7 +112,7 @@ TEST_F(ReportCli, WritesTheReportTheTableAndThePictures) {
   EXPECT_NE(r.out.find("tp-platform"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("report.json"), std::string::npos) << r.err;
 
-  for (const char* name : {"trajectory.png", "manipulability.png", "manipulability_map.png"}) {
+  for (const char* name : {"trajectory.png", "manipulability.png", "manipulability_map.png", "passivity.png"}) {
     const cv::Mat img = cv::imread(Path("out/") + name);
     ASSERT_FALSE(img.empty()) << name;
     EXPECT_GT(img.cols, 500) << name;
@@ -136,7 +142,7 @@ TEST_F(ReportCli, WritesAReportHtmlThatABrowserShowsWithEveryPicture) {
   const std::string html = ReadText(dir_ / "out" / "report.html");
   size_t pngs = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "out")) pngs += e.path().extension() == ".png";
-  ASSERT_EQ(pngs, 3u);
+  ASSERT_EQ(pngs, 4u);
   EXPECT_EQ(Count(html, "src=\"data:image/png;base64,"), pngs);   // self-contained: every picture inside
   EXPECT_EQ(Count(html, "src=\"http"), 0u);
   EXPECT_NE(html.find("<td>21.2 / 16.0</td>"), std::string::npos);          // the paper's column
@@ -152,7 +158,7 @@ TEST_F(ReportCli, WritesAReportHtmlThatABrowserShowsWithEveryPicture) {
                                "--user-data-dir=" + Path("chromium-profile") + " --virtual-time-budget=10000 ";
   const Result dom = RunCommand(chromium + "--dump-dom file://" + Path("probe.html"), dir_);
   ASSERT_EQ(dom.exit_code, 0) << dom.err;
-  EXPECT_NE(dom.out.find("<title>decoded 3 of 3</title>"), std::string::npos) << dom.out.substr(0, 400);
+  EXPECT_NE(dom.out.find("<title>decoded 4 of 4</title>"), std::string::npos) << dom.out.substr(0, 400);
 
   const Result shot = RunCommand(chromium + "--window-size=1200,2400 --screenshot=" + Path("shot.png") +
                                      " file://" + Path("out/report.html"),

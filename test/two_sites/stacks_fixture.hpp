@@ -94,65 +94,47 @@ inline ForceThirds FedBackForce(const std::string& csv_path) {
   return r;
 }
 
-// The passivity of one arm's channel from the master site's recording (HAPTIC_<S>_STATE as sent,
-// REMOTE_<S>_WRENCH as received; both sites share the host clock here, so utime aligns them):
-// energy dissipated by each side's controller at the end, the channel's lowest energy
-// E = in_operator + in_remote - out_operator - out_remote (all axes summed), and the felt
-// against the fed-back force (means while above 1 N: |f_environment| rendered on the handle
-// against |force| sent, which is the remote hand's force times the gain).
+// The passivity of each arm's channel: the figures tp-report computed from the master site's
+// recording (report.json `passivity`, tools/report/passivity.hpp: HAPTIC_<S>_STATE as sent,
+// REMOTE_<S>_WRENCH as received, aligned by utime since both sites share the host clock here):
+// the energy dissipated by each side's controller over the recording and the channel's lowest
+// energy E = in_operator + in_remote - out_operator - out_remote (all axes summed); and from the
+// recording the felt against the fed-back force (means while above 1 N: |f_environment| rendered
+// on the handle against |force| sent, which is the remote hand's force times the gain).
 struct Passivity {
   double dissipated_operator_J[2] = {0, 0}, dissipated_remote_J[2] = {0, 0};
   double lowest_channel_J[2] = {0, 0};
   double felt_N[2] = {0, 0}, fed_back_N[2] = {0, 0};
 };
 
-inline double SumColumns(const Csv& c, const std::vector<double>& row, const std::string& field) {
-  double s = 0;
-  for (int i = 0; i < 6; ++i) {
-    const int k = c.Column(field + "[" + std::to_string(i) + "]");
-    if (k >= 0) s += row[k];
+// Mean of |(c[k], c[k+1], c[k+2])| over the rows where it exceeds 1 N (0 when none does).
+inline double MeanForceAbove1N(const Csv& c, const std::string& first_column) {
+  const int k = c.Column(first_column);
+  double sum = 0;
+  int n = 0;
+  for (const auto& r : c.rows) {
+    const double f = k >= 0 ? std::hypot(r[k], r[k + 1], r[k + 2]) : 0;
+    if (f > 1.0) {
+      sum += f;
+      ++n;
+    }
   }
-  return s;
+  return n > 0 ? sum / n : 0;
 }
 
-inline void ChannelEnergy(const Csv& op, const Csv& remote, int side, Passivity* p) {
-  const int ut_op = op.Column("utime"), ut_rm = remote.Column("utime");
-  if (ut_op < 0 || ut_rm < 0 || op.rows.empty() || remote.rows.empty()) return;
-  p->dissipated_operator_J[side] = SumColumns(op, op.rows.back(), "energy_dissipated_J");
-  p->dissipated_remote_J[side] = SumColumns(remote, remote.rows.back(), "energy_dissipated_J");
-  // Remote rows by their own utime (sent time); walk both in time order.
-  std::vector<std::pair<double, double>> rm;  // utime, in - out
-  const int fr = remote.Column("force[0]");
-  double fed = 0;
-  int n_fed = 0;
-  for (const auto& r : remote.rows) {
-    rm.push_back({r[ut_rm], SumColumns(remote, r, "energy_in_J") - SumColumns(remote, r, "energy_out_J")});
-    const double f = fr >= 0 ? std::hypot(r[fr], r[fr + 1], r[fr + 2]) : 0;
-    if (f > 1.0) {
-      fed += f;
-      ++n_fed;
-    }
-  }
-  p->fed_back_N[side] = n_fed > 0 ? fed / n_fed : 0;
-  std::sort(rm.begin(), rm.end());
-  size_t j = 0;
-  double remote_net = 0, lowest = INFINITY;
-  const int fe = op.Column("f_environment_W[0]");
-  double felt = 0;
-  int n_felt = 0;
-  for (const auto& r : op.rows) {
-    while (j < rm.size() && rm[j].first <= r[ut_op]) remote_net = rm[j++].second;
-    lowest = std::min(lowest, SumColumns(op, r, "energy_in_J") - SumColumns(op, r, "energy_out_J") + remote_net);
-    if (fe >= 0) {
-      const double f = std::hypot(r[fe], r[fe + 1], r[fe + 2]);
-      if (f > 1.0) {
-        felt += f;
-        ++n_felt;
-      }
-    }
-  }
-  p->lowest_channel_J[side] = std::isfinite(lowest) ? lowest : 0;
-  p->felt_N[side] = n_felt > 0 ? felt / n_felt : 0;
+// report.json's per-arm value of `passivity.<key>` (NaN when null or absent).
+inline double ReportPassivity(const YAML::Node& run, const std::string& key, const char* arm) {
+  const YAML::Node v = run.IsMap() ? run["passivity"][key][arm] : YAML::Node();
+  return v && v.IsScalar() && v.Scalar() != "null" ? v.as<double>() : NAN;
+}
+
+inline void ChannelEnergy(const YAML::Node& run, const Csv& op, const Csv& remote, int side, Passivity* p) {
+  const char* arm = side == 0 ? "left" : "right";
+  p->dissipated_operator_J[side] = ReportPassivity(run, "dissipated_operator_J", arm);
+  p->dissipated_remote_J[side] = ReportPassivity(run, "dissipated_remote_J", arm);
+  p->lowest_channel_J[side] = ReportPassivity(run, "lowest_channel_energy_J", arm);
+  p->fed_back_N[side] = MeanForceAbove1N(remote, "force[0]");
+  p->felt_N[side] = MeanForceAbove1N(op, "f_environment_W[0]");
 }
 
 class StacksTest : public NetnsTest {
@@ -255,11 +237,11 @@ class StacksTest : public NetnsTest {
     return r;
   }
 
-  Passivity PrintPassivity(const std::string& what) {
+  Passivity PrintPassivity(const std::string& what, const YAML::Node& run) {
     Passivity p;
     for (int s = 0; s < 2; ++s) {
       const std::string side = s == 0 ? "LEFT" : "RIGHT";
-      ChannelEnergy(ReadCsv(Path("csv/HAPTIC_" + side + "_STATE.csv")),
+      ChannelEnergy(run, ReadCsv(Path("csv/HAPTIC_" + side + "_STATE.csv")),
                     ReadCsv(Path("csv/REMOTE_" + side + "_WRENCH.csv")), s, &p);
       std::printf("[ measured ] %s, %s passivity: dissipated operator %.3f J remote %.3f J, lowest "
                   "channel energy %.3f J, felt %.1f N of fed-back %.1f N\n",
@@ -338,7 +320,7 @@ class StacksTest : public NetnsTest {
                   delay_ms, 100 * loss, gain, passivity ? "on" : "off");
     PrintRun(what, d.run);
     d.forces = PrintForces(what);
-    d.passivity = PrintPassivity(what);
+    d.passivity = PrintPassivity(what, d.run);
     d.rtt_ms = Get(ParseReport(receiver_), "bridge tp-bridge-master", "rtt_ms");
     std::printf("[ measured ] bridge round trip %.1f ms\n", d.rtt_ms);
     EXPECT_GE(d.rtt_ms, 2 * delay_ms * 0.95);  // the emulated delay, measured by the bridge's pings

@@ -28,7 +28,7 @@ TEST_F(StacksTest, AcrossNetworksThroughTheBridgesTheShortScenarioCarriesTheBox)
   ASSERT_FALSE(HasFailure());
   PrintRun("bridged, no added delay", run);
   PrintForces("bridged, no added delay");
-  PrintPassivity("bridged, no added delay");
+  PrintPassivity("bridged, no added delay", run);
   ExpectBoxCarried(run);
   const Report r = ParseReport(receiver_);
   EXPECT_EQ(Get(r, "bridge tp-bridge-master", "rx_malformed"), 0);

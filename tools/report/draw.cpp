@@ -15,16 +15,26 @@ constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 const cv::Scalar kWhite(255, 255, 255);
 const cv::Scalar kBlack(0, 0, 0);
 
-enum class Align { kLeft, kCentre, kRight };
+using Align = Label::Align;
+
+// The left end of a label's baseline.
+cv::Point BaselineStart(const Label& l) {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(l.text, kFont, l.scale, l.thickness, &base);
+  cv::Point org = l.org;
+  if (l.align == Align::kCentre) org.x -= sz.width / 2;
+  if (l.align == Align::kRight) org.x -= sz.width;
+  return org;
+}
+
+void Draw(cv::Mat& img, const Label& l, const cv::Scalar& colour = color::kText) {
+  cv::putText(img, l.text, BaselineStart(l), kFont, l.scale, colour, l.thickness, cv::LINE_AA);
+}
 
 // Text with its baseline at org.y; aligned horizontally around org.x.
 void Text(cv::Mat& img, const std::string& s, cv::Point org, double scale = 0.5,
           const cv::Scalar& colour = color::kText, Align align = Align::kLeft, int thickness = 1) {
-  int base = 0;
-  const cv::Size sz = cv::getTextSize(s, kFont, scale, thickness, &base);
-  if (align == Align::kCentre) org.x -= sz.width / 2;
-  if (align == Align::kRight) org.x -= sz.width;
-  cv::putText(img, s, org, kFont, scale, colour, thickness, cv::LINE_AA);
+  Draw(img, Label{s, org, scale, align, thickness}, colour);
 }
 
 std::string Format(double v, int decimals) {
@@ -141,6 +151,30 @@ cv::Point RoomView::ToPixel(const Eigen::Vector2d& p) const {
 
 int RoomView::Pixels(double metres) const { return cvRound(metres * px_per_m); }
 
+cv::Rect Label::Box() const {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(text, kFont, scale, thickness, &base);
+  const cv::Point o = BaselineStart(*this);
+  return cv::Rect(o.x, o.y - sz.height, sz.width, sz.height + base);
+}
+
+std::vector<Label> RoomLabels(const RoomView& v, const std::string& title) {
+  std::vector<Label> labels;
+  const double hx = 0.5 * v.size_x_m, hy = 0.5 * v.size_y_m;
+  for (double x = -std::floor(hx); x <= hx + 1e-9; x += 1.0)
+    labels.push_back({Format(x, 0), v.ToPixel({x, -hy}) + cv::Point(0, 22), 0.45, Align::kCentre});
+  for (double y = -std::floor(hy); y <= hy + 1e-9; y += 1.0)
+    labels.push_back({Format(y, 0), v.ToPixel({-hx, y}) + cv::Point(-10, 5), 0.45, Align::kRight});
+  labels.push_back({"x_W [m]", v.ToPixel({0, -hy}) + cv::Point(0, 42), 0.5, Align::kCentre});
+  labels.push_back({"y_W [m]", v.ToPixel({-hx, hy}) + cv::Point(-54, -10), 0.5});
+  labels.push_back({title, {v.size().width / 2, 28}, 0.6, Align::kCentre});
+  return labels;
+}
+
+Label FooterLabel(const RoomView& v, const std::string& footer) {
+  return Label{footer, {v.margin_left_px, v.size().height - 8}, 0.45};
+}
+
 cv::Mat NewRoomImage(const RoomView& v, const std::string& title) {
   cv::Mat img(v.size(), CV_8UC3, kWhite);
   const double hx = 0.5 * v.size_x_m, hy = 0.5 * v.size_y_m;
@@ -152,18 +186,12 @@ cv::Mat NewRoomImage(const RoomView& v, const std::string& title) {
   for (double x = -std::floor(hx); x <= hx + 1e-9; x += 1.0) {
     const cv::Point p = v.ToPixel({x, -hy});
     cv::line(img, p, p + cv::Point(0, 6), kBlack, 1);
-    Text(img, Format(x, 0), p + cv::Point(0, 22), 0.45, color::kText, Align::kCentre);
   }
   for (double y = -std::floor(hy); y <= hy + 1e-9; y += 1.0) {
     const cv::Point p = v.ToPixel({-hx, y});
     cv::line(img, p, p - cv::Point(6, 0), kBlack, 1);
-    Text(img, Format(y, 0), p + cv::Point(-10, 5), 0.45, color::kText, Align::kRight);
   }
-  const cv::Point bottom = v.ToPixel({0, -hy});
-  Text(img, "x_W [m]", bottom + cv::Point(0, 42), 0.5, color::kText, Align::kCentre);
-  const cv::Point left_top = v.ToPixel({-hx, hy});
-  Text(img, "y_W [m]", left_top + cv::Point(-54, -10), 0.5);
-  Text(img, title, {v.size().width / 2, 28}, 0.6, color::kText, Align::kCentre, 1);
+  for (const Label& l : RoomLabels(v, title)) Draw(img, l);
   return img;
 }
 
@@ -175,20 +203,33 @@ void DrawPolyline(cv::Mat& img, const RoomView& v, const std::vector<Eigen::Vect
   Polyline(img, px, colour, thickness, dashed);
 }
 
-void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const SceneStyle& style) {
-  std::vector<std::pair<std::string, cv::Scalar>> legend;
-  // Path with its start S and end E (Fig. 13).
-  if (!s.path.empty()) {
-    DrawPolyline(img, v, s.path, cv::Scalar(215, 215, 215), std::max(3, v.Pixels(0.05)));
-    DrawPolyline(img, v, s.path, color::kPath, 1);
-    Text(img, "S", v.ToPixel(s.path.front()) + cv::Point(8, -8), 0.6, kBlack, Align::kLeft, 2);
-    Text(img, "E", v.ToPixel(s.path.back()) + cv::Point(8, -8), 0.6, kBlack, Align::kLeft, 2);
-    legend.emplace_back("path", color::kPath);
-  }
-  DrawPolyline(img, v, s.platform_trail, color::kPlatform, 2);
-  DrawPolyline(img, v, s.remote_trail, color::kRemoteBase, 1, true);
-  DrawPolyline(img, v, s.operator_trail, color::kOperator, 2);
+namespace {
 
+const cv::Scalar& ArmColour(int arm) { return arm == kLeft ? color::kLeft : color::kRight; }
+
+// Half annulus r_min..r_max of one arm's workspace towards +x_N (the operator), the r_opt arc, the
+// arm base and a line to its handle.
+void DrawArm(cv::Mat& img, const RoomView& v, const PlatformSample& P, const HandleSample& h,
+             const cv::Scalar& col, const SceneStyle& style) {
+  const Eigen::Vector2d p_WN = Eigen::Vector2d(P.x, P.y) + Eigen::Rotation2Dd(P.psi) * h.p_PN_P.head<2>();
+  auto arc = [&](double r) {
+    std::vector<cv::Point2d> pts;
+    for (int k = 0; k <= 36; ++k) {
+      const double th = -M_PI / 2 + M_PI * k / 36;
+      pts.push_back(Px(v, p_WN + Eigen::Rotation2Dd(P.psi) * (r * Eigen::Vector2d(std::cos(th), std::sin(th)))));
+    }
+    return pts;
+  };
+  std::vector<cv::Point2d> outline = arc(style.workspace.r_max_m), inner = arc(style.workspace.r_min_m);
+  outline.insert(outline.end(), inner.rbegin(), inner.rend());
+  Polyline(img, outline, col, 1, false, true);
+  Polyline(img, arc(style.r_opt_m), col, 1, true);
+  cv::circle(img, Px(v, p_WN), 3, col, cv::FILLED, cv::LINE_AA);
+  cv::line(img, Px(v, p_WN), Px(v, h.p_WE_W.head<2>()), col, 1, cv::LINE_AA);
+}
+
+// The platform (footprint, target) with both arms, and the handles.
+void DrawOperatorSide(cv::Mat& img, const RoomView& v, const SceneState& s, const SceneStyle& style) {
   if (s.target) {
     Footprint(img, v, s.target->x, s.target->y, s.target->psi, style.platform_length_m, style.platform_width_m,
               color::kTarget, 1, true);
@@ -197,61 +238,11 @@ void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const Scene
     const auto& P = *s.platform;
     Footprint(img, v, P.x, P.y, P.psi, style.platform_length_m, style.platform_width_m, color::kPlatform, 2,
               false);
-    const Eigen::Vector2d p_WP(P.x, P.y);
-    for (int arm : {kLeft, kRight}) {
-      if (!s.handle[arm]) continue;
-      const cv::Scalar& col = arm == kLeft ? color::kLeft : color::kRight;
-      const Eigen::Vector2d p_WN = p_WP + Eigen::Rotation2Dd(P.psi) * s.handle[arm]->p_PN_P.head<2>();
-      // Half annulus r_min..r_max towards +x_N (the operator), and the r_opt arc.
-      auto arc = [&](double r) {
-        std::vector<cv::Point2d> pts;
-        for (int k = 0; k <= 36; ++k) {
-          const double th = -M_PI / 2 + M_PI * k / 36;
-          pts.push_back(Px(v, p_WN + Eigen::Rotation2Dd(P.psi) * (r * Eigen::Vector2d(std::cos(th), std::sin(th)))));
-        }
-        return pts;
-      };
-      std::vector<cv::Point2d> outline = arc(style.workspace.r_max_m), inner = arc(style.workspace.r_min_m);
-      outline.insert(outline.end(), inner.rbegin(), inner.rend());
-      Polyline(img, outline, col, 1, false, true);
-      Polyline(img, arc(style.r_opt_m), col, 1, true);
-      cv::circle(img, Px(v, p_WN), 3, col, cv::FILLED, cv::LINE_AA);
-      if (s.handle[arm]) {
-        const cv::Point2d h = Px(v, s.handle[arm]->p_WE_W.head<2>());
-        cv::line(img, Px(v, p_WN), h, col, 1, cv::LINE_AA);
-        cv::circle(img, h, 6, col, cv::FILLED, cv::LINE_AA);
-      }
-    }
-  } else {
-    for (int arm : {kLeft, kRight}) {
-      if (!s.handle[arm]) continue;
-      cv::circle(img, Px(v, s.handle[arm]->p_WE_W.head<2>()), 6, arm == kLeft ? color::kLeft : color::kRight,
-                 cv::FILLED, cv::LINE_AA);
-    }
+    for (int arm : {kLeft, kRight})
+      if (s.handle[arm]) DrawArm(img, v, P, *s.handle[arm], ArmColour(arm), style);
   }
-  if (s.remote) {
-    const auto& R = *s.remote;
-    Footprint(img, v, R.base_x, R.base_y, R.base_psi, style.platform_length_m * 0.8, style.platform_width_m * 0.8,
-              color::kRemoteBase, 1, true);
-    for (int arm : {kLeft, kRight}) {
-      const cv::Point2d h = Px(v, R.p_WH[arm].head<2>());
-      const cv::Scalar& col = arm == kLeft ? color::kLeft : color::kRight;
-      cv::drawMarker(img, cv::Point(cvRound(h.x), cvRound(h.y)), col, cv::MARKER_TILTED_CROSS, 14, 2, cv::LINE_AA);
-    }
-    if (const ObjectPose* box = FindObject(R, style.box_name)) {
-      std::vector<cv::Point> corners;
-      for (const auto& k : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
-                            Eigen::Vector2d(1, -1)}) {
-        const cv::Point2d q = Px(v, box->p.head<2>() + Eigen::Rotation2Dd(box->yaw) * (0.15 * k));
-        corners.emplace_back(cvRound(q.x), cvRound(q.y));
-      }
-      cv::fillConvexPoly(img, corners, color::kBox, cv::LINE_AA);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "z=%.2f", box->p.z());
-      Text(img, buf, corners[0] + cv::Point(4, 0), 0.4, color::kBox);
-      legend.emplace_back("box (remote)", color::kBox);
-    }
-  }
+  for (int arm : {kLeft, kRight})
+    if (s.handle[arm]) cv::circle(img, Px(v, s.handle[arm]->p_WE_W.head<2>()), 6, ArmColour(arm), cv::FILLED, cv::LINE_AA);
   if (s.torso) {
     const Eigen::Vector2d p = s.torso->p_WT.head<2>();
     cv::circle(img, Px(v, p), v.Pixels(0.18), color::kOperator, 2, cv::LINE_AA);
@@ -259,15 +250,75 @@ void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const Scene
     cv::arrowedLine(img, cv::Point(cvRound(a.x), cvRound(a.y)), cv::Point(cvRound(b.x), cvRound(b.y)),
                     color::kOperator, 2, cv::LINE_AA, 0, 0.3);
   }
+}
+
+void DrawBox(cv::Mat& img, const RoomView& v, const ObjectPose& box) {
+  std::vector<cv::Point> corners;
+  for (const auto& k : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
+                        Eigen::Vector2d(1, -1)}) {
+    const cv::Point2d q = Px(v, box.p.head<2>() + Eigen::Rotation2Dd(box.yaw) * (0.15 * k));
+    corners.emplace_back(cvRound(q.x), cvRound(q.y));
+  }
+  cv::fillConvexPoly(img, corners, color::kBox, cv::LINE_AA);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "z=%.2f", box.p.z());
+  Text(img, buf, corners[0] + cv::Point(4, 0), 0.4, color::kBox);
+}
+
+// The remote base, the remote hands (crosses) and the box.
+void DrawRemoteSide(cv::Mat& img, const RoomView& v, const RemoteSample& R, const SceneStyle& style) {
+  Footprint(img, v, R.base_x, R.base_y, R.base_psi, style.platform_length_m * 0.8, style.platform_width_m * 0.8,
+            color::kRemoteBase, 1, true);
+  for (int arm : {kLeft, kRight}) {
+    const cv::Point2d h = Px(v, R.p_WH[arm].head<2>());
+    cv::drawMarker(img, cv::Point(cvRound(h.x), cvRound(h.y)), ArmColour(arm), cv::MARKER_TILTED_CROSS, 14, 2,
+                   cv::LINE_AA);
+  }
+  if (const ObjectPose* box = FindObject(R, style.box_name)) DrawBox(img, v, *box);
+}
+
+// The poses, blended into img with `opacity` (only the pixels they cover change).
+void DrawPoses(cv::Mat& img, const RoomView& v, const SceneState& s, const SceneStyle& style) {
+  cv::Mat layer = img.clone();
+  DrawOperatorSide(layer, v, s, style);
+  if (s.remote) DrawRemoteSide(layer, v, *s.remote, style);
+  const double a = std::clamp(style.pose_opacity, 0.0, 1.0);
+  cv::addWeighted(layer, a, img, 1.0 - a, 0.0, img);
+}
+
+// The path with its start S and end E (Fig. 13), and the trails.
+void DrawPathAndTrails(cv::Mat& img, const RoomView& v, const SceneState& s) {
+  if (!s.path.empty()) {
+    DrawPolyline(img, v, s.path, cv::Scalar(215, 215, 215), std::max(3, v.Pixels(0.05)));
+    DrawPolyline(img, v, s.path, color::kPath, 1);
+    Text(img, "S", v.ToPixel(s.path.front()) + cv::Point(8, -8), 0.6, kBlack, Align::kLeft, 2);
+    Text(img, "E", v.ToPixel(s.path.back()) + cv::Point(8, -8), 0.6, kBlack, Align::kLeft, 2);
+  }
+  DrawPolyline(img, v, s.platform_trail, color::kPlatform, 2);
+  DrawPolyline(img, v, s.remote_trail, color::kRemoteBase, 1, true);
+  DrawPolyline(img, v, s.operator_trail, color::kOperator, 2);
+}
+
+std::vector<std::pair<std::string, cv::Scalar>> SceneLegend(const SceneState& s, const SceneStyle& style) {
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  if (!s.path.empty()) legend.emplace_back("path", color::kPath);
+  if (s.remote && FindObject(*s.remote, style.box_name)) legend.emplace_back("box (remote)", color::kBox);
   if (s.torso || !s.operator_trail.empty()) legend.emplace_back("operator (torso)", color::kOperator);
   if (s.platform || !s.platform_trail.empty()) legend.emplace_back("platform P", color::kPlatform);
   if (s.target) legend.emplace_back("platform target", color::kTarget);
   if (s.remote || !s.remote_trail.empty()) legend.emplace_back("remote base B (dashed)", color::kRemoteBase);
-  if (s.handle[kLeft] || (s.remote)) legend.emplace_back("left handle / remote hand (x)", color::kLeft);
-  if (s.handle[kRight] || (s.remote)) legend.emplace_back("right handle / remote hand (x)", color::kRight);
-  Legend(img, v.ToPixel({-0.5 * v.size_x_m, 0.5 * v.size_y_m}) + cv::Point(6, 6), legend);
-  if (!style.footer.empty())
-    Text(img, style.footer, {v.margin_left_px, v.size().height - 8}, 0.45, color::kText);
+  if (s.handle[kLeft] || s.remote) legend.emplace_back("left handle / remote hand (x)", color::kLeft);
+  if (s.handle[kRight] || s.remote) legend.emplace_back("right handle / remote hand (x)", color::kRight);
+  return legend;
+}
+
+}  // namespace
+
+void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const SceneStyle& style) {
+  DrawPoses(img, v, s, style);
+  DrawPathAndTrails(img, v, s);
+  Legend(img, v.ToPixel({-0.5 * v.size_x_m, 0.5 * v.size_y_m}) + cv::Point(6, 6), SceneLegend(s, style));
+  if (!style.footer.empty()) Draw(img, FooterLabel(v, style.footer));
 }
 
 cv::Mat RenderTrajectory(const std::vector<TrajectoryPanel>& panels, const RoomView& v, const SceneStyle& style) {

@@ -35,11 +35,28 @@ inline const cv::Scalar kGrid(225, 225, 225);
 struct RoomView {
   double size_x_m = 5.0, size_y_m = 5.0;  // room, centred on W's origin
   double px_per_m = 150.0;
-  int margin_left_px = 60, margin_bottom_px = 50, margin_top_px = 44, margin_right_px = 20;
+  // The bottom margin holds the x tick labels, the axis label and, below them, the footer line.
+  int margin_left_px = 60, margin_bottom_px = 72, margin_top_px = 44, margin_right_px = 20;
   cv::Size size() const;
   cv::Point ToPixel(const Eigen::Vector2d& p_W) const;
   int Pixels(double metres) const;
 };
+
+// One line of text of a picture: baseline origin, scale (Hershey simplex), horizontal alignment.
+struct Label {
+  enum class Align { kLeft, kCentre, kRight };
+  std::string text;
+  cv::Point org;
+  double scale = 0.5;
+  Align align = Align::kLeft;
+  int thickness = 1;
+  cv::Rect Box() const;  // the pixels the text covers
+};
+
+// The labels of a room image: tick labels, axis labels, the title.
+std::vector<Label> RoomLabels(const RoomView& view, const std::string& title);
+// The footer line under the room, below the x axis label.
+Label FooterLabel(const RoomView& view, const std::string& footer);
 
 // A blank room: white, 0.5 m grid, labelled 1 m ticks, the room's walls, a title.
 cv::Mat NewRoomImage(const RoomView& view, const std::string& title);
@@ -62,14 +79,18 @@ struct SceneState {
 
 struct SceneStyle {
   ArmWorkspace workspace = WorkspaceFromModel(Vishard7Model{});
+  // Opacity of the poses (operator, platform with workspaces, target, remote base and hands, box),
+  // which are drawn under the path and the trails: below 1 the path stays readable beneath them.
+  double pose_opacity = 1.0;
   double r_opt_m = 0.42;
   double platform_length_m = 0.9, platform_width_m = 0.7;
   std::string box_name = "box";
   std::string footer;  // one line of text under the room ("" for none)
 };
 
-// Draws path, trails, operator, platform with both arms' workspaces, handles, remote base and hands,
-// the box, and a legend.
+// Draws the poses (operator, platform with both arms' workspaces, handles, remote base and hands,
+// the box; blended with style.pose_opacity), then the path and the trails over them, a legend and
+// the footer.
 void DrawScene(cv::Mat& img, const RoomView& view, const SceneState& scene, const SceneStyle& style);
 
 // Fig. 14 style: one room panel per run, side by side.

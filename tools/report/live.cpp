@@ -45,8 +45,7 @@ LiveView::LiveView(Bus& bus, const ReportConfig& config, ScenarioPath scenario)
   torso_.OnMessage([this](const Sample<tracking_operator_t>& s) {
     Extend(&operator_trail_, Eigen::Vector2d(s.msg.p_WT[0], s.msg.p_WT[1]));
   });
-  platform_.OnMessage(
-      [this](const Sample<platform_state_t>& s) { Extend(&platform_trail_, Eigen::Vector2d(s.msg.x, s.msg.y)); });
+  platform_.OnMessage([this](const Sample<platform_state_t>& s) { ExtendPlatform(s.msg); });
   remote_.OnMessage([this](const Sample<remote_state_t>& s) {
     Extend(&remote_trail_, Eigen::Vector2d(s.msg.base_x, s.msg.base_y));
   });
@@ -54,6 +53,16 @@ LiveView::LiveView(Bus& bus, const ReportConfig& config, ScenarioPath scenario)
     std::lock_guard<std::mutex> lock(mutex_);
     processes_[s.msg.process] = ProcessSeen{s.msg.state, s.msg.status, s.receive_time_s};
   });
+}
+
+void LiveView::ExtendPlatform(const platform_state_t& m) {
+  // As FromFirstFix: the estimate before its first tracked pose is W's origin, no pose.
+  if (m.tracking_fused && !platform_fixed_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    platform_trail_.clear();
+    platform_fixed_ = true;
+  }
+  Extend(&platform_trail_, Eigen::Vector2d(m.x, m.y));
 }
 
 void LiveView::Extend(std::vector<Eigen::Vector2d>* trail, const Eigen::Vector2d& p) {

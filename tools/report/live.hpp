@@ -36,6 +36,7 @@ class LiveView {
     double receive_time_s = 0;
   };
   void Extend(std::vector<Eigen::Vector2d>* trail, const Eigen::Vector2d& p);
+  void ExtendPlatform(const platform_state_t& m);
 
   ReportConfig config_;
   ScenarioPath scenario_;
@@ -51,6 +52,7 @@ class LiveView {
   mutable std::mutex mutex_;
   std::vector<Eigen::Vector2d> operator_trail_, platform_trail_, remote_trail_;
   std::map<std::string, ProcessSeen> processes_;
+  bool platform_fixed_ = false;  // a PLATFORM_STATE with tracking_fused arrived (bus thread only)
 };
 
 // True when a window can be opened; otherwise false and *why says what is missing.

@@ -154,6 +154,12 @@ double EitherTimeFraction(const std::vector<double>& ta, const std::vector<bool>
   return total > 0 ? true_time / total : NAN;
 }
 
+std::vector<PlatformSample> FromFirstFix(const std::vector<PlatformSample>& platform) {
+  const auto first = std::find_if(platform.begin(), platform.end(), [](const PlatformSample& p) { return p.fused; });
+  if (first == platform.end()) return platform;
+  return std::vector<PlatformSample>(first, platform.end());
+}
+
 std::optional<Eigen::Vector3d> HandleAt(const std::vector<HandleSample>& handle, double t,
                                         double max_gap_s) {
   auto it = std::lower_bound(handle.begin(), handle.end(), t,

@@ -70,6 +70,12 @@ double TimeFraction(const std::vector<double>& t, const std::vector<bool>& on, d
 double EitherTimeFraction(const std::vector<double>& ta, const std::vector<bool>& a,
                           const std::vector<double>& tb, const std::vector<bool>& b, double max_gap_s);
 
+// The platform's poses: its estimate starts at W's origin and takes its first pose from the
+// tracking (common/platform PoseEstimator), so the samples before the first fused one are no pose
+// (a trail would start with a jump from the origin). Without any fused sample (odometry only)
+// every sample is kept.
+std::vector<PlatformSample> FromFirstFix(const std::vector<PlatformSample>& platform);
+
 // Handle position in W at time t, linearly interpolated between the samples around t; nullopt when t is
 // outside the samples or they are more than max_gap_s apart.
 std::optional<Eigen::Vector3d> HandleAt(const std::vector<HandleSample>& handle, double t,

@@ -67,6 +67,7 @@ cv::Mat TrajectoryPicture(const std::vector<RunInput>& runs, const ReportConfig&
   const RoomView view = MakeRoomView(config);
   std::vector<TrajectoryPanel> panels;
   SceneStyle style = MakeSceneStyle(config, runs.empty() ? nullptr : runs.front().session);
+  style.pose_opacity = 0.55;  // the final poses under the path and the trails, which stay readable
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunMetrics& m = *runs[i].metrics;
     char title[200];
@@ -115,6 +116,54 @@ cv::Mat ManipulabilityMapPicture(const ReportConfig& config) {
   return RenderManipulabilityMap(config.arm, config.workspace);
 }
 
+namespace {
+
+PlotSeries Series(const std::string& label, const cv::Scalar& colour, const std::vector<double>& x,
+                  const std::vector<double>& y, bool dashed = false) {
+  return PlotSeries{label, x, y, colour, dashed};
+}
+
+// The two plots of one arm of one run, side by side.
+cv::Mat PassivityRow(const RunInput& run, int arm) {
+  const Session& s = *run.session;
+  const PassivitySeries e = MakePassivitySeries(s.operator_energy[arm], s.remote_energy[arm]);
+  std::string what = run.metrics->strategy + ", " + ArmName(arm) + " arm";
+  if (s.remote_energy[arm].empty()) what += " (no REMOTE_*_WRENCH)";
+  if (s.operator_energy[arm].empty()) what += " (no HAPTIC_*_STATE)";
+  PlotSpec observed;
+  observed.size = cv::Size(760, 330);
+  observed.title = "Channel energy observed: " + what;
+  observed.x_label = "time [s]";
+  observed.y_label = "E [J]";
+  observed.series = {Series("operator side: in_remote - out_operator", color::kOperator, e.t_operator,
+                            e.operator_observed_J),
+                     Series("remote side: in_operator - out_remote", color::kRemoteBase, e.t_remote,
+                            e.remote_observed_J),
+                     Series("channel: in - out of both", color::kText, e.t_operator, e.channel_J, true)};
+  PlotSpec dissipated = observed;
+  dissipated.title = "Dissipated by the passivity controllers: " + what;
+  dissipated.series = {
+      Series("operator side (impedance)", color::kOperator, e.t_operator, e.operator_dissipated_J),
+      Series("remote side (admittance)", color::kRemoteBase, e.t_remote, e.remote_dissipated_J)};
+  cv::Mat row;
+  cv::hconcat(RenderPlot(observed), RenderPlot(dissipated), row);
+  return row;
+}
+
+}  // namespace
+
+cv::Mat PassivityPicture(const std::vector<RunInput>& runs) {
+  std::vector<cv::Mat> rows;
+  for (const RunInput& run : runs)
+    for (int arm : {kLeft, kRight}) rows.push_back(PassivityRow(run, arm));
+  if (rows.empty()) {
+    PlotSpec empty;
+    empty.title = "no runs";
+    rows.push_back(RenderPlot(empty));
+  }
+  return StackVertically(rows);
+}
+
 std::vector<std::string> WritePictures(const std::vector<RunInput>& runs, const ReportConfig& config,
                                        const std::string& out_dir) {
   std::filesystem::create_directories(out_dir);
@@ -122,6 +171,7 @@ std::vector<std::string> WritePictures(const std::vector<RunInput>& runs, const 
       {"trajectory.png", TrajectoryPicture(runs, config)},
       {"manipulability.png", ManipulabilityPicture(runs)},
       {"manipulability_map.png", ManipulabilityMapPicture(config)},
+      {"passivity.png", PassivityPicture(runs)},
   };
   std::vector<std::string> written;
   for (const auto& [name, img] : pictures) {

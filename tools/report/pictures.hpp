@@ -1,6 +1,7 @@
 #pragma once
 // The report's pictures: trajectory.png (Fig. 14 style), manipulability.png, manipulability_map.png
-// (Fig. 8 style).
+// (Fig. 8 style), passivity.png (each arm's channel energy and what its passivity controllers
+// dissipated, tools/report/passivity.hpp).
 #include <string>
 #include <vector>
 
@@ -26,8 +27,11 @@ SceneState FinalScene(const RunInput& run);
 cv::Mat TrajectoryPicture(const std::vector<RunInput>& runs, const ReportConfig& config);
 cv::Mat ManipulabilityPicture(const std::vector<RunInput>& runs);
 cv::Mat ManipulabilityMapPicture(const ReportConfig& config);
+// Per run and arm: the observed channel energy of each side and the channel's total over time
+// (left), and the cumulative energy each side's controller dissipated (right).
+cv::Mat PassivityPicture(const std::vector<RunInput>& runs);
 
-// Writes the three PNGs into out_dir (created if needed). Returns the files written; throws
+// Writes the four PNGs into out_dir (created if needed). Returns the files written; throws
 // std::runtime_error when a file cannot be written.
 std::vector<std::string> WritePictures(const std::vector<RunInput>& runs, const ReportConfig& config,
                                        const std::string& out_dir);

@@ -99,7 +99,7 @@ Session ActivePart(const Session& session) {
   const double t0 = ActiveStart(session);
   Session s = session;
   s.torso = From(session.torso, t0);
-  s.platform = From(session.platform, t0);
+  s.platform = From(FromFirstFix(session.platform), t0);
   s.remote = From(session.remote, t0);
   for (int arm : {kLeft, kRight}) {
     s.handle[arm].clear();
@@ -194,6 +194,12 @@ RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const Scena
     if (!r.box.found) r.missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
   }
 
+  // Passivity of each arm's channel: both ledgers are whole in the active part.
+  for (int arm : {kLeft, kRight}) {
+    r.passivity[arm] = ComputePassivity(s.operator_energy[arm], s.remote_energy[arm], c.max_gap_s);
+    if (s.remote_energy[arm].empty()) r.missing.push_back(channels::RemoteWrench(arm == kLeft ? "LEFT" : "RIGHT"));
+  }
+
   if (s.last_heartbeat.empty()) r.missing.push_back(channels::kHeartbeat);
   for (const auto& [name, hb] : s.last_heartbeat) {
     ProcessStats p;
@@ -219,6 +225,22 @@ Json PerArm(double left, double right) {
   Json j = Json::MakeObject();
   j.Set("left", NumberOrNull(left));
   j.Set("right", NumberOrNull(right));
+  return j;
+}
+
+// report.json's `passivity` key: each figure per arm.
+Json PassivityJson(const std::array<PassivityFigures, 2>& p) {
+  using F = double PassivityFigures::*;
+  const std::pair<const char*, F> keys[] = {
+      {"dissipated_operator_J", &PassivityFigures::dissipated_operator_J},
+      {"dissipated_remote_J", &PassivityFigures::dissipated_remote_J},
+      {"lowest_channel_energy_J", &PassivityFigures::lowest_channel_energy_J},
+      {"active_fraction_operator", &PassivityFigures::active_fraction_operator},
+      {"active_fraction_remote", &PassivityFigures::active_fraction_remote},
+      {"drift_max_m", &PassivityFigures::drift_max_m},
+  };
+  Json j = Json::MakeObject();
+  for (const auto& [key, field] : keys) j.Set(key, PerArm(p[kLeft].*field, p[kRight].*field));
   return j;
 }
 
@@ -267,6 +289,7 @@ Json ToJson(const RunMetrics& r) {
   box.Set("final_height_m", NumberOrNull(r.box.final_height_m));
   box.Set("final_goal_distance_m", NumberOrNull(r.box.final_goal_distance_m));
   j.Set("box", box);
+  j.Set("passivity", PassivityJson(r.passivity));
 
   Json procs = Json::MakeObject();
   for (const auto& p : r.processes) {
@@ -329,8 +352,16 @@ std::string Num(const Json* v, int decimals) {
   return buf;
 }
 
+// A key of the run, or of an object in it with "outer.inner".
+const Json* FindKey(const Json& run, const std::string& key) {
+  const size_t dot = key.find('.');
+  if (dot == std::string::npos) return run.Find(key);
+  const Json* outer = run.Find(key.substr(0, dot));
+  return outer && outer->is_object() ? outer->Find(key.substr(dot + 1)) : nullptr;
+}
+
 std::string ArmPair(const Json& run, const std::string& key, int decimals) {
-  const Json* v = run.Find(key);
+  const Json* v = FindKey(run, key);
   if (!v || !v->is_object()) return "-";
   return Num(v->Find("left"), decimals) + " / " + Num(v->Find("right"), decimals);
 }
@@ -392,11 +423,14 @@ SummaryTables MakeSummaryTables(const Json& report) {
       {"platform_distance_m", "platform_distance_m", 2, false, ""},
       {"remote_hand_error_rms_m (L / R)", "remote_hand_error_rms_m", 4, true, ""},
       {"box_dropped", "box_dropped", 0, false, "false (not dropped)"},
+      {"passivity: dissipated operator side [J] (L / R)", "passivity.dissipated_operator_J", 3, true, ""},
+      {"passivity: dissipated remote side [J] (L / R)", "passivity.dissipated_remote_J", 3, true, ""},
+      {"passivity: lowest channel energy [J] (L / R)", "passivity.lowest_channel_energy_J", 3, true, ""},
   };
   for (const Row& row : table) {
     std::vector<std::string> line{row.label};
     for (const Json& run : runs)
-      line.push_back(row.per_arm ? ArmPair(run, row.key, row.decimals) : Num(run.Find(row.key), row.decimals));
+      line.push_back(row.per_arm ? ArmPair(run, row.key, row.decimals) : Num(FindKey(run, row.key), row.decimals));
     line.push_back(row.paper);
     rows.push_back(line);
   }

@@ -9,6 +9,7 @@
 #include "common/config/config.hpp"
 #include "tools/report/json.hpp"
 #include "tools/report/metrics.hpp"
+#include "tools/report/passivity.hpp"
 #include "tools/report/scenario.hpp"
 #include "tools/report/session.hpp"
 
@@ -56,6 +57,7 @@ struct RunMetrics {
   double remote_base_distance_m = NAN;
   std::array<ErrorStats, 2> hand_error;
   BoxResult box;
+  std::array<PassivityFigures, 2> passivity;   // per arm, of the whole log (tools/report/passivity.hpp)
   std::vector<ProcessStats> processes;
   std::map<std::string, ChannelCount> inputs;
   std::vector<std::string> missing;            // inputs the log did not have (their keys are null)
@@ -70,7 +72,8 @@ std::string DetectStrategy(const Session& s);
 
 // Evaluates one session. `scenario` may be null (no goal unless config.box_goal is set).
 // The part of a session in which the operator drives the system: from the first moment both haptic
-// arms follow the operator on; handle samples while an arm holds are left out. Metrics and pictures
+// arms follow the operator on; handle samples while an arm holds and platform samples before its
+// estimate's first tracked pose (FromFirstFix) are left out. Metrics and pictures
 // use it, so start-up (estimates jumping to their first values, sensor taring) distorts neither.
 Session ActivePart(const Session& s);
 

@@ -40,6 +40,19 @@ double Seconds(int64_t utime, int64_t start_utime) { return (utime - start_utime
 
 Eigen::Vector3d V3(const double (&p)[3]) { return Eigen::Vector3d(p[0], p[1], p[2]); }
 
+// Cumulative passivity energies: finite, >= 0 and below an implausible bound [J].
+bool ValidEnergies(const double (&e)[6]) {
+  for (double x : e)
+    if (!std::isfinite(x) || x < 0 || x > 1e9) return false;
+  return true;
+}
+
+double Sum(const double (&e)[6]) {
+  double s = 0;
+  for (double x : e) s += x;
+  return s;
+}
+
 template <class T>
 void SortByTime(std::vector<T>* v) {
   std::stable_sort(v->begin(), v->end(), [](const T& a, const T& b) { return a.t < b.t; });
@@ -81,6 +94,17 @@ std::string ValidateHapticState(const haptic_state_t& m) {
   if (!std::isfinite(m.manipulability) || m.manipulability < 0 || m.manipulability > 100)
     return "manipulability not finite or out of [0, 100] m/s";
   if (!std::isfinite(m.r_opt) || m.r_opt < 0 || m.r_opt > 5) return "r_opt out of range";
+  if (!ValidEnergies(m.energy_in_J) || !ValidEnergies(m.energy_out_J) || !ValidEnergies(m.energy_dissipated_J))
+    return "passivity energies not finite or negative";
+  return "";
+}
+
+std::string ValidateWrench(const wrench_t& m) {
+  if (m.utime <= 0) return "utime not set";
+  if (!AllFinite(m.force) || !AllFinite(m.torque)) return "wrench not finite";
+  if (!ValidEnergies(m.energy_in_J) || !ValidEnergies(m.energy_out_J) || !ValidEnergies(m.energy_dissipated_J))
+    return "passivity energies not finite or negative";
+  if (!std::isfinite(m.drift_m) || m.drift_m < 0 || m.drift_m > kMaxPosition_m) return "drift_m out of range";
   return "";
 }
 
@@ -113,7 +137,7 @@ TorsoSample ToSample(const tracking_operator_t& m, int64_t start_utime) {
 }
 
 PlatformSample ToSample(const platform_state_t& m, int64_t start_utime) {
-  return PlatformSample{Seconds(m.utime, start_utime), m.x, m.y, m.psi, m.vx, m.vy};
+  return PlatformSample{Seconds(m.utime, start_utime), m.x, m.y, m.psi, m.vx, m.vy, m.tracking_fused != 0};
 }
 
 TargetSample ToSample(const platform_target_t& m, int64_t start_utime) {
@@ -143,6 +167,16 @@ RemoteSample ToSample(const remote_state_t& m, int64_t start_utime) {
   s.objects.reserve(m.objects.size());
   for (const auto& o : m.objects) s.objects.push_back(ObjectPose{o.name, V3(o.p), YawOfWxyz(o.quat)});
   return s;
+}
+
+EnergySample ToEnergySample(const haptic_state_t& m, int64_t start_utime) {
+  return EnergySample{Seconds(m.utime, start_utime), Sum(m.energy_in_J), Sum(m.energy_out_J),
+                      Sum(m.energy_dissipated_J), 0.0};
+}
+
+EnergySample ToEnergySample(const wrench_t& m, int64_t start_utime) {
+  return EnergySample{Seconds(m.utime, start_utime), Sum(m.energy_in_J), Sum(m.energy_out_J),
+                      Sum(m.energy_dissipated_J), m.drift_m};
 }
 
 std::string FindLogFile(const std::string& path) {
@@ -199,6 +233,74 @@ void ReadManifest(const std::string& folder, Session* s) {
 
 }  // namespace
 
+namespace {
+
+// Decodes one event of a channel this reader knows into `s` (others are skipped).
+void DecodeEvent(const lcm::LogEvent& ev, Session& s) {
+  static const std::string left = channels::HapticState("LEFT"), right = channels::HapticState("RIGHT");
+  static const std::string wrench_left = channels::RemoteWrench("LEFT"), wrench_right = channels::RemoteWrench("RIGHT");
+  const int64_t t0 = s.start_utime;
+  const std::string& ch = ev.channel;
+  if (ch == channels::kTrackingOperator) {
+    Decode<tracking_operator_t>(ev, ValidateTrackingOperator, &s.channels[ch],
+        [&](const tracking_operator_t& m) { s.torso.push_back(ToSample(m, t0)); });
+  } else if (ch == channels::kPlatformState) {
+    Decode<platform_state_t>(ev, ValidatePlatformState, &s.channels[ch],
+        [&](const platform_state_t& m) { s.platform.push_back(ToSample(m, t0)); });
+  } else if (ch == channels::kPlatformTarget) {
+    Decode<platform_target_t>(ev, ValidatePlatformTarget, &s.channels[ch],
+        [&](const platform_target_t& m) { s.target.push_back(ToSample(m, t0)); });
+  } else if (ch == left || ch == right) {
+    const int arm = ch == left ? kLeft : kRight;
+    Decode<haptic_state_t>(ev,
+        [arm](const haptic_state_t& m) {
+          std::string reason = ValidateHapticState(m);
+          // A right-arm state on the left channel is a wiring error.
+          if (reason.empty() && m.side != arm) reason = "side field does not match the channel";
+          return reason;
+        },
+        &s.channels[ch], [&](const haptic_state_t& m) {
+          s.handle[arm].push_back(ToSample(m, t0));
+          s.operator_energy[arm].push_back(ToEnergySample(m, t0));
+        });
+  } else if (ch == wrench_left || ch == wrench_right) {
+    const int arm = ch == wrench_left ? kLeft : kRight;
+    Decode<wrench_t>(ev, ValidateWrench, &s.channels[ch],
+        [&](const wrench_t& m) { s.remote_energy[arm].push_back(ToEnergySample(m, t0)); });
+  } else if (ch == channels::kRemoteState) {
+    Decode<remote_state_t>(ev, ValidateRemoteState, &s.channels[ch],
+        [&](const remote_state_t& m) { s.remote.push_back(ToSample(m, t0)); });
+  } else if (ch == channels::kHeartbeat) {
+    Decode<heartbeat_t>(ev, ValidateHeartbeat, &s.channels[ch],
+        [&](const heartbeat_t& m) { s.last_heartbeat[m.process] = m; });
+  }
+}
+
+// Every channel this reader decodes, with zero counts until its first message.
+void ListChannels(Session& s) {
+  for (const char* c : {channels::kTrackingOperator, channels::kPlatformState, channels::kPlatformTarget,
+                        channels::kRemoteState, channels::kHeartbeat})
+    s.channels[c];
+  for (const char* side : {"LEFT", "RIGHT"}) {
+    s.channels[channels::HapticState(side)];
+    s.channels[channels::RemoteWrench(side)];
+  }
+}
+
+void SortStreams(Session& s) {
+  SortByTime(&s.torso);
+  SortByTime(&s.platform);
+  SortByTime(&s.target);
+  SortByTime(&s.remote);
+  for (int arm : {kLeft, kRight}) {
+    SortByTime(&s.handle[arm]);
+    SortByTime(&s.operator_energy[arm]);
+    SortByTime(&s.remote_energy[arm]);
+  }
+}
+
+}  // namespace
+
 Session LoadSession(const std::string& path) {
   Session s;
   s.log_path = FindLogFile(path);
@@ -210,14 +312,7 @@ Session LoadSession(const std::string& path) {
   const auto file_size = fs::file_size(s.log_path, ec);
   lcm::LogFile log(s.log_path, "r");
   if (!log.good()) throw std::runtime_error("cannot open LCM log '" + s.log_path + "'");
-
-  const std::string left = channels::HapticState("LEFT"), right = channels::HapticState("RIGHT");
-  for (const char* c : {channels::kTrackingOperator, channels::kPlatformState, channels::kPlatformTarget,
-                        channels::kRemoteState, channels::kHeartbeat})
-    s.channels[c];
-  s.channels[left];
-  s.channels[right];
-
+  ListChannels(s);
   int64_t last_timestamp = 0;
   long end_of_last_event = 0;  // file offset after the last complete event
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
@@ -225,44 +320,12 @@ Session LoadSession(const std::string& path) {
     if (s.events == 0) s.start_utime = ev->timestamp;
     last_timestamp = ev->timestamp;
     ++s.events;
-    const int64_t t0 = s.start_utime;
-    const std::string& ch = ev->channel;
-    if (ch == channels::kTrackingOperator) {
-      Decode<tracking_operator_t>(*ev, ValidateTrackingOperator, &s.channels[ch],
-          [&](const tracking_operator_t& m) { s.torso.push_back(ToSample(m, t0)); });
-    } else if (ch == channels::kPlatformState) {
-      Decode<platform_state_t>(*ev, ValidatePlatformState, &s.channels[ch],
-          [&](const platform_state_t& m) { s.platform.push_back(ToSample(m, t0)); });
-    } else if (ch == channels::kPlatformTarget) {
-      Decode<platform_target_t>(*ev, ValidatePlatformTarget, &s.channels[ch],
-          [&](const platform_target_t& m) { s.target.push_back(ToSample(m, t0)); });
-    } else if (ch == left || ch == right) {
-      const int arm = ch == left ? kLeft : kRight;
-      Decode<haptic_state_t>(*ev,
-          [arm](const haptic_state_t& m) {
-            std::string reason = ValidateHapticState(m);
-            // A right-arm state on the left channel is a wiring error.
-            if (reason.empty() && m.side != arm) reason = "side field does not match the channel";
-            return reason;
-          },
-          &s.channels[ch], [&](const haptic_state_t& m) { s.handle[arm].push_back(ToSample(m, t0)); });
-    } else if (ch == channels::kRemoteState) {
-      Decode<remote_state_t>(*ev, ValidateRemoteState, &s.channels[ch],
-          [&](const remote_state_t& m) { s.remote.push_back(ToSample(m, t0)); });
-    } else if (ch == channels::kHeartbeat) {
-      Decode<heartbeat_t>(*ev, ValidateHeartbeat, &s.channels[ch],
-          [&](const heartbeat_t& m) { s.last_heartbeat[m.process] = m; });
-    }
+    DecodeEvent(*ev, s);
   }
   if (s.events == 0) throw std::runtime_error("LCM log '" + s.log_path + "' holds no event");
   s.truncated = !ec && end_of_last_event >= 0 && static_cast<uintmax_t>(end_of_last_event) < file_size;
   s.log_duration_s = (last_timestamp - s.start_utime) * 1e-6;
-  SortByTime(&s.torso);
-  SortByTime(&s.platform);
-  SortByTime(&s.target);
-  SortByTime(&s.handle[kLeft]);
-  SortByTime(&s.handle[kRight]);
-  SortByTime(&s.remote);
+  SortStreams(s);
   return s;
 }
 

@@ -20,6 +20,7 @@
 #include "tp/platform_target_t.hpp"
 #include "tp/remote_state_t.hpp"
 #include "tp/tracking_operator_t.hpp"
+#include "tp/wrench_t.hpp"
 
 namespace tp::report {
 
@@ -36,6 +37,7 @@ struct PlatformSample {
   double t = 0;
   double x = 0, y = 0, psi = 0;  // X_WP [m, m, rad]
   double vx = 0, vy = 0;         // velocity of P in W [m/s]
+  bool fused = true;             // tracking_fused: the estimate took in a fresh tracked pose
 };
 
 struct TargetSample {
@@ -68,6 +70,17 @@ struct RemoteSample {
   std::vector<ObjectPose> objects;
 };
 
+// One side's passivity ledger of one arm's channel (common/tdpa), as its message carries it:
+// HAPTIC_<S>_STATE for the operator side, REMOTE_<S>_WRENCH for the remote side. Cumulative sums
+// since the publishing process started, summed over the 6 axes of W [J].
+struct EnergySample {
+  double t = 0;
+  double in_J = 0;           // energy this side put into the channel
+  double out_J = 0;          // energy the channel delivered at this side
+  double dissipated_J = 0;   // energy this side's passivity controller removed
+  double drift_m = 0;        // remote side: |commanded hand - received handle| [m]; 0 on the operator side
+};
+
 // Per-channel decode/validation counters.
 struct ChannelCount {
   int64_t accepted = 0;
@@ -90,6 +103,8 @@ struct Session {
   std::vector<TargetSample> target;
   std::array<std::vector<HandleSample>, 2> handle;
   std::vector<RemoteSample> remote;
+  // Passivity ledgers per arm, of the whole log (ActivePart keeps them whole).
+  std::array<std::vector<EnergySample>, 2> operator_energy, remote_energy;
   std::map<std::string, heartbeat_t> last_heartbeat;  // by process name, the last one in the log
   std::map<std::string, ChannelCount> channels;       // every channel this reader decodes
 };
@@ -101,6 +116,7 @@ std::string ValidatePlatformTarget(const platform_target_t& m);
 std::string ValidateHapticState(const haptic_state_t& m);
 std::string ValidateRemoteState(const remote_state_t& m);
 std::string ValidateHeartbeat(const heartbeat_t& m);
+std::string ValidateWrench(const wrench_t& m);
 
 // Conversions from messages to samples (t in seconds relative to start_utime).
 TorsoSample ToSample(const tracking_operator_t& m, int64_t start_utime);
@@ -108,6 +124,8 @@ PlatformSample ToSample(const platform_state_t& m, int64_t start_utime);
 TargetSample ToSample(const platform_target_t& m, int64_t start_utime);
 HandleSample ToSample(const haptic_state_t& m, int64_t start_utime);
 RemoteSample ToSample(const remote_state_t& m, int64_t start_utime);
+EnergySample ToEnergySample(const haptic_state_t& m, int64_t start_utime);
+EnergySample ToEnergySample(const wrench_t& m, int64_t start_utime);
 
 // Finds the log inside a session folder (log.lcm, else the single *.lcm), or returns `path` if it is a
 // file. Throws std::runtime_error naming the path when there is none or several candidates.

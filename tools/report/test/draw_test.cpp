@@ -51,6 +51,59 @@ TEST(DrawScene, DrawsTheOperatorAndPlatformWhereTheyAre) {
   EXPECT_EQ(CountColour(img, v.ToPixel({1.18, -1.5}), 3, color::kOperator), 0);
 }
 
+TEST(RoomLabels, NoTextOverlapsAnotherAndAllIsInsideTheImage) {
+  const RoomView v = MakeRoomView(ReportConfig{});
+  std::vector<Label> labels = RoomLabels(v, "manipulability: paper_path, 21.20 m in 74.0 s (0.286 m/s)");
+  // The live view's status line, as long as it gets.
+  labels.push_back(FooterLabel(v, "platform -0.00 m/s   manipulability L 0.000  R 0.000 m/s"));
+  const cv::Rect image(cv::Point(0, 0), v.size());
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const cv::Rect a = labels[i].Box();
+    EXPECT_EQ(a & image, a) << labels[i].text << " leaves the image";
+    for (size_t j = i + 1; j < labels.size(); ++j)
+      EXPECT_TRUE((a & labels[j].Box()).empty()) << "'" << labels[i].text << "' overlaps '" << labels[j].text << "'";
+  }
+}
+
+TEST(DrawScene, ThePathStaysVisibleUnderTheFinalPoses) {
+  const RoomView v;
+  cv::Mat img = NewRoomImage(v, "test");
+  SceneState s;
+  s.path = {{-1.0, 0.0}, {1.0, 0.0}};
+  s.platform = PlatformSample{0, 0.0, 0.0, 0.0, 0, 0};
+  RemoteSample remote;
+  remote.objects.push_back(ObjectPose{"box", Eigen::Vector3d(0.5, 0.0, 0.8), 0.0});
+  s.remote = remote;
+  SceneStyle style;
+  style.pose_opacity = 0.55;
+  DrawScene(img, v, s, style);
+  // The path's centre line crosses the box (0.3 m square at x = 0.5) and the footprint.
+  EXPECT_GT(CountColour(img, v.ToPixel({0.5, 0.0}), 2, color::kPath, 10), 2);
+  // The box is there, blended: neither its own colour nor white.
+  const cv::Vec3b box = img.at<cv::Vec3b>(v.ToPixel({0.5, 0.1}));
+  EXPECT_LT(box[0], 200);
+  EXPECT_GT(box[0], color::kBox[0] + 10);
+}
+
+TEST(FinalScene, ThePlatformTrailStartsAtItsFirstTrackedPoseNotAtTheOrigin) {
+  // The estimate sits at W's origin until its first tracked pose (-1.75, -0.86), then moves +y.
+  Session s;
+  s.platform.push_back(PlatformSample{0.0, 0.0, 0.0, 0.0, 0, 0, false});
+  s.platform.push_back(PlatformSample{0.1, 0.0, 0.0, 0.0, 0, 0, false});
+  for (int k = 0; k <= 50; ++k)
+    s.platform.push_back(PlatformSample{0.2 + 0.1 * k, -1.75, -0.86 + 0.02 * k, -M_PI / 2, 0, 0.2, true});
+  const Session active = ActivePart(s);
+  RunMetrics m;
+  const SceneState scene = FinalScene(RunInput{&active, &m, nullptr});
+  ASSERT_FALSE(scene.platform_trail.empty());
+  EXPECT_NEAR((scene.platform_trail.front() - Eigen::Vector2d(-1.75, -0.86)).norm(), 0.0, 1e-12);
+  for (const auto& p : scene.platform_trail) EXPECT_NEAR(p.x(), -1.75, 1e-12);  // no point off the line
+  EXPECT_NEAR(ComputeRun(s, ReportConfig{}, nullptr).platform_distance_m, 1.0, 0.01);  // no 1.9 m jump
+  // Odometry only (never fused): every sample is a pose.
+  for (auto& p : s.platform) p.fused = false;
+  EXPECT_EQ(FromFirstFix(s.platform).size(), s.platform.size());
+}
+
 TEST(RenderPlot, HasTheRequestedSizeAndDrawsTheSeries) {
   PlotSpec spec;
   spec.title = "t";
@@ -100,7 +153,7 @@ TEST(Pictures, AreWrittenWithTheExpectedSizeAndAreNotBlank) {
   const RunMetrics m = ComputeRun(s, config, &scenario);
   const std::vector<RunInput> one{{&s, &m, &scenario}};
   const auto files = WritePictures(one, config, dir.string());
-  ASSERT_EQ(files.size(), 3u);
+  ASSERT_EQ(files.size(), 4u);
   const RoomView v = MakeRoomView(config);
   const cv::Mat traj = cv::imread((dir / "trajectory.png").string());
   EXPECT_EQ(traj.size(), v.size());
@@ -121,6 +174,14 @@ TEST(Pictures, AreWrittenWithTheExpectedSizeAndAreNotBlank) {
   const std::vector<RunInput> two{{&s, &m, &scenario}, {&s, &m, &scenario}};
   EXPECT_EQ(TrajectoryPicture(two, config).cols, 2 * v.size().width);
   EXPECT_EQ(ManipulabilityPicture(two).rows, 2 * 380);
+
+  // Passivity: per run two rows (left, right arm) of two plots; the left arm's dissipated
+  // energies (blue: operator side, green: remote side) are drawn.
+  const cv::Mat passivity = cv::imread((dir / "passivity.png").string());
+  EXPECT_EQ(passivity.size(), cv::Size(2 * 760, 2 * 330));
+  EXPECT_GT(CountColour(passivity(cv::Rect(760, 0, 760, 330)), {380, 165}, 300, color::kOperator), 400);
+  EXPECT_GT(CountColour(passivity(cv::Rect(760, 0, 760, 330)), {380, 165}, 300, color::kRemoteBase), 400);
+  EXPECT_EQ(PassivityPicture(two).rows, 4 * 330);
   fs::remove_all(dir);
 }
 

@@ -53,6 +53,24 @@ TEST(LiveView, DrawsTheLatestMessagesAndTheTrails) {
   EXPECT_GT(CountColour(img, v.ToPixel({0.0, -2.0}), 2, color::kPath), 2);    // the path
 }
 
+TEST(LiveView, ThePlatformTrailStartsAtItsFirstTrackedPose) {
+  MemoryBus bus;
+  LiveView view(bus, ReportConfig{}, ScenarioPath{});
+  Publisher<platform_state_t> platform(bus, channels::kPlatformState);
+  auto origin = testing::Platform(0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  origin.tracking_fused = false;  // the estimate before its first tracked pose
+  platform.Publish(origin);
+  bus.HandleAll();
+  for (int k = 0; k <= 10; ++k) {
+    auto m = testing::Platform(0, -1.75, -0.86 + 0.02 * k, 0.0, 0.2, 0.0);
+    platform.Publish(m);
+  }
+  bus.HandleAll();
+  const SceneState s = view.Snapshot();
+  ASSERT_EQ(s.platform_trail.size(), 11u);
+  EXPECT_EQ(s.platform_trail.front(), Eigen::Vector2d(-1.75, -0.86));
+}
+
 TEST(LiveView, RejectsInvalidMessagesAndCountsThem) {
   MemoryBus bus;
   LiveView view(bus, ReportConfig{}, ScenarioPath{});

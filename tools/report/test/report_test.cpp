@@ -89,7 +89,7 @@ TEST_F(ReportTest, CircleWalkMeasuresItsCircumference) {
   EXPECT_TRUE(std::isnan(r.platform_speed_max_mps));
   EXPECT_FALSE(r.box.found);
   EXPECT_EQ(r.strategy, "unknown");
-  EXPECT_EQ(r.missing.size(), 5u);
+  EXPECT_EQ(r.missing.size(), 7u);  // torso only: 2 haptic states, 2 remote wrenches, platform, remote, heartbeat
   const Json j = ToJson(r);
   EXPECT_TRUE(j.Get("box_dropped").is_null());
   EXPECT_TRUE(j.Get("manipulability_mean").Get("left").is_null());

@@ -1,5 +1,6 @@
 #include "tools/report/test/synthetic_log.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -112,6 +113,43 @@ heartbeat_t Heartbeat(double t, const std::string& process, int64_t seq) {
   return m;
 }
 
+wrench_t Wrench(double t, double in_J, double out_J, double dissipated_J, double drift_m) {
+  wrench_t m{};
+  m.utime = Utime(t);
+  m.energy_in_J[0] = in_J;
+  m.energy_out_J[0] = out_J;
+  m.energy_dissipated_J[0] = dissipated_J;
+  m.drift_m = drift_m;
+  m.valid = true;
+  return m;
+}
+
+ReferenceEnergy LeftArmEnergy(double t) {
+  ReferenceEnergy e;
+  e.op_in = 0.3 * t;
+  e.op_out = 0.1 * t + (t >= 3.0 ? 1.0 : 0.0);
+  e.op_dissipated = 0.05 * std::clamp(t - 4.0, 0.0, 2.0);
+  e.rm_in = 0.1 * t;
+  e.rm_out = 0.2 * t;
+  e.rm_dissipated = 0.1 * std::clamp(t - 2.0, 0.0, 1.0);
+  e.drift_m = (t >= 6.0 && t < 7.0) ? 0.02 : 0.005;
+  return e;
+}
+
+namespace {
+
+// The passivity ledgers of LeftArmEnergy (left) and of a controller that is off (right).
+void SetEnergy(double t, haptic_state_t* left, haptic_state_t* right) {
+  const ReferenceEnergy e = LeftArmEnergy(t);
+  left->energy_in_J[0] = 0.2 * t;
+  left->energy_in_J[4] = e.op_in - 0.2 * t;
+  left->energy_out_J[0] = e.op_out;
+  left->energy_dissipated_J[0] = e.op_dissipated;
+  right->energy_in_J[0] = right->energy_out_J[0] = 0.2 * t;
+}
+
+}  // namespace
+
 void WriteReferenceSession(const std::string& log_path, uint32_t seed) {
   LogWriter log(log_path);
   std::mt19937 rng(seed);
@@ -142,15 +180,18 @@ void WriteReferenceSession(const std::string& log_path, uint32_t seed) {
     const double vx = 0.4 * std::sin(M_PI * t / 10.0);
     const double x = -1.5 + 0.4 * 10.0 / M_PI * (1.0 - std::cos(M_PI * t / 10.0));
     events.push_back({t, [&, t, pl, pr, m_left, m_right, x, vx] {
-                        log.Write(channels::HapticState("LEFT"), Handle(t, 0, pl, left_W(t), m_left), Utime(t));
-                        log.Write(channels::HapticState("RIGHT"), Handle(t, 1, pr, right_W(t), m_right), Utime(t));
+                        haptic_state_t left = Handle(t, 0, pl, left_W(t), m_left);
+                        haptic_state_t right = Handle(t, 1, pr, right_W(t), m_right);
+                        SetEnergy(t, &left, &right);
+                        log.Write(channels::HapticState("LEFT"), left, Utime(t));
+                        log.Write(channels::HapticState("RIGHT"), right, Utime(t));
                         log.Write(channels::kPlatformState, Platform(t, x, 0.0, 0.0, vx, 0.0), Utime(t));
                         log.Write(channels::kPlatformTarget,
                                   Target(t, x + 0.01, 0.0, 0.0, platform_target_t::ARM_WORKSPACE), Utime(t));
                       }});
   }
   for (int k = 0; k < 500; ++k) {  // remote, 50 Hz, 3 ms after the arm samples
-    const double t = k / 50.0 + 0.003;
+    const double t = k / 50.0 + Reference::kRemoteWrenchPhase_s;
     const Eigen::Vector3d hl = left_W(t) + Eigen::Vector3d(0.03, 0.04, 0.0);
     const Eigen::Vector3d hr = right_W(t - 0.1);
     double z = 0.1;
@@ -161,6 +202,10 @@ void WriteReferenceSession(const std::string& log_path, uint32_t seed) {
     events.push_back({t, [&log, t, hl, hr, grasp, z] {
                         log.Write(channels::kRemoteState, Remote(t, hl, hr, grasp, Eigen::Vector3d(0, 1, z)),
                                   Utime(t));
+                        const ReferenceEnergy e = LeftArmEnergy(t);
+                        log.Write(channels::RemoteWrench("LEFT"),
+                                  Wrench(t, e.rm_in, e.rm_out, e.rm_dissipated, e.drift_m), Utime(t));
+                        log.Write(channels::RemoteWrench("RIGHT"), Wrench(t, 0, 0, 0, 0), Utime(t));
                       }});
   }
   for (int k = 0; k <= 99; ++k) {  // heartbeats, 10 Hz

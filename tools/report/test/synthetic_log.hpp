@@ -16,6 +16,7 @@
 #include "tp/platform_target_t.hpp"
 #include "tp/remote_state_t.hpp"
 #include "tp/tracking_operator_t.hpp"
+#include "tp/wrench_t.hpp"
 
 namespace tp::report::testing {
 
@@ -47,6 +48,20 @@ haptic_state_t Handle(double t, int8_t side, const Eigen::Vector3d& p_NE_N, cons
 remote_state_t Remote(double t, const Eigen::Vector3d& hand_left, const Eigen::Vector3d& hand_right,
                       bool grasp, const Eigen::Vector3d& box);
 heartbeat_t Heartbeat(double t, const std::string& process, int64_t seq);
+// A remote wrench with the passivity ledger summed on axis 0 (in, out, dissipated [J]), drift [m].
+wrench_t Wrench(double t, double in_J, double out_J, double dissipated_J, double drift_m);
+
+// The passivity ledgers of the reference session (cumulative sums [J], t in seconds).
+// Left arm, passivity on: operator side (100 Hz with the haptic states) in = 0.3 t (0.2 t on axis
+// x, 0.1 t on rotation y: the report sums the axes), out = 0.1 t + 1 J from t = 3 s on (a burst the
+// channel had not been given), dissipated = 0.05 (t - 4) clamped to [0, 0.1]; remote side (50 Hz
+// with the remote states, 3 ms later) in = 0.1 t, out = 0.2 t, dissipated = 0.1 clamp(t - 2, 0, 1),
+// drift 0.02 m in [6, 7) s, else 0.005 m. Right arm, passivity off: operator in = out = 0.2 t,
+// remote in = out = 0, nothing dissipated, no drift.
+struct ReferenceEnergy {
+  double op_in, op_out, op_dissipated, rm_in, rm_out, rm_dissipated, drift_m;
+};
+ReferenceEnergy LeftArmEnergy(double t);
 
 // The reference session (10 s) and what its report must say.
 //  - operator: stands at (-1, 0) until 1 s, walks +x at 0.25 m/s to (1, 0) (8 s), stands until 10 s;
@@ -76,6 +91,7 @@ struct Reference {
   static constexpr double kHandErrorLeft_m = 0.05, kHandErrorRight_m = 0.02;
   static constexpr double kPlatformSpeedMax_mps = 0.4;
   static constexpr double kDropTime_s = 7.0917;  // 7 + 0.9 / 9.81: its fall passes fall_speed_mps
+  static constexpr double kRemoteWrenchPhase_s = 0.003;  // remote samples at k / 50 + 3 ms
 };
 void WriteReferenceSession(const std::string& log_path, uint32_t seed = 7);
 
