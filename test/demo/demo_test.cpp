@@ -20,6 +20,28 @@ namespace {
 
 std::string Root() { return std::getenv("TP_ROOT"); }
 
+// report.json's passivity figures of a one-host run with the shipped configuration (passivity on):
+// every figure defined and in range, and the channel never below zero beyond the observers'
+// one-sample approximation (0.1 J, the tolerance of common/tdpa's delayed-wall test).
+void ExpectPassivityFigures(const YAML::Node& p) {
+  ASSERT_TRUE(p.IsMap());
+  for (const char* arm : {"left", "right"}) {
+    SCOPED_TRACE(arm);
+    for (const char* key : {"dissipated_operator_J", "dissipated_remote_J", "drift_max_m"})
+      EXPECT_GE(p[key][arm].as<double>(), 0.0) << key;
+    for (const char* key : {"active_fraction_operator", "active_fraction_remote"}) {
+      EXPECT_GE(p[key][arm].as<double>(), 0.0) << key;
+      EXPECT_LE(p[key][arm].as<double>(), 1.0) << key;
+    }
+    EXPECT_GE(p["lowest_channel_energy_J"][arm].as<double>(), -0.1);
+    std::printf("[ measured ] %s passivity: dissipated operator %.3f J remote %.3f J, lowest channel %.3f J, "
+                "active %.3f / %.3f, drift max %.1f mm\n",
+                arm, p["dissipated_operator_J"][arm].as<double>(), p["dissipated_remote_J"][arm].as<double>(),
+                p["lowest_channel_energy_J"][arm].as<double>(), p["active_fraction_operator"][arm].as<double>(),
+                p["active_fraction_remote"][arm].as<double>(), 1e3 * p["drift_max_m"][arm].as<double>());
+  }
+}
+
 TEST(Demo, ShortScenarioBothStrategiesGivesASaneReport) {
   const fs::path out = fs::temp_directory_path() / ("tp_demo_test_" + std::to_string(getpid()));
   fs::remove_all(out);
@@ -75,13 +97,15 @@ TEST(Demo, ShortScenarioBothStrategiesGivesASaneReport) {
     EXPECT_FALSE(run["box_dropped"].as<bool>());
     ASSERT_TRUE(run["processes"].IsMap());
     EXPECT_GE(run["processes"].size(), 10u);  // every process of the stack reported its loop
+    ExpectPassivityFigures(run["passivity"]);
   }
   // What the operator saw, rendered after each run (tp-report --video).
   for (const char* strategy : {"manipulability", "arm_workspace"}) {
     EXPECT_GT(fs::exists(out / strategy / "head_view.mp4") ? fs::file_size(out / strategy / "head_view.mp4") : 0, 10000u)
         << strategy;
   }
-  for (const char* png : {"trajectory.png", "manipulability.png", "manipulability_map.png", "head_view.png"}) {
+  for (const char* png : {"trajectory.png", "manipulability.png", "manipulability_map.png", "passivity.png",
+                          "head_view.png"}) {
     bool found = false;
     for (const auto& e : fs::recursive_directory_iterator(out))
       if (e.path().filename() == png && fs::file_size(e.path()) > 1000) found = true;
