@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include <opencv2/imgproc.hpp>
@@ -119,15 +120,21 @@ void Footprint(cv::Mat& img, const RoomView& v, double x, double y, double psi, 
   }
 }
 
-void Legend(cv::Mat& img, cv::Point top_left, const std::vector<std::pair<std::string, cv::Scalar>>& items) {
-  if (items.empty()) return;
+using LegendItems = std::vector<std::pair<std::string, cv::Scalar>>;
+
+cv::Size LegendSize(const LegendItems& items) {
   int w = 0;
   for (const auto& it : items) {
     int base = 0;
     w = std::max(w, cv::getTextSize(it.first, kFont, 0.45, 1, &base).width);
   }
+  return cv::Size(w + 44, static_cast<int>(items.size()) * 18 + 8);
+}
+
+void Legend(cv::Mat& img, cv::Point top_left, const LegendItems& items) {
+  if (items.empty()) return;
   const int line_h = 18;
-  const cv::Rect box(top_left.x, top_left.y, w + 44, static_cast<int>(items.size()) * line_h + 8);
+  const cv::Rect box(top_left, LegendSize(items));
   cv::rectangle(img, box, kWhite, cv::FILLED);
   cv::rectangle(img, box, cv::Scalar(180, 180, 180), 1);
   for (size_t i = 0; i < items.size(); ++i) {
@@ -314,10 +321,27 @@ std::vector<std::pair<std::string, cv::Scalar>> SceneLegend(const SceneState& s,
 
 }  // namespace
 
+cv::Rect LegendBox(const RoomView& v, const SceneState& s, cv::Size size) {
+  const cv::Point tl = v.ToPixel({-0.5 * v.size_x_m, 0.5 * v.size_y_m}) + cv::Point(6, 6);
+  const cv::Point br = v.ToPixel({0.5 * v.size_x_m, -0.5 * v.size_y_m}) - cv::Point(6, 6);
+  const cv::Rect corners[] = {cv::Rect(tl, size), cv::Rect(cv::Point(br.x - size.width, tl.y), size),
+                              cv::Rect(cv::Point(tl.x, br.y - size.height), size), cv::Rect(br - cv::Point(size), size)};
+  size_t best = 0, fewest = SIZE_MAX;
+  for (size_t i = 0; i < 4; ++i) {
+    const cv::Rect near(corners[i].tl() - cv::Point(12, 12), corners[i].size() + cv::Size(24, 24));
+    size_t covered = 0;  // points under the legend or within 12 px of it
+    for (const auto* line : {&s.path, &s.operator_trail, &s.platform_trail, &s.remote_trail})
+      for (const auto& p : *line) covered += near.contains(v.ToPixel(p));
+    if (covered < fewest) best = i, fewest = covered;
+  }
+  return corners[best];
+}
+
 void DrawScene(cv::Mat& img, const RoomView& v, const SceneState& s, const SceneStyle& style) {
   DrawPoses(img, v, s, style);
   DrawPathAndTrails(img, v, s);
-  Legend(img, v.ToPixel({-0.5 * v.size_x_m, 0.5 * v.size_y_m}) + cv::Point(6, 6), SceneLegend(s, style));
+  const LegendItems legend = SceneLegend(s, style);
+  Legend(img, LegendBox(v, s, LegendSize(legend)).tl(), legend);
   if (!style.footer.empty()) Draw(img, FooterLabel(v, style.footer));
 }
 

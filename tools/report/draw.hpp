@@ -93,6 +93,11 @@ struct SceneStyle {
 // the footer.
 void DrawScene(cv::Mat& img, const RoomView& view, const SceneState& scene, const SceneStyle& style);
 
+// Where DrawScene puts a legend of `size`: the corner of the room (top left, top right, bottom
+// left, bottom right, in this order of preference) that covers, or comes within 12 px of, the
+// fewest points of the path and the trails.
+cv::Rect LegendBox(const RoomView& view, const SceneState& scene, cv::Size size);
+
 // Fig. 14 style: one room panel per run, side by side.
 struct TrajectoryPanel {
   std::string title;

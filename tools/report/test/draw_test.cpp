@@ -65,6 +65,19 @@ TEST(RoomLabels, NoTextOverlapsAnotherAndAllIsInsideTheImage) {
   }
 }
 
+TEST(LegendBox, TakesTheCornerTheTrailsLeaveFree) {
+  const RoomView v;
+  SceneState s;
+  const cv::Size size(250, 150);
+  const cv::Rect top_left = LegendBox(v, s, size);  // nothing drawn: the first choice
+  EXPECT_EQ(top_left.tl(), v.ToPixel({-2.5, 2.5}) + cv::Point(6, 6));
+  // A trail through the top-left and top-right corners: the legend goes to the bottom left.
+  for (int k = 0; k <= 500; ++k) s.operator_trail.emplace_back(-2.4 + 0.0096 * k, 2.3);
+  const cv::Rect box = LegendBox(v, s, size);
+  EXPECT_EQ(box.tl(), cv::Point(top_left.x, v.ToPixel({0, -2.5}).y - 6 - size.height));
+  for (const auto& p : s.operator_trail) EXPECT_FALSE(box.contains(v.ToPixel(p)));
+}
+
 TEST(DrawScene, ThePathStaysVisibleUnderTheFinalPoses) {
   const RoomView v;
   cv::Mat img = NewRoomImage(v, "test");
