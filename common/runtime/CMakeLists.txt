@@ -1,6 +1,6 @@
 add_library(tp_runtime
   bus.cpp lcm_bus.cpp lanes.cpp channels.cpp lcm_datagram.cpp memory_bus.cpp clock.cpp loop.cpp estop.cpp
-  node.cpp cli.cpp udp.cpp messages.cpp)
+  node.cpp cli.cpp udp.cpp messages.cpp log_parts.cpp)
 add_library(tp::runtime ALIAS tp_runtime)
 target_include_directories(tp_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_runtime PUBLIC tp::config tp::lcmtypes lcm yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt

@@ -8,20 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "common/runtime/log_parts.hpp"
+
 namespace tp::log {
 
 // The file names inside a session folder.
 inline constexpr const char* kLogFileName = "log.lcm";
 inline constexpr const char* kManifestFileName = "manifest.yaml";
 
-// The files of one event log in order: a session recorded with `tp-log record --split-mb` is
-// log.lcm, log.001.lcm, log.002.lcm, ... (LogPartPath); each part is a complete LCM log.
-using LogParts = std::vector<std::string>;
-
-// Part `index` of the log whose first part is `first` (index 0: `first` itself; 1: dir/log.001.lcm).
-std::string LogPartPath(const std::string& first, int index);
-// `first` and the parts after it that exist, in order (a gap ends the list).
-LogParts FindLogParts(const std::string& first);
+// The files of one event log in order (common/runtime/log_parts.hpp).
+using tp::FindLogParts;
+using tp::LogPartPath;
+using tp::LogParts;
 
 struct SessionPaths {
   std::string dir;        // the session folder

@@ -1,5 +1,7 @@
 #include "tools/report/session.hpp"
 
+#include "common/runtime/log_parts.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -299,6 +301,23 @@ void SortStreams(Session& s) {
   }
 }
 
+// Decodes every event of one log file into s; returns true when the file ends in a torn event.
+bool ReadPart(const std::string& part, Session* s, int64_t* last_timestamp) {
+  std::error_code ec;
+  const auto file_size = fs::file_size(part, ec);
+  lcm::LogFile log(part, "r");
+  if (!log.good()) throw std::runtime_error("cannot open LCM log '" + part + "'");
+  long end_of_last_event = 0;  // file offset after the last complete event
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (FILE* f = log.getFilePtr()) end_of_last_event = std::ftell(f);
+    if (s->events == 0) s->start_utime = ev->timestamp;
+    *last_timestamp = ev->timestamp;
+    ++s->events;
+    DecodeEvent(*ev, *s);
+  }
+  return !ec && end_of_last_event >= 0 && static_cast<uintmax_t>(end_of_last_event) < file_size;
+}
+
 }  // namespace
 
 Session LoadSession(const std::string& path) {
@@ -309,21 +328,12 @@ Session LoadSession(const std::string& path) {
     s.folder = path;
     ReadManifest(path, &s);
   }
-  const auto file_size = fs::file_size(s.log_path, ec);
-  lcm::LogFile log(s.log_path, "r");
-  if (!log.good()) throw std::runtime_error("cannot open LCM log '" + s.log_path + "'");
   ListChannels(s);
   int64_t last_timestamp = 0;
-  long end_of_last_event = 0;  // file offset after the last complete event
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
-    if (FILE* f = log.getFilePtr()) end_of_last_event = std::ftell(f);
-    if (s.events == 0) s.start_utime = ev->timestamp;
-    last_timestamp = ev->timestamp;
-    ++s.events;
-    DecodeEvent(*ev, s);
-  }
+  // A log in parts (tp-log record --split-mb) only when a session folder was given.
+  const LogParts parts = fs::is_directory(path, ec) ? FindLogParts(s.log_path) : LogParts{s.log_path};
+  for (const std::string& part : parts) s.truncated = ReadPart(part, &s, &last_timestamp) || s.truncated;
   if (s.events == 0) throw std::runtime_error("LCM log '" + s.log_path + "' holds no event");
-  s.truncated = !ec && end_of_last_event >= 0 && static_cast<uintmax_t>(end_of_last_event) < file_size;
   s.log_duration_s = (last_timestamp - s.start_utime) * 1e-6;
   SortStreams(s);
   return s;

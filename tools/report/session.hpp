@@ -89,7 +89,7 @@ struct ChannelCount {
 };
 
 struct Session {
-  std::string log_path;       // the .lcm file read
+  std::string log_path;       // the .lcm file read (the first part of a log in parts: log.lcm, log.001.lcm, ...)
   std::string folder;         // the session folder ("" for a bare log)
   std::string manifest_strategy;  // from manifest.yaml (key `strategy`), "" if absent
   std::string manifest_scenario;  // from manifest.yaml (key `scenario`), "" if absent

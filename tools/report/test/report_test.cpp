@@ -3,6 +3,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <regex>
+
+#include <lcm/lcm-cpp.hpp>
 
 #include "common/runtime/node.hpp"
 #include "tools/report/report.hpp"
@@ -93,6 +97,36 @@ TEST_F(ReportTest, CircleWalkMeasuresItsCircumference) {
   const Json j = ToJson(r);
   EXPECT_TRUE(j.Get("box_dropped").is_null());
   EXPECT_TRUE(j.Get("manipulability_mean").Get("left").is_null());
+}
+
+// A session recorded in parts (tp-log record --split-mb: log.lcm, log.001.lcm, ...) gives the
+// same report as the one file it was cut from.
+TEST_F(ReportTest, ASessionInPartsGivesTheReportOfTheWholeLog) {
+  const std::string whole = (dir_ / "whole.lcm").string();
+  testing::WriteReferenceSession(whole);
+  fs::create_directories(dir_ / "parts");
+  {
+    lcm::LogFile in(whole, "r");
+    std::unique_ptr<lcm::LogFile> out;
+    int n = 0, part = -1;
+    while (const lcm::LogEvent* ev = in.readNextEvent()) {
+      if (n++ % 500 == 0) {
+        ++part;
+        char name[32];
+        std::snprintf(name, sizeof name, part == 0 ? "log.lcm" : "log.%03d.lcm", part);
+        out = std::make_unique<lcm::LogFile>((dir_ / "parts" / name).string(), "w");
+      }
+      lcm::LogEvent copy = *ev;
+      ASSERT_EQ(out->writeEvent(&copy), 0);
+    }
+    ASSERT_GE(part, 2) << "the reference session is cut into at least three parts";
+  }
+  const Session s = LoadSession((dir_ / "parts").string());
+  EXPECT_FALSE(s.truncated);
+  // Everything but the source line (the file names differ).
+  const std::regex source("\"source\": \"[^\"]*\"");
+  EXPECT_EQ(std::regex_replace(ToJson(ComputeRun(s, ReportConfig{}, nullptr)).Dump(), source, ""),
+            std::regex_replace(ToJson(ComputeRun(LoadSession(whole), ReportConfig{}, nullptr)).Dump(), source, ""));
 }
 
 TEST_F(ReportTest, JsonHoldsEveryKeyOfTheIssue) {
