@@ -50,9 +50,10 @@ esac
 [ -f "$SCENARIO_FILE" ] || { echo "tp demo: scenario '$SCENARIO': no file $SCENARIO_FILE (a path is used as given; names: $(cd "$ROOT/config/scenarios" && ls *.yaml | sed 's/\.yaml$//' | tr '\n' ' '))" >&2; exit 2; }
 OUT="${OUT:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
 mkdir -p "$OUT"
-# Everything on one machine: the high-rate streams on lanes of their own (README "Lanes"; on one
-# port every process wakes for every packet, about a fifth of the stack's CPU here).
-export TP_LCM_URL="${TP_LCM_URL:-udpm://239.255.76.67:7667?ttl=0&lanes=1}"
+# Everything on one machine, every channel on one port: upstream lcm-spy, lcm-logger and
+# lcm-logplayer on this URL see and replay all of it; each process' socket filter admits only
+# the channels it subscribed to (README "One port, filtered").
+export TP_LCM_URL="${TP_LCM_URL:-udpm://239.255.76.67:7667?ttl=0}"
 echo "tp demo: LCM on $TP_LCM_URL (watch it: TP_LCM_URL='$TP_LCM_URL' tools/tp spy)"
 
 pids=()

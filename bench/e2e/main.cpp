@@ -81,7 +81,9 @@ int Run(const Options& o, const tp::CommonOptions& common) {
       rec.remote.push_back(r);
     }
   };
-  bus->Subscribe(sensor + "|" + state + "|" + command + "|" + wrench + "|" + remote, on);
+  // By name, not as one pattern: the bus' socket filter then admits only these five channels
+  // (a pattern would make the recorder read all of the stack's traffic).
+  for (const std::string& channel : {sensor, state, command, wrench, remote}) bus->Subscribe(channel, on);
   const double start_s = tp::MonotonicSeconds();
   const double from_s = start_s + o.settle_s, to_s = from_s + o.duration_s;
   {

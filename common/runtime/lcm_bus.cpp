@@ -117,4 +117,14 @@ bool IsLiteralChannel(const std::string& regex) {
   return !regex.empty();
 }
 
+std::regex CompileChannelPattern(const std::string& regex, const std::string& url) {
+  try {
+    return std::regex(regex, std::regex::extended);
+  } catch (const std::regex_error& e) {
+    throw std::invalid_argument("channel pattern '" + regex + "' on " + url +
+                                " is not a POSIX extended regular expression (" + e.what() +
+                                "); fix the pattern (e.g. 'HAPTIC_.*')");
+  }
+}
+
 }  // namespace tp

@@ -3,6 +3,7 @@
 // pieces the laned bus (lanes.hpp) is built from. Knows no channel of the application.
 #include <map>
 #include <mutex>
+#include <regex>
 #include <string>
 
 #include <lcm/lcm-cpp.hpp>
@@ -69,5 +70,9 @@ void LcmSelfTest(Bus& bus);
 
 // A channel name rather than a pattern (letters, digits, _ - /).
 bool IsLiteralChannel(const std::string& regex);
+
+// `regex` compiled as a POSIX extended regular expression (LCM's channel patterns). Throws
+// std::invalid_argument naming the pattern and `url` when it is malformed.
+std::regex CompileChannelPattern(const std::string& regex, const std::string& url);
 
 }  // namespace tp

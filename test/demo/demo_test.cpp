@@ -1,8 +1,6 @@
 // The main job end to end: `tools/demo.sh` (what `tools/tp demo` runs) on a short scenario, both
 // strategies, through tp-launch, tp-log and tp-report; checks the report's keys and ranges. The
-// stack runs on lanes (lanes=1: the high-rate streams on ports of their own), so the whole loop,
-// the recorder and the progress line are exercised on them; the fault and two-site stack tests
-// run on one port.
+// stack runs on the demo's URL (one port, each process' socket filtered to its channels).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -45,7 +43,7 @@ void ExpectPassivityFigures(const YAML::Node& p) {
 TEST(Demo, ShortScenarioBothStrategiesGivesASaneReport) {
   const fs::path out = fs::temp_directory_path() / ("tp_demo_test_" + std::to_string(getpid()));
   fs::remove_all(out);
-  const std::string cmd = "TP_LCM_URL='udpm://239.255.76.67:7771?ttl=0&lanes=1' " + Root() +
+  const std::string cmd = "TP_LCM_URL='udpm://239.255.76.67:7771?ttl=0' " + Root() +
                           "/tools/demo.sh --scenario short_straight --strategy both --out " +
                           out.string() + " > " + (out.string() + ".log") + " 2>&1";
   const int rc = std::system(cmd.c_str());

@@ -12,3 +12,8 @@ add_dependencies(tools_test tp-test-publisher tp-spy tp-log tp_lcmtypes_python)
 if(TARGET tp_lcmtypes_jar)
   add_dependencies(tools_test tp_lcmtypes_jar)
 endif()
+# Upstream lcm-logger and lcm-logplayer on the demo's URL beside the whole loopback stack (port 7773).
+tp_add_gtest(upstream_stack_test SOURCES upstream_stack_test.cpp LIBS tp::runtime tp::log tp::lcmtypes
+  TIMEOUT 300 LABELS e2e SERIAL)
+add_dependencies(upstream_stack_test tp-launch tp-master-sim tp-haptic-arm tp-platform tp-tracking tp-remote-sim
+  tp-teleop-arm tp-teleop-base tp-estop)

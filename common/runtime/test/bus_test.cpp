@@ -19,6 +19,7 @@
 #include "common/runtime/lanes.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/messages.hpp"
+#include "common/runtime/test/raw_sender.hpp"
 #include "tp/estop_t.hpp"
 #include "tp/wrench_t.hpp"
 
@@ -315,8 +316,11 @@ TEST(MemoryBus, UnsubscribeWaitsForTheRunningCallback) {
 }
 
 TEST(LcmBus, UnsubscribeWaitsForTheRunningCallback) {
-  auto bus = MakeLcmBus("udpm://239.255.76.67:7712?ttl=0");
-  UnsubscribeWaitsForTheRunningCallback(*bus, "TP_TEST_UNSUB");
+  for (const std::string url : {"udpm://239.255.76.67:7712?ttl=0", "udpm://239.255.76.67:7712?ttl=0&filter=0"}) {
+    SCOPED_TRACE(url);
+    auto bus = MakeLcmBus(url);
+    UnsubscribeWaitsForTheRunningCallback(*bus, "TP_TEST_UNSUB");
+  }
 }
 
 // A control loop dispatches its own bus between cycles (LoopTrigger with a pump,
@@ -527,25 +531,7 @@ TEST(LcmBus, ALaneIsReadOnTheDispatchingThreadAndSpeaksLcmsOwnDatagrams) {
 // fragments out of range, of a message that never completes or that do not add up to it) are dropped without a crash and
 // without delivering anything; the next proper message still arrives.
 // Sends raw datagrams to a lane's multicast port on this host (ttl 0).
-class RawLaneSender {
- public:
-  explicit RawLaneSender(int port) : fd_(socket(AF_INET, SOCK_DGRAM, 0)) {
-    const unsigned char ttl = 0, loop = 1;
-    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof(ttl));
-    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof(loop));
-    to_.sin_family = AF_INET;
-    to_.sin_port = htons(static_cast<uint16_t>(port));
-    inet_pton(AF_INET, "239.255.76.67", &to_.sin_addr);
-  }
-  ~RawLaneSender() { close(fd_); }
-  void Send(const std::vector<uint8_t>& d) {
-    sendto(fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof(to_));
-  }
-
- private:
-  int fd_;
-  sockaddr_in to_{};
-};
+using RawLaneSender = testutil::RawSender;
 
 TEST(LcmBus, ALaneDropsDatagramsThatAreNotLcmMessages) {
   const int base_port = 7718;
@@ -632,7 +618,8 @@ TEST(LcmBus, ASignalDuringTheWaitIsNoError) {
   sa.sa_handler = IgnoreSignal;
   sigemptyset(&sa.sa_mask);
   ASSERT_EQ(sigaction(SIGUSR1, &sa, &old), 0);
-  for (const std::string url : {"udpm://239.255.76.67:7719?ttl=0", "udpm://239.255.76.67:7719?ttl=0&lanes=1"}) {
+  for (const std::string url : {"udpm://239.255.76.67:7719?ttl=0", "udpm://239.255.76.67:7719?ttl=0&filter=0",
+                                "udpm://239.255.76.67:7719?ttl=0&lanes=1"}) {
     auto bus = MakeLcmBus(url, false);
     bus->Subscribe("REMOTE_LEFT_WRENCH", [](const std::string&, const void*, int, double) {});
     bus->Subscribe("TP_TEST_QUIET", [](const std::string&, const void*, int, double) {});

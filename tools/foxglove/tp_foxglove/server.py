@@ -31,8 +31,9 @@ DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
 def bus_urls(url: str) -> tuple[str, dict[str, str]]:
-    """The plain LCM URL of the base port, and each lane's channel -> URL when lanes=1."""
-    base = re.sub(r"[?&]lanes=[^&]*", "", url)
+    """The plain LCM URL of the base port (our options lanes= and filter= removed), and each
+    lane's channel -> URL when lanes=1."""
+    base = re.sub(r"[?&](lanes|filter)=[^&]*", "", url)
     if "?" not in base and "&" in base:
         base = base.replace("&", "?", 1)
     if not re.search(r"[?&]lanes=(1|true)(&|$)", url):
