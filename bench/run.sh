@@ -166,7 +166,8 @@ if command -v tp-bench-e2e >/dev/null && [ -z "${missing-x}" ] && [ "$MODE" != s
   tp-bench-e2e --spawn "$stack" --settle "$((SETTLE + 2))" --duration "$E2E_S" --lcm-url "$STACK_URL" \
     --out "$PARTS/e2e.json" || note "end to end failed"
   # The same stack with lanes=1 (each high-rate stream on a multicast port of its own, see
-  # MakeLcmBus): on one shared port every process wakes for every packet of the stack.
+  # MakeLcmBus), beside the default above (one port, each process' socket filtered to its
+  # channels in the kernel; BENCHMARKS.md "One port, filtered").
   say "end to end, loopback stack on lanes (${E2E_S} s)" >&2
   LANES_URL="$STACK_URL&lanes=1"
   stack_lanes="TP_LCM_URL='$LANES_URL' exec tp-launch $ROOT/config/stacks/loopback.yaml --var SCENARIO=$E2E_SCENARIO"

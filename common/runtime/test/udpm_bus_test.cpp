@@ -1,6 +1,5 @@
 // The kernel channel filter (channel_filter.hpp) on real UDP multicast sockets, and the udpm bus
-// that receives through it (udpm_bus.hpp). Ports 7721-7728 (run inside a private network
-// namespace: tools/tp test does).
+// that receives through it (udpm_bus.hpp). Ports 7701-7708, ttl 0.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -112,8 +111,8 @@ void ExpectOnlyMarker(const FilteredSocket& socket, const RawSender& sender,
 // The payload starts 8 bytes into what a UDP socket's filter sees (after the UDP header): a
 // filter built on that offset admits the named channels, byte for byte.
 TEST(ChannelFilter, AdmitsTheDatagramsOfTheChannelsItNames) {
-  FilteredSocket socket(7721, ChannelFilterProgram({"HAPTIC_LEFT_STATE", "REMOTE_STATE"}));
-  RawSender sender(7721);
+  FilteredSocket socket(7701, ChannelFilterProgram({"HAPTIC_LEFT_STATE", "REMOTE_STATE"}));
+  RawSender sender(7701);
   for (const auto& d : {Short("HAPTIC_LEFT_STATE", {1, 2, 3}), Short("REMOTE_STATE", {4}),
                         Short("HAPTIC_LEFT_STATE", {})}) {
     sender.Send(d);
@@ -125,8 +124,8 @@ TEST(ChannelFilter, AdmitsTheDatagramsOfTheChannelsItNames) {
 // named one (the NUL after the name is compared), a datagram that is no LCM message, or one too
 // short to hold the name.
 TEST(ChannelFilter, DropsEveryOtherChannelPrefixesAndNonLcmDatagramsInTheKernel) {
-  FilteredSocket socket(7722, ChannelFilterProgram({"HAPTIC_LEFT", "HAPTIC_RIGHT_STATE"}));
-  RawSender sender(7722);
+  FilteredSocket socket(7702, ChannelFilterProgram({"HAPTIC_LEFT", "HAPTIC_RIGHT_STATE"}));
+  RawSender sender(7702);
   std::vector<uint8_t> truncated = Short("HAPTIC_LEFT", {});
   truncated.resize(truncated.size() - 1);  // the name without its NUL: the filter's load runs off the end
   const std::vector<uint8_t> bad_magic = {'X', 'C', '0', '2', 0, 0, 0, 1, 'H', 'A', 'P', 0};
@@ -146,8 +145,8 @@ TEST(ChannelFilter, TellsApartNamesOfEveryLengthThatDifferInTheirLastCharacter) 
     const std::string name(len, 'A');
     std::string other = name;
     other.back() = 'B';
-    FilteredSocket socket(7723, ChannelFilterProgram({name}));
-    RawSender sender(7723);
+    FilteredSocket socket(7703, ChannelFilterProgram({name}));
+    RawSender sender(7703);
     ExpectOnlyMarker(socket, sender, {Short(other, {}), Short(other, {1, 2, 3}), Short(name + "A", {})},
                      Short(name, len % 2 ? std::vector<uint8_t>{} : std::vector<uint8_t>{7}));
   }
@@ -156,8 +155,8 @@ TEST(ChannelFilter, TellsApartNamesOfEveryLengthThatDifferInTheirLastCharacter) 
 // Only fragment 0 of a long message names its channel: every fragment is admitted (the reader
 // reassembles and drops what it did not subscribe to). No channel drops every short message.
 TEST(ChannelFilter, AdmitsEveryFragmentAndWithoutChannelsNoShortMessage) {
-  FilteredSocket socket(7724, ChannelFilterProgram({}));
-  RawSender sender(7724);
+  FilteredSocket socket(7704, ChannelFilterProgram({}));
+  RawSender sender(7704);
   const auto first = Fragment(3, 4, 0, 0, 2, "ANY", {1, 2});
   const auto second = Fragment(3, 4, 2, 1, 2, "", {3, 4});
   ExpectOnlyMarker(socket, sender, {Short("ANY", {1})}, first);
@@ -167,8 +166,8 @@ TEST(ChannelFilter, AdmitsEveryFragmentAndWithoutChannelsNoShortMessage) {
 
 // A new program replaces the old one for the datagrams that arrive after it.
 TEST(ChannelFilter, AReplacedProgramTakesEffectAtOnce) {
-  FilteredSocket socket(7725, ChannelFilterProgram({"A"}));
-  RawSender sender(7725);
+  FilteredSocket socket(7705, ChannelFilterProgram({"A"}));
+  RawSender sender(7705);
   ExpectOnlyMarker(socket, sender, {Short("B", {1})}, Short("A", {1}));
   ASSERT_TRUE(AttachFilter(socket.fd(), ChannelFilterProgram({"B"})));
   ExpectOnlyMarker(socket, sender, {Short("A", {2})}, Short("B", {2}));
@@ -197,13 +196,13 @@ void HandleUntil(Bus& bus, Done done) {
 
 // The default udpm URL opens the filtered bus; filter=0 LCM's own receive, on the same port.
 TEST(UdpmBus, IsTheBusOfAPlainUdpmUrlAndFilterZeroIsLcmsOwn) {
-  auto bus = MakeLcmBus(Url(7726), false);
+  auto bus = MakeLcmBus(Url(7706), false);
   EXPECT_NE(dynamic_cast<UdpmBus*>(bus.get()), nullptr);
-  EXPECT_EQ(bus->url(), Url(7726));
-  auto plain = MakeLcmBus(Url(7726) + "&filter=0", false);
+  EXPECT_EQ(bus->url(), Url(7706));
+  auto plain = MakeLcmBus(Url(7706) + "&filter=0", false);
   EXPECT_NE(dynamic_cast<LcmBus*>(plain.get()), nullptr);
-  EXPECT_EQ(plain->url(), Url(7726));  // what LCM opened: our option stripped
-  EXPECT_THROW(MakeLcmBus(Url(7726) + "&filter=maybe", false), std::invalid_argument);
+  EXPECT_EQ(plain->url(), Url(7706));  // what LCM opened: our option stripped
+  EXPECT_THROW(MakeLcmBus(Url(7706) + "&filter=maybe", false), std::invalid_argument);
   EXPECT_NE(dynamic_cast<LcmBus*>(MakeLcmBus("memq://", false).get()), nullptr);
 }
 
@@ -212,14 +211,14 @@ TEST(UdpmBus, IsTheBusOfAPlainUdpmUrlAndFilterZeroIsLcmsOwn) {
 // Every channel travels on the one port: a plain LCM bus there (what lcm-spy and lcm-logger are)
 // hears them all.
 TEST(UdpmBus, ReadsOnlyItsChannelsWhileEveryChannelIsOnTheOnePort) {
-  UdpmBus bus(Url(7727), Url(7727), kGroup, 7727);
-  auto upstream = MakeLcmBus(Url(7727) + "&filter=0", false);
+  UdpmBus bus(Url(7707), Url(7707), kGroup, 7707);
+  auto upstream = MakeLcmBus(Url(7707) + "&filter=0", false);
   std::atomic<int> upstream_heard{0};
   upstream->Subscribe(".*", [&](const std::string&, const void*, int, double) { ++upstream_heard; });
   BusThread upstream_thread(*upstream);
   std::vector<std::string> got;
   bus.Subscribe("HAPTIC_LEFT", [&](const std::string& c, const void*, int, double) { got.push_back(c); });
-  auto sender = MakeLcmBus(Url(7727), false);
+  auto sender = MakeLcmBus(Url(7707), false);
   const uint8_t bytes[4] = {1, 2, 3, 4};
   for (int i = 0; i < 100; ++i) {
     sender->Publish("HAPTIC_LEFT_STATE", bytes, sizeof(bytes));
@@ -238,8 +237,8 @@ TEST(UdpmBus, ReadsOnlyItsChannelsWhileEveryChannelIsOnTheOnePort) {
 // Subscribing and unsubscribing rebuild the filter: a channel is read from its subscription on
 // and no longer once unsubscribed; a pattern admits everything.
 TEST(UdpmBus, ASubscriptionChangeTakesEffect) {
-  UdpmBus bus(Url(7728), Url(7728), kGroup, 7728);
-  RawSender sender(7728);
+  UdpmBus bus(Url(7708), Url(7708), kGroup, 7708);
+  RawSender sender(7708);
   std::vector<std::string> got;
   const auto record = [&](const std::string& c, const void*, int, double) { got.push_back(c); };
   const int a = bus.Subscribe("A", record);
@@ -267,12 +266,12 @@ TEST(UdpmBus, ASubscriptionChangeTakesEffect) {
 // LCM; fragments of two senders interleaved are put back together each; a fragmented message of
 // a channel not subscribed is read (every fragment passes the filter) but not delivered.
 TEST(UdpmBus, FragmentsStillReassembleAndInterleavedSendersAreKeptApart) {
-  UdpmBus bus(Url(7726), Url(7726), kGroup, 7726);
+  UdpmBus bus(Url(7706), Url(7706), kGroup, 7706);
   std::vector<std::pair<std::string, std::vector<uint8_t>>> got;
   bus.Subscribe("BIG", [&](const std::string& c, const void* d, int n, double) {
     got.emplace_back(c, std::vector<uint8_t>(static_cast<const uint8_t*>(d), static_cast<const uint8_t*>(d) + n));
   });
-  auto upstream = MakeLcmBus(Url(7726) + "&filter=0", false);
+  auto upstream = MakeLcmBus(Url(7706) + "&filter=0", false);
   std::vector<uint8_t> big(100000);  // two fragments
   for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<uint8_t>(i * 13 + i / 256);
   ASSERT_TRUE(upstream->Publish("OTHER_BIG", big.data(), static_cast<int>(big.size())));
@@ -285,7 +284,7 @@ TEST(UdpmBus, FragmentsStillReassembleAndInterleavedSendersAreKeptApart) {
   EXPECT_EQ(got[0].first, "BIG");
   EXPECT_TRUE(got[0].second == big) << "the fragmented message did not arrive whole";
   got.clear();
-  RawSender one(7726), two(7726);
+  RawSender one(7706), two(7706);
   one.Send(Fragment(5, 4, 0, 0, 2, "BIG", {1, 2}));
   two.Send(Fragment(5, 4, 0, 0, 2, "BIG", {5, 6}));
   one.Send(Fragment(5, 4, 2, 1, 2, "", {3, 4}));
@@ -299,12 +298,12 @@ TEST(UdpmBus, FragmentsStillReassembleAndInterleavedSendersAreKeptApart) {
 // The socket is bound to the group with IP_MULTICAST_ALL off (docs/security.md): a datagram sent
 // by unicast to the host's port is never taken, one to the group is.
 TEST(UdpmBus, TakesNoUnicastToItsPort) {
-  UdpmBus bus(Url(7725), Url(7725), kGroup, 7725);
+  UdpmBus bus(Url(7705), Url(7705), kGroup, 7705);
   std::vector<std::vector<uint8_t>> got;
   bus.Subscribe("HAPTIC_LEFT_STATE", [&](const std::string&, const void* d, int n, double) {
     got.emplace_back(static_cast<const uint8_t*>(d), static_cast<const uint8_t*>(d) + n);
   });
-  RawSender sender(7725);
+  RawSender sender(7705);
   sender.SendUnicast(Short("HAPTIC_LEFT_STATE", {66}));
   sender.Send(Short("HAPTIC_LEFT_STATE", {1}));
   HandleUntil(bus, [&] { return !got.empty(); });
