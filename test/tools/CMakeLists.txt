@@ -15,5 +15,6 @@ endif()
 # Upstream lcm-logger and lcm-logplayer on the demo's URL beside the whole loopback stack (port 7773).
 tp_add_gtest(upstream_stack_test SOURCES upstream_stack_test.cpp LIBS tp::runtime tp::log tp::lcmtypes
   TIMEOUT 300 LABELS e2e SERIAL)
+target_compile_definitions(upstream_stack_test PRIVATE TP_LCM_BIN="${lcm_DIR}/../../../bin")
 add_dependencies(upstream_stack_test tp-launch tp-master-sim tp-haptic-arm tp-platform tp-tracking tp-remote-sim
   tp-teleop-arm tp-teleop-base tp-estop)

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "common/runtime/channels.hpp"
+#include "common/runtime/clock.hpp"
 #include "common/runtime/estop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/testing/process.hpp"
@@ -34,6 +35,9 @@ std::string Env(const char* name) {
   return v ? v : "";
 }
 
+// The upstream tools themselves, not the venv's Python wrappers (a wrapper passes no SIGINT on).
+std::string Upstream(const std::string& tool) { return std::string(TP_LCM_BIN) + "/" + tool; }
+
 // What tools/demo.sh runs on, on a port of this test's own.
 const std::string kUrl = "udpm://239.255.76.67:7773?ttl=0";
 
@@ -53,7 +57,7 @@ std::set<std::string> ExpectedChannels() {
   std::set<std::string> out(channels::Lanes().begin(), channels::Lanes().end());
   for (const char* c : {channels::kHeartbeat, channels::kPlatformTarget, channels::kTrackingOperator,
                         channels::kTrackingPlatform, channels::kTrackingBodies, channels::kRemoteBaseCommand,
-                        estop::kEstop}) {
+                        channels::kEstop}) {
     out.insert(c);
   }
   return out;
@@ -97,8 +101,17 @@ TEST_F(UpstreamToolsTest, LcmLoggerRecordsEveryChannelOfTheStackAndLogplayerReac
   });
   auto thread = std::make_unique<BusThread>(*bus);
   const std::string log = Path("upstream.lcm");
-  logger_ = std::make_unique<Child>(std::vector<std::string>{"lcm-logger", "-l", kUrl, "--flush-interval=200", log},
+  logger_ = std::make_unique<Child>(std::vector<std::string>{Upstream("lcm-logger"), "-l", kUrl, "--flush-interval=100", log},
                                     Path("logger.out"), Path("logger.err"));
+  // The logger records before the stack starts: a probe of ours reached its file.
+  const uint8_t probe[1] = {1};
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        bus->Publish("TP_TEST_PROBE", probe, sizeof(probe));
+        return fs::exists(log) && ChannelCounts(log).count("TP_TEST_PROBE") > 0;
+      },
+      20.0))
+      << ReadFile(Path("logger.err"));
   stack_ = std::make_unique<Child>(
       std::vector<std::string>{"tp-launch", Env("TP_ROOT") + "/config/stacks/loopback.yaml", "--var",
                                "SCENARIO=" + Env("TP_ROOT") + "/config/scenarios/paper_path.yaml"},
@@ -117,18 +130,40 @@ TEST_F(UpstreamToolsTest, LcmLoggerRecordsEveryChannelOfTheStackAndLogplayerReac
       90.0))
       << "the stack did not publish every channel; log in " << Path("stack.log") << "\n"
       << ReadFile(Path("stack.log")).substr(0, 4000);
+  // Every channel heard that the stack keeps publishing (not the one-shot self-tests of each
+  // process' start) reaches the logger's file, and 300 sensor samples for the replay; the file is
+  // read about once a second (it grows fast).
+  std::set<std::string> periodic;
+  for (const auto& c : seen) {
+    if (c.rfind("TP_SELFTEST_", 0) != 0 && c != "LCM_SELF_TEST") periodic.insert(c);
+  }
+  std::map<std::string, int64_t> counts;
+  double next_read = 0;
+  const auto all_logged = [&] {
+    if (MonotonicSeconds() < next_read) return false;
+    next_read = MonotonicSeconds() + 1.0;
+    counts = ChannelCounts(log);
+    for (const auto& c : periodic) {
+      if (!counts.count(c)) return false;
+    }
+    // and enough of the haptic loop to replay below
+    const auto sensors = counts.find(channels::HapticSensor("LEFT"));
+    const auto remotes = counts.find(channels::kRemoteState);
+    return sensors != counts.end() && sensors->second >= 300 && remotes != counts.end() && remotes->second >= 30;
+  };
+  const bool logged = WaitFor(all_logged, 60.0);
   Stop(logger_, 10.0);
   Stop(stack_, 20.0);
   thread.reset();
-
-  const auto counts = ChannelCounts(log);
-  for (const auto& c : seen) {
+  for (const auto& c : periodic) {
     EXPECT_GT(counts.count(c) ? counts.at(c) : 0, 0) << "lcm-logger did not record " << c;
   }
-  std::printf("[ measured ] lcm-logger recorded %zu channels, our pattern subscriber heard %zu\n",
-              counts.size(), seen.size());
+  EXPECT_TRUE(logged);
+  counts = ChannelCounts(log);
+  std::printf("[ measured ] lcm-logger recorded %zu channels, our pattern subscriber heard %zu periodic ones\n",
+              counts.size(), periodic.size());
   for (const auto& [c, n] : counts) std::printf("[ measured ]   %s %lld\n", c.c_str(), static_cast<long long>(n));
-  ASSERT_GT(counts.count(channels::HapticSensor("LEFT")) ? counts.at(channels::HapticSensor("LEFT")) : 0, 100);
+  ASSERT_GE(counts.count(channels::HapticSensor("LEFT")) ? counts.at(channels::HapticSensor("LEFT")) : 0, 300);
 
   // The replay reaches a process of ours that subscribes by name (its socket filter admits the
   // channel) and its messages decode and pass validation.
@@ -136,7 +171,7 @@ TEST_F(UpstreamToolsTest, LcmLoggerRecordsEveryChannelOfTheStackAndLogplayerReac
   Subscriber<haptic_sensor_t> sensor(*replay_bus, channels::HapticSensor("LEFT"));
   Subscriber<remote_state_t> remote(*replay_bus, channels::kRemoteState);
   BusThread replay_thread(*replay_bus);
-  Child player({"lcm-logplayer", "-l", kUrl, log}, Path("player.out"), Path("player.err"));
+  Child player({Upstream("lcm-logplayer"), "-l", kUrl, log}, Path("player.out"), Path("player.err"));
   EXPECT_TRUE(WaitFor([&] { return sensor.counters().accepted >= 100 && remote.counters().accepted >= 10; }, 60.0))
       << "replayed " << sensor.counters().accepted << " sensor and " << remote.counters().accepted
       << " remote states; player: " << ReadFile(Path("player.err"));
