@@ -1,6 +1,8 @@
 # tp-remote-sim: the remote robot and its world in Bullet. Paths are relative to this file.
 robot_file: remote_robot.yaml       # robot model, shared with tp-teleop-arm
 scene_file: scenes/room5x5.yaml     # environment (meshes, poses, masses)
+backend: bullet                     # the robot: bullet (this physics) or kinematic (ideal tracking
+                                    # within the limits, no contact: tests, dry runs); a driver adds one
 physics:
   time_step_s: 0.001                # one step per cycle (1 kHz)
   solver_iterations: 50             # sequential-impulse iterations per step

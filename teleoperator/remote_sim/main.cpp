@@ -26,9 +26,9 @@ int main(int argc, char** argv) {
     const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
     tp::remote::RemoteSimNode node(*bus, config, options.estop);
-    spdlog::info("tp-remote-sim: scene '{}' ({} objects), {} ms steps, speed {}",
+    spdlog::info("tp-remote-sim: robot '{}', scene '{}' ({} objects), {} ms steps, speed {}", config.backend,
                  config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
-    auto done = [&] { return duration > 0 && node.sim().time() >= duration - 1e-9; };
+    auto done = [&] { return duration > 0 && node.robot().time() >= duration - 1e-9; };
     if (speed > 0) {
       tp::LoopConfig lc;
       lc.period_s = config.time_step_s / speed;
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
         node.Step(tp::MonotonicSeconds());
       }
     }
-    spdlog::info("tp-remote-sim: stopped at t = {:.3f} s", node.sim().time());
+    spdlog::info("tp-remote-sim: stopped at t = {:.3f} s", node.robot().time());
     return 0;
   });
 }

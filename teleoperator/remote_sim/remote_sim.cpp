@@ -1,5 +1,7 @@
 #include "teleoperator/remote_sim/remote_sim.hpp"
 
+#include "teleoperator/remote_model/kinematic_robot.hpp"
+
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -66,6 +68,7 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
     c.robot = LoadRemoteRobotModelFile(ResolveConfigPath(root, root.Require<std::string>("robot_file")));
   }
   c.scene = LoadScene(ResolveConfigPath(root, root.Require<std::string>("scene_file")));
+  c.backend = root.GetChoice("backend", c.backend, {"bullet", "kinematic"});
 
   const ConfigNode physics = root.Child("physics");
   c.time_step_s = physics.Get("time_step_s", c.time_step_s, Range{1e-4, 0.01});
@@ -161,11 +164,11 @@ struct RemoteSim::Impl {
   btAlignedObjectArray<btVector3> scratch_m;
 
   Arm arms[2];
-  ArmSimState arm_state[2];
+  ArmState arm_state[2];
   PlanarVelocity base_target;
   bool base_stop = true;
-  BaseSimState base_state;
-  std::vector<ObjectSimState> objects;
+  BaseState base_state;
+  std::vector<ObjectState> objects;
   double t = 0;
   double motor_kp = 0.1;
   std::mt19937_64 rng;
@@ -250,7 +253,7 @@ void RemoteSim::Impl::BuildEnvironment() {
     d.d_rot = 2 * zeta * I.minCoeff() * w_rot;
     world->addRigidBody(d.body.get(), kEnvironmentGroup, kAllGroups);
     shapes.push_back(std::move(hull));
-    objects.push_back(ObjectSimState{o.name, o.X_WO});
+    objects.push_back(ObjectState{o.name, o.X_WO});
     dynamics.push_back(std::move(d));
   }
 }
@@ -410,7 +413,7 @@ void RemoteSim::Impl::Sense() {
   const int num_manifolds = dispatcher.getNumManifolds();
   for (Side s : kSides) {
     Arm& a = arms[Index(s)];
-    ArmSimState& st = arm_state[Index(s)];
+    ArmState& st = arm_state[Index(s)];
     const btVector3 p_H = a.hand->getWorldTransform().getOrigin();
     btVector3 f(0, 0, 0), tau(0, 0, 0);  // on the hand, from the environment
     int touching = -1;
@@ -455,7 +458,7 @@ void RemoteSim::Impl::Sense() {
 
 void RemoteSim::Impl::ApplyGrip(Side s) {
   Arm& a = arms[Index(s)];
-  ArmSimState& st = arm_state[Index(s)];
+  ArmState& st = arm_state[Index(s)];
   if (st.grasped < 0) return;
   const Dynamic& d = dynamics[st.grasped];
   const double dt = cfg.time_step_s;
@@ -482,7 +485,7 @@ void RemoteSim::Impl::ApplyGrip(Side s) {
 
 void RemoteSim::Impl::UpdateGrasp(Side s, int touching) {
   Arm& a = arms[Index(s)];
-  ArmSimState& st = arm_state[Index(s)];
+  ArmState& st = arm_state[Index(s)];
   if (st.grasped >= 0) {
     btRigidBody* body = dynamics[st.grasped].body.get();
     const bool slipped = st.grip_wrench_W.head<3>().norm() > cfg.grasp_max_force_n ||
@@ -527,7 +530,7 @@ void RemoteSim::Impl::UpdateState() {
   base_state.psi_dot = robot->getJointVel(kChassisLink);
   base_state.stopping = base_stop;
   for (Side s : kSides) {
-    ArmSimState& st = arm_state[Index(s)];
+    ArmState& st = arm_state[Index(s)];
     const Arm& a = arms[Index(s)];
     for (int j = 0; j < kArmDofs; ++j) {
       st.q[j] = robot->getJointPos(ArmLink(s, j));
@@ -576,7 +579,7 @@ void RemoteSim::Step() {
   Impl& s = *impl_;
   const double dt = s.cfg.time_step_s;
   const RemoteRobotModel& m = s.cfg.robot;
-  BaseSimState& b = s.base_state;
+  BaseState& b = s.base_state;
   b.v_ref = LimitPlanarVelocity(s.base_stop ? PlanarVelocity{} : s.base_target, b.v_ref,
                                 m.base_limits, dt);
   s.motors[0]->setVelocityTarget(b.v_ref.vx, 1.0);
@@ -609,12 +612,22 @@ void RemoteSim::Step() {
 }
 
 double RemoteSim::time() const { return impl_->t; }
-const ArmSimState& RemoteSim::arm(Side side) const { return impl_->arm_state[Index(side)]; }
-const BaseSimState& RemoteSim::base() const { return impl_->base_state; }
-const std::vector<ObjectSimState>& RemoteSim::objects() const { return impl_->objects; }
+double RemoteSim::period_s() const { return impl_->cfg.time_step_s; }
+const RemoteRobotModel& RemoteSim::model() const { return impl_->cfg.robot; }
+const ArmState& RemoteSim::arm(Side side) const { return impl_->arm_state[Index(side)]; }
+const BaseState& RemoteSim::base() const { return impl_->base_state; }
+const std::vector<ObjectState>& RemoteSim::objects() const { return impl_->objects; }
 const RemoteSimConfig& RemoteSim::config() const { return impl_->cfg; }
 int64_t RemoteSim::grasp_events() const { return impl_->grasp_events; }
 int64_t RemoteSim::slip_events() const { return impl_->slip_events; }
+
+std::unique_ptr<RemoteRobot> MakeRemoteRobot(const RemoteSimConfig& config) {
+  if (config.backend == "bullet") return std::make_unique<RemoteSim>(config);
+  KinematicRobotStart start{config.initial_x, config.initial_y, config.initial_psi, {}};
+  for (const SceneObject& o : config.scene.objects)
+    if (o.type == SceneObjectType::kDynamic) start.objects.push_back(ObjectState{o.name, o.X_WO});
+  return std::make_unique<KinematicRobot>(config.robot, config.time_step_s, std::move(start));
+}
 
 int RemoteSim::FindObject(const std::string& name) const {
   for (size_t i = 0; i < impl_->objects.size(); ++i)

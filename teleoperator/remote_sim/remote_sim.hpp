@@ -32,12 +32,11 @@
 #include <Eigen/Geometry>
 
 #include "common/config/config.hpp"
+#include "teleoperator/remote_model/remote_robot.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 #include "teleoperator/remote_sim/scene.hpp"
 
 namespace tp::remote {
-
-using Wrench = Eigen::Matrix<double, 6, 1>;  // (force [N], torque [N m])
 
 struct RemoteSimConfig {
   std::string file;                 // the file it was loaded from ("" for defaults)
@@ -72,6 +71,7 @@ struct RemoteSimConfig {
   double sensor_noise_force_n = 0.05;
   double sensor_noise_torque_nm = 0.002;
   uint64_t seed = 1;
+  std::string backend = "bullet";   // the robot: "bullet" (this simulation) or "kinematic"
   // process (tp-remote-sim)
   double arm_stale_s = 0.02;
   double base_stale_s = 0.1;
@@ -84,70 +84,39 @@ struct RemoteSimConfig {
 RemoteSimConfig LoadRemoteSimConfig(const std::string& path);
 RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root);
 
-struct ArmCommand {
-  ArmVector q = ArmVector::Zero();   // joint position targets (q1 [m], others [rad])
-  ArmVector qd = ArmVector::Zero();  // velocity feed-forward
-  double grip = 0.0;                 // 0 open .. 1 closed
-};
-
-struct ArmSimState {
-  ArmVector q = ArmVector::Zero(), qd = ArmVector::Zero();  // measured
-  ArmVector q_ref = ArmVector::Zero(), qd_ref = ArmVector::Zero();  // reference the motors servo to
-  Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();   // hand pose in W'
-  Wrench wrench_W = Wrench::Zero();  // what the hand exerts on the environment, in W', about H
-  double grip = 0.0;
-  bool stopping = false;             // in a controlled stop (or holding after it)
-  int grasped = -1;                  // index into objects(), -1: none
-  Wrench grip_wrench_W = Wrench::Zero();  // grip wrench on the held object (part of wrench_W)
-  Wrench slip_wrench_W = Wrench::Zero();  // the grip wrench that made the last slip
-  int contact_points = 0;            // manifold points touching the hand
-};
-
-struct BaseSimState {
-  double x = 0, y = 0, psi = 0;          // X_W'B
-  double vx = 0, vy = 0, psi_dot = 0;    // in W'
-  PlanarVelocity v_ref;                  // velocity the drives servo to (after limits)
-  bool stopping = false;
-};
-
-struct ObjectSimState {
-  std::string name;
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // mesh frame in W'
-};
-
-class RemoteSim {
+// The Bullet implementation of RemoteRobot (remote_robot.hpp).
+class RemoteSim : public RemoteRobot {
  public:
   explicit RemoteSim(const RemoteSimConfig& config);
-  ~RemoteSim();
+  ~RemoteSim() override;
   RemoteSim(const RemoteSim&) = delete;
   RemoteSim& operator=(const RemoteSim&) = delete;
 
-  // Joint targets for one arm; the robot moves there within its joint speed and acceleration
-  // limits (joints clamped to their limits). Non-finite values are ignored (stop).
-  void CommandArm(Side side, const ArmCommand& command);
-  // Controlled stop of one arm: decelerate at the acceleration limits, then hold (power kept,
-  // grip unchanged so a held object is not dropped).
-  void StopArm(Side side);
-  // Base velocity in W' (vx, vy [m/s], psi_dot [rad/s]), within the drive limits.
-  void CommandBase(const PlanarVelocity& v_W);
-  // Controlled stop of the base: decelerate at the limits to zero velocity and hold.
-  void StopBase();
-
+  void CommandArm(Side side, const ArmCommand& command) override;
+  void StopArm(Side side) override;
+  void CommandBase(const PlanarVelocity& v_W) override;
+  void StopBase() override;
   // Advances the world by time_step_s.
-  void Step();
+  void Step() override;
 
-  double time() const;
-  const ArmSimState& arm(Side side) const;
-  const BaseSimState& base() const;
-  const std::vector<ObjectSimState>& objects() const;  // dynamic objects, scene order
+  double time() const override;
+  double period_s() const override;
+  const RemoteRobotModel& model() const override;
+  const ArmState& arm(Side side) const override;
+  const BaseState& base() const override;
+  const std::vector<ObjectState>& objects() const override;  // dynamic objects, scene order
+  int64_t slip_events() const override;
   int FindObject(const std::string& name) const;       // -1 if absent
   const RemoteSimConfig& config() const;
   int64_t grasp_events() const;  // grasps engaged since start
-  int64_t slip_events() const;   // grasps lost because the object slipped
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The robot a config names (`backend`: "bullet", the simulation; "kinematic", KinematicRobot
+// with the scene's objects where they start).
+std::unique_ptr<RemoteRobot> MakeRemoteRobot(const RemoteSimConfig& config);
 
 }  // namespace tp::remote

@@ -28,7 +28,13 @@ std::string ValidateBaseCommand(const remote_base_command_t& m) {
 
 RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop,
                              const std::string& process)
-    : sim_(config),
+    : RemoteSimNode(bus, config, MakeRemoteRobot(config), std::move(estop), process) {}
+
+RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
+                             EstopConfig estop, const std::string& process)
+    : robot_(std::move(robot)),
+      grasp_max_force_n_(config.grasp_max_force_n),
+      grasp_max_torque_nm_(config.grasp_max_torque_nm),
       arm_sub_left_(bus, channels::RemoteArmCommand("LEFT"),
                     [model = config.robot](const remote_arm_command_t& m) {
                       return ValidateArmCommand(model, Side::kLeft, m);
@@ -45,8 +51,8 @@ RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfi
                  StaleWatch(config.arm_stale_s, "REMOTE_RIGHT_ARM_COMMAND")},
       base_watch_(config.base_stale_s, "REMOTE_BASE_COMMAND") {
   heartbeat_.Report({&arm_watch_[0], &arm_watch_[1], &base_watch_});
-  publish_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (config.state_rate_hz * config.time_step_s))));
-  const auto& objects = sim_.objects();
+  publish_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (config.state_rate_hz * robot_->period_s()))));
+  const auto& objects = robot_->objects();
   state_.num_objects = static_cast<int32_t>(objects.size());
   state_.objects.resize(objects.size());
   for (size_t i = 0; i < objects.size(); ++i) state_.objects[i].name = objects[i].name;
@@ -77,7 +83,7 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
     any_stale |= !fresh;
     if (estop || !fresh || !have || !arm_sample_.msg.enable) {
       any_disabled |= fresh && have && !arm_sample_.msg.enable;
-      sim_.StopArm(s);
+      robot_->StopArm(s);
       continue;
     }
     ArmCommand c;
@@ -86,7 +92,7 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
       c.qd[j] = arm_sample_.msg.qd[j];
     }
     c.grip = arm_sample_.msg.grip;
-    sim_.CommandArm(s, c);
+    robot_->CommandArm(s, c);
   }
   {
     const bool fresh = Fresh(&base_in_, base_sub_.counters().accepted, now_s, &base_watch_);
@@ -94,9 +100,9 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
     base_stale = !fresh;
     if (estop || !fresh || !have || !base_sample_.msg.enable) {
       any_disabled |= fresh && have && !base_sample_.msg.enable;
-      sim_.StopBase();
+      robot_->StopBase();
     } else {
-      sim_.CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
+      robot_->CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
     }
   }
   int32_t flags = 0;
@@ -106,7 +112,7 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
   if (estop || any_stale || base_stale || any_disabled) flags |= remote_state_t::FLAG_HOLDING;
   state_.flags = flags;
   for (int i = 0; i < steps; ++i) {
-    sim_.Step();
+    robot_->Step();
     ++steps_;
     LogGraspEvents();
     if (steps_ % publish_every_ == 0) {  // every step's state goes out, also when catching up
@@ -129,8 +135,8 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
 }
 
 void RemoteSimNode::FillState() {
-  const BaseSimState& b = sim_.base();
-  state_.sim_time_s = sim_.time();
+  const BaseState& b = robot_->base();
+  state_.sim_time_s = robot_->time();
   state_.base_x = b.x;
   state_.base_y = b.y;
   state_.base_psi = b.psi;
@@ -138,7 +144,7 @@ void RemoteSimNode::FillState() {
   state_.base_vy = b.vy;
   state_.base_psi_dot = b.psi_dot;
   for (Side s : kSides) {
-    const ArmSimState& a = sim_.arm(s);
+    const ArmState& a = robot_->arm(s);
     double* q = s == Side::kLeft ? state_.q_left : state_.q_right;
     double* qd = s == Side::kLeft ? state_.qd_left : state_.qd_right;
     double* p = s == Side::kLeft ? state_.p_WH_left : state_.p_WH_right;
@@ -151,7 +157,7 @@ void RemoteSimNode::FillState() {
     for (int j = 0; j < 6; ++j) w[j] = a.wrench_W[j];
     (s == Side::kLeft ? state_.grasp_left : state_.grasp_right) = a.grasped >= 0;
   }
-  const auto& objects = sim_.objects();
+  const auto& objects = robot_->objects();
   for (size_t i = 0; i < objects.size(); ++i) {
     remote_object_t& o = state_.objects[i];
     const Eigen::Vector3d p = objects[i].X_WO.translation();
@@ -165,22 +171,21 @@ void RemoteSimNode::FillState() {
 }
 
 void RemoteSimNode::LogGraspEvents() {
-  const int64_t slips = sim_.slip_events();
+  const int64_t slips = robot_->slip_events();
   for (Side s : kSides) {
     const int i = Index(s);
-    const ArmSimState& a = sim_.arm(s);
+    const ArmState& a = robot_->arm(s);
     if (a.grasped != grasped_[i]) {
       if (a.grasped >= 0) {
-        spdlog::info("tp-remote-sim: {} hand grasped '{}'", SideName(s), sim_.objects()[a.grasped].name);
+        spdlog::info("tp-remote-sim: {} hand grasped '{}'", SideName(s), robot_->objects()[a.grasped].name);
       } else if (slips > slips_seen_) {
         spdlog::warn("tp-remote-sim: '{}' slipped out of the {} hand (grip force {:.0f} N, torque {:.1f} N m "
                      "beyond the limits {:.0f} N, {:.0f} N m)",
-                     sim_.objects()[grasped_[i]].name, SideName(s), a.slip_wrench_W.head<3>().norm(),
-                     a.slip_wrench_W.tail<3>().norm(), sim_.config().grasp_max_force_n,
-                     sim_.config().grasp_max_torque_nm);
+                     robot_->objects()[grasped_[i]].name, SideName(s), a.slip_wrench_W.head<3>().norm(),
+                     a.slip_wrench_W.tail<3>().norm(), grasp_max_force_n_, grasp_max_torque_nm_);
       } else {
         spdlog::info("tp-remote-sim: {} hand released '{}' (grip {:.2f})", SideName(s),
-                     sim_.objects()[grasped_[i]].name, a.grip);
+                     robot_->objects()[grasped_[i]].name, a.grip);
       }
       grasped_[i] = a.grasped;
     }

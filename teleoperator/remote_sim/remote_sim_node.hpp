@@ -1,6 +1,7 @@
 #pragma once
-// tp-remote-sim's message boundary: the simulated robot speaks exactly the channels a real robot
-// driver would. Reads REMOTE_LEFT_ARM_COMMAND, REMOTE_RIGHT_ARM_COMMAND, REMOTE_BASE_COMMAND and
+// tp-remote-sim's message boundary and the safety logic around any RemoteRobot
+// (teleoperator/remote_model/remote_robot.hpp): the Bullet simulation, the kinematic robot, or a
+// real robot's driver all speak exactly these channels. Reads REMOTE_LEFT_ARM_COMMAND, REMOTE_RIGHT_ARM_COMMAND, REMOTE_BASE_COMMAND and
 // TP_ESTOP; publishes REMOTE_STATE and TP_HEARTBEAT.
 //
 // Safe behaviour: an arm whose commands are older than timeouts.arm_command_s (or disabled), the
@@ -9,6 +10,7 @@
 // hold with power kept; grips stay as they were, so a held object is not dropped.
 // Staleness is measured on the clock passed to Step() (wall clock in the process, simulated time
 // in lock-step tests).
+#include <memory>
 #include <string>
 
 #include "common/runtime/bus.hpp"
@@ -27,14 +29,18 @@ std::string ValidateBaseCommand(const remote_base_command_t& m);
 
 class RemoteSimNode {
  public:
+  // The robot the config names (MakeRemoteRobot: `backend`).
   RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop = {},
                 const std::string& process = "tp-remote-sim");
+  // Any robot (a driver, the kinematic robot); config gives the timeouts, rates and grasp limits.
+  RemoteSimNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
+                EstopConfig estop = {}, const std::string& process = "tp-remote-sim");
   // One cycle: reads the latest commands, applies the safe behaviour, steps the world `steps`
   // times (more than one when the process catches up with the wall clock), publishing REMOTE_STATE
   // after each step when due, then the heartbeat. now_s: clock for staleness and heartbeat.
   void Step(double now_s, const LoopStats& loop_stats = {}, int steps = 1);
 
-  RemoteSim& sim() { return sim_; }
+  RemoteRobot& robot() { return *robot_; }
   const remote_state_t& state_message() const { return state_; }
   int32_t flags() const { return state_.flags; }
   RxCounters rx() const;
@@ -48,7 +54,8 @@ class RemoteSimNode {
   void FillState();
   void LogGraspEvents();
 
-  RemoteSim sim_;
+  std::unique_ptr<RemoteRobot> robot_;
+  double grasp_max_force_n_, grasp_max_torque_nm_;  // for the slip message
   Subscriber<remote_arm_command_t> arm_sub_left_, arm_sub_right_;
   Subscriber<remote_base_command_t> base_sub_;
   EstopGuard estop_;

@@ -1,4 +1,6 @@
 // tp-remote-sim's message boundary: commands in, REMOTE_STATE and heartbeat out, safe behaviour.
+// Every test runs on both implementations of RemoteRobot, the Bullet simulation and the kinematic
+// robot: the safety logic is the node's, the same for any robot behind it.
 #include <gtest/gtest.h>
 
 #include "common/testing/estop_station.hpp"
@@ -14,15 +16,20 @@ using testing::MakeConfig;
 using testing::TempDir;
 using testing::TestWorld;
 
-class RemoteSimNodeTest : public ::testing::Test {
+RemoteSimConfig WithBackend(RemoteSimConfig c, const std::string& backend) {
+  c.backend = backend;
+  return c;
+}
+
+class RemoteSimNodeTest : public ::testing::TestWithParam<std::string> {
  protected:
   explicit RemoteSimNodeTest()
-      : config_(MakeConfig(TempDir("node"), [] {
+      : config_(WithBackend(MakeConfig(TempDir("node"), [] {
           TestWorld w;
           w.box = true;
           w.box_xyz = Eigen::Vector3d(1.5, 0.0, 0.13);
           return w;
-        }())),
+        }()), GetParam())),
         node_(bus_, config_),
         left_(bus_, channels::RemoteArmCommand("LEFT")),
         right_(bus_, channels::RemoteArmCommand("RIGHT")),
@@ -72,7 +79,7 @@ class RemoteSimNodeTest : public ::testing::Test {
   testutil::EstopStation station_ = testutil::EstopStation::StackStart();
 };
 
-TEST_F(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
+TEST_P(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
   Cycles(200, false, false);
   const auto s = state_.Latest();
   ASSERT_TRUE(s);
@@ -90,7 +97,7 @@ TEST_F(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
   EXPECT_EQ(hb->msg.flags, s->msg.flags);
 }
 
-TEST_F(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
+TEST_P(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
   arm_[0].q[0] += 0.1;  // left hand 10 cm up
   arm_[1].q[1] += 0.2;
   arm_[0].grip = 0.3;
@@ -103,12 +110,12 @@ TEST_F(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
   EXPECT_NEAR(s.base_vx, 0.2, 1e-6);
   const double a = config_.robot.base_limits.max_accel;  // ramp to 0.2 m/s at the drive limit
   EXPECT_NEAR(s.base_x, 0.2 * 1.0 - 0.2 * 0.2 / (2.0 * a), 2e-3);
-  EXPECT_NEAR(node_.sim().arm(Side::kLeft).grip, 0.3, 1e-12);
+  EXPECT_NEAR(node_.robot().arm(Side::kLeft).grip, 0.3, 1e-12);
   EXPECT_NEAR(s.p_WH_left[2], config_.robot.mount_height + arm_[0].q[0], 1e-4);
   EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::RUNNING);
 }
 
-TEST_F(RemoteSimNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
+TEST_P(RemoteSimNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
   // Move joint 2 at constant speed, then go silent.
   const double speed = 1.0;
   for (int i = 0; i < 500; ++i) {
@@ -138,7 +145,7 @@ TEST_F(RemoteSimNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
   EXPECT_GE(heartbeat_.Latest()->msg.rx_stale_events, 1);
 }
 
-TEST_F(RemoteSimNodeTest, StaleBaseCommandsStopTheBase) {
+TEST_P(RemoteSimNodeTest, StaleBaseCommandsStopTheBase) {
   base_cmd_.vy = 0.5;
   Cycles(1000);
   ASSERT_NEAR(state_.Latest()->msg.base_vy, 0.5, 1e-6);
@@ -152,7 +159,7 @@ TEST_F(RemoteSimNodeTest, StaleBaseCommandsStopTheBase) {
   EXPECT_NEAR(state_.Latest()->msg.base_vy, 0.0, 1e-6);
 }
 
-TEST_F(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
+TEST_P(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
   remote_arm_command_t bad = arm_[0];
   bad.q[2] = NAN;
   left_.Publish(bad);
@@ -172,7 +179,7 @@ TEST_F(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
   EXPECT_TRUE(ValidateArmCommand(config_.robot, Side::kLeft, arm_[0]).empty());
 }
 
-TEST_F(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
+TEST_P(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
   base_cmd_.vx = 0.3;
   Cycles(500);
   station_.Engage("button");
@@ -195,13 +202,16 @@ TEST_F(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
   EXPECT_NEAR(state_.Latest()->msg.base_vx, 0.3, 1e-6);
 }
 
-TEST_F(RemoteSimNodeTest, DisabledCommandsHoldWithoutStaleness) {
+TEST_P(RemoteSimNodeTest, DisabledCommandsHoldWithoutStaleness) {
   arm_[0].enable = false;
   arm_[0].q[0] += 0.2;
   Cycles(300);
   EXPECT_EQ(Flags(), +remote_state_t::FLAG_HOLDING);
   EXPECT_NEAR(state_.Latest()->msg.q_left[0], arm_[0].q[0] - 0.2, 1e-6);
 }
+
+INSTANTIATE_TEST_SUITE_P(Robots, RemoteSimNodeTest, ::testing::Values("bullet", "kinematic"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace tp::remote

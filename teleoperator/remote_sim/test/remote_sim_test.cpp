@@ -67,7 +67,7 @@ TEST(RemoteSim, BulletRobotMatchesTheKinematicModel) {
     }
     RunFor(sim, 1.5);
     for (Side s : kSides) {
-      const ArmSimState& a = sim.arm(s);
+      const ArmState& a = sim.arm(s);
       ASSERT_LT((a.q - a.q_ref).cwiseAbs().maxCoeff(), 1e-6);
       const Isometry3d X = testing::BasePose(sim) * m.X_BA(s) * ArmForwardKinematics(m.kinematics(s), a.q);
       EXPECT_LT((X.translation() - a.X_WH.translation()).norm(), 1e-9);
@@ -339,7 +339,7 @@ TEST(RemoteSim, FixedSeedRunsAreBitwiseRepeatable) {
       sim.CommandBase(PlanarVelocity{0.0, 0.2, 0.1});
       sim.Step();
       for (Side s : kSides) {
-        const ArmSimState& a = sim.arm(s);
+        const ArmState& a = sim.arm(s);
         trace.insert(trace.end(), a.q.data(), a.q.data() + 7);
         trace.insert(trace.end(), a.wrench_W.data(), a.wrench_W.data() + 6);
       }
@@ -352,6 +352,54 @@ TEST(RemoteSim, FixedSeedRunsAreBitwiseRepeatable) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);  // the seed matters
+}
+
+// The two implementations of RemoteRobot agree where they should: from the shipped config, the
+// kinematic robot starts with the base and both hands where Bullet's multibody puts them (forward
+// kinematics against Bullet's own link transforms), and after the same arm and base commands for
+// 1.5 s the hands are within a few millimetres of each other (Bullet's servo lags a little).
+TEST(RemoteRobot, TheKinematicRobotMovesLikeTheSimulationWithoutContact) {
+  RemoteSimConfig cfg = LoadRemoteSimConfig(testing::SourceRoot() + "/config/remote_sim.yaml");
+  cfg.sensor_noise_force_n = cfg.sensor_noise_torque_nm = 0.0;
+  RemoteSim sim(cfg);
+  cfg.backend = "kinematic";
+  const std::unique_ptr<RemoteRobot> kin = MakeRemoteRobot(cfg);
+  ASSERT_EQ(kin->objects().size(), sim.objects().size());
+  for (Side s : kSides)
+    EXPECT_LT((kin->arm(s).X_WH.translation() - sim.arm(s).X_WH.translation()).norm(), 1e-6);
+  for (Side s : kSides) {
+    ArmCommand c;
+    c.q = cfg.robot.HomeConfiguration(s);
+    c.q[0] += 0.05;   // the column up 5 cm
+    c.q[3] += 0.3;    // and a wrist joint
+    sim.CommandArm(s, c);
+    kin->CommandArm(s, c);
+  }
+  sim.CommandBase(PlanarVelocity{0.1, 0.0, 0.0});
+  kin->CommandBase(PlanarVelocity{0.1, 0.0, 0.0});
+  for (int i = 0; i < 1500; ++i) {
+    sim.Step();
+    kin->Step();
+  }
+  EXPECT_NEAR(kin->base().x, sim.base().x, 2e-3);
+  for (Side s : kSides) {
+    EXPECT_LT((kin->arm(s).X_WH.translation() - sim.arm(s).X_WH.translation()).norm(), 5e-3) << SideName(s);
+    EXPECT_LT((kin->arm(s).q - sim.arm(s).q).cwiseAbs().maxCoeff(), 5e-3) << SideName(s);
+  }
+  EXPECT_NEAR(kin->time(), sim.time(), 1e-9);
+}
+
+TEST(RemoteSimConfig, AnUnknownBackendIsRefusedNamingTheKey) {
+  const std::string dir = testing::TempDir("backend");
+  testing::WriteFile(dir + "/sim.yaml", "robot_file: " + testing::SourceRoot() + "/config/remote_robot.yaml\n"
+                     "scene_file: " + testing::SourceRoot() + "/config/scenes/room5x5.yaml\nbackend: hovercraft\n");
+  try {
+    LoadRemoteSimConfig(dir + "/sim.yaml");
+    FAIL() << "accepted backend: hovercraft";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("backend"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("hovercraft"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
