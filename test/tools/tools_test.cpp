@@ -298,10 +298,11 @@ TEST_F(ToolsTest, SigkillOfTheRecorderLeavesALogThatReadsCleanly) {
 // With split_mb the log is in parts, and each part ends with a complete event.
 class DiskFullTest : public ToolsTest {
  protected:
-  void RecordUntilTheDiskIsFull(const std::string& split_mb, size_t* parts_written);
+  void RecordUntilTheDiskIsFull(const std::string& split_mb, int port, size_t* parts_written);
 };
 
-void DiskFullTest::RecordUntilTheDiskIsFull(const std::string& split_mb, size_t* parts_written) {
+// Each test has a port of its own: ctest runs the cases of this file in parallel.
+void DiskFullTest::RecordUntilTheDiskIsFull(const std::string& split_mb, int port, size_t* parts_written) {
   const std::string disk = Path("small_disk");
   fs::create_directories(disk);
   if (std::system(("mount -t tmpfs -o size=192k tmpfs " + disk + " 2>/dev/null").c_str()) != 0) {
@@ -311,11 +312,11 @@ void DiskFullTest::RecordUntilTheDiskIsFull(const std::string& split_mb, size_t*
     std::string d;
     ~Unmount() { std::system(("umount " + d).c_str()); }
   } unmount{disk};
-  Child rec({"tp-log", "record", "--dir", disk, "--name", "full", "--lcm-url", Url(7763), "--split-mb", split_mb},
+  Child rec({"tp-log", "record", "--dir", disk, "--name", "full", "--lcm-url", Url(port), "--split-mb", split_mb},
             Path("rec.out"), Path("rec.err"));
   const std::string log_path = disk + "/full/log.lcm";
   ASSERT_TRUE(WaitFor([&] { return fs::exists(log_path); }, 20)) << ReadFile(Path("rec.err"));
-  Child pub({Publisher(), "--lcm-url", Url(7763), "--duration", "60", "--stream",
+  Child pub({Publisher(), "--lcm-url", Url(port), "--duration", "60", "--stream",
              "HAPTIC_LEFT_STATE:haptic_state:1000"},
             Path("pub.out"));
   EXPECT_EQ(rec.Wait(60), std::optional<int>(1)) << "the recorder did not stop with an error on a full disk";
@@ -343,13 +344,13 @@ void DiskFullTest::RecordUntilTheDiskIsFull(const std::string& split_mb, size_t*
 
 TEST_F(DiskFullTest, ARecorderThatRunsOutOfDiskKeepsEveryCompleteEvent) {
   size_t parts = 0;
-  RecordUntilTheDiskIsFull("0", &parts);
+  RecordUntilTheDiskIsFull("0", 7774, &parts);
   if (!IsSkipped()) EXPECT_EQ(parts, 1u);
 }
 
 TEST_F(DiskFullTest, ARecorderSplittingBySizeKeepsEveryCompleteEventInEachPart) {
   size_t parts = 0;
-  RecordUntilTheDiskIsFull("0.05", &parts);  // parts of 50 kB on a 192 kB disk
+  RecordUntilTheDiskIsFull("0.05", 7775, &parts);  // parts of 50 kB on a 192 kB disk
   if (!IsSkipped()) EXPECT_GE(parts, 3u);
 }
 
