@@ -68,6 +68,14 @@ steering:
   unwind_angle_deg: 100      # slow (below unwind_speed), the wheels keep within +-this: the configuration
   unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot,
                              # so the +-steer_angle_max range rarely runs out at speed (0: off; >= 90)
+  flip_share: 0.45           # a wheel slower than this share of the fastest (the instantaneous centre near
+                             # it) turns round (by 180 deg, driving the other way) while the platform moves:
+                             # when it is turned past unwind_angle_deg the way its direction turns, or past
+                             # 90 deg and at the end of its range within flip_horizon_s; it drives the
+                             # projection on its heading meanwhile and counts in the alignment gate only above
+                             # this share (fully from twice it). 0: off (the range's end stops the platform)
+  flip_horizon_s: 1.0        # [s]
+  flip_rate_time_constant_s: 0.2  # low-pass of each wheel direction's turning rate [s]
 
 odometry:
   tracking_time_constant_s: 0.3  # complementary filter towards TRACKING_PLATFORM [s]

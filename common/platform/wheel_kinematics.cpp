@@ -140,25 +140,74 @@ SteeringCoordinator::SteeringCoordinator(const WheelGeometry& geometry, double k
 void SteeringCoordinator::Reset(const WheelArray& measured_angle) {
   angle_ = measured_angle;
   omega_ = 0;
+  direction_rate_ = {};
+  direction_known_ = false;
 }
 
 double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
-                                   std::array<bool, kPlatformWheels>* valid, bool* out_of_range) const {
+                                   std::array<bool, kPlatformWheels>* valid, bool* out_of_range,
+                                   WheelArray* share) const {
+  std::array<Eigen::Vector2d, kPlatformWheels> w;
+  double f_max = 0;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    w[i] = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
+    f_max = std::max(f_max, w[i].norm());
+  }
+  const double light = c_.flip_share * f_max;  // slower wheels may turn round while moving
   double max_change = 0;
   if (out_of_range) *out_of_range = false;
   for (int i = 0; i < kPlatformWheels; ++i) {
-    const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
+    const double f = w[i].norm();
+    if (share) (*share)[i] = f_max > 0 ? f / f_max : 0.0;
     double speed = 0;
-    (*valid)[i] = WheelAngleAndSpeed(w, angle_[i], range_, kMinWheelFactor,
-                                     &(*angle)[i], &speed);
+    (*valid)[i] = WheelAngleAndSpeed(w[i], angle_[i], range_, kMinWheelFactor, &(*angle)[i], &speed);
     (*sign)[i] = speed < 0 ? -1.0 : 1.0;
     if (!(*valid)[i]) continue;
-    max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
-    if (out_of_range) {
-      if (std::abs(ContinuousAngle(std::atan2(w.y(), w.x()), angle_[i])) > range_) *out_of_range = true;
+    // Followed continuously the wheel would leave its range: the angle chosen is the other one.
+    const bool turns_round = std::abs(ContinuousAngle(std::atan2(w[i].y(), w[i].x()), angle_[i]) - (*angle)[i]) > M_PI / 2;
+    if (turns_round) {
+      if (out_of_range && f >= 2 * light) *out_of_range = true;  // too fast to turn round on the way
+    } else if (f >= light) {
+      max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
     }
   }
   return max_change;
+}
+
+void SteeringCoordinator::PlanTurnRounds(const Eigen::Vector3d& u, const WheelArray& share,
+                                         const WheelArray& measured_angle, double dt,
+                                         WheelArray* angle, WheelArray* sign) {
+  constexpr double kMinTurningRate = 0.1;  // [rad/s] a direction turning slower: no plan
+  constexpr double kJump = 0.5;            // [rad] a direction changing more in one cycle jumped
+  const double tau = c_.flip_rate_time_constant_s;
+  // A wheel turned round from beyond turn_angle is within pi - turn_angle < turn_angle of 0, so
+  // it is not turned back should its direction turn the other way.
+  const double turn_angle = std::max(c_.unwind_angle, M_PI / 2 + 0.05);
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    const Eigen::Vector2d w = UnitWheelVelocity(u, g_.p_PW[i], kappa_);
+    if (w.norm() < kMinWheelFactor) continue;
+    const double d = direction_known_ ? ContinuousAngle(std::atan2(w.y(), w.x()), direction_[i])
+                                      : (*angle)[i];
+    const double step = d - direction_[i];
+    if (!direction_known_ || std::abs(step) > kJump) {
+      direction_rate_[i] = 0;
+    } else {
+      direction_rate_[i] += (tau > 0 ? std::min(1.0, dt / tau) : 1.0) * (step / dt - direction_rate_[i]);
+    }
+    direction_[i] = d;
+    if (!(share[i] < c_.flip_share) || std::abs(direction_rate_[i]) < kMinTurningRate) continue;
+    if (std::abs(measured_angle[i] - (*angle)[i]) > M_PI / 2) continue;  // turning round already
+    const double ahead = std::copysign(1.0, direction_rate_[i]);
+    const double other = (*angle)[i] - ahead * M_PI;
+    const double gone = ahead * (*angle)[i];  // how far it has turned that way [rad]
+    const double range_end_s = (range_ - gone) / std::abs(direction_rate_[i]);
+    if ((gone > turn_angle || (gone > M_PI / 2 && range_end_s < c_.flip_horizon_s)) &&
+        std::abs(other) <= range_) {
+      (*angle)[i] = other;
+      (*sign)[i] = -(*sign)[i];
+    }
+  }
+  direction_known_ = true;
 }
 
 bool SteeringCoordinator::PathStaysWithin(const Eigen::Vector3d& to, double limit) const {
@@ -247,7 +296,9 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   // No rate-limited step possible (a wheel next to the instantaneous centre): at rest the wheels
   // turn on the spot to the desired configuration (the alignment gate below holds the speed).
   if (!stepped && resting) u_ = ud;
-  Angles(u_, &angle, &sign, &valid);
+  WheelArray share{};
+  Angles(u_, &angle, &sign, &valid, nullptr, &share);
+  if (c_.flip_share > 0) PlanTurnRounds(u_, share, measured_angle, dt, &angle, &sign);
 
   double omega = omega_target * std::max(0.0, u_.dot(ud));
   if (!stepped && !resting) {
@@ -255,9 +306,13 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
     // the wheels' acceleration), where the wheels turn on the spot.
     omega = std::copysign(std::min(std::abs(omega), std::max(0.0, std::abs(omega_) - g_.accel_max * dt)), omega);
   }
+  // The alignment gate; a light wheel's error counts in proportion to its share above flip_share.
+  auto counted = [&](int i) {
+    return c_.flip_share > 0 ? std::clamp((share[i] - c_.flip_share) / c_.flip_share, 0.0, 1.0) : 1.0;
+  };
   double err = 0;
   for (int i = 0; i < kPlatformWheels; ++i) {
-    if (valid[i]) err = std::max(err, std::abs(measured_angle[i] - angle[i]));
+    if (valid[i]) err = std::max(err, counted(i) * std::abs(measured_angle[i] - angle[i]));
   }
   double scale = 1;
   if (err >= c_.align_stop_error) {
@@ -281,6 +336,9 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   for (int i = 0; i < kPlatformWheels; ++i) {
     out.angle[i] = angle[i];
     out.speed[i] = omega * sign[i] * factor[i];
+    // A wheel whose error does not fully count drives the component of its velocity along the
+    // heading it has (backwards while it is more than 90 deg from its command, turning round).
+    if (counted(i) < 1) out.speed[i] *= std::cos(measured_angle[i] - angle[i]);
   }
   out.v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
   angle_ = angle;

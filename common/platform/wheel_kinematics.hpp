@@ -75,6 +75,23 @@ struct SteeringConfig {
   // wheel direction has an angle within +-pi/2).
   double unwind_angle = 1.75;  // [rad] (100 deg)
   double unwind_speed = 0.3;   // [m/s]
+  // Turning a wheel round while moving. A wheel next to the instantaneous centre of rotation is
+  // slow: its share of the fastest wheel's speed is small. Such a light wheel (share below
+  // flip_share) can turn round (by pi, driving the other way) without the platform waiting: its
+  // drive speed is the desired wheel velocity projected on its measured heading, so meanwhile it
+  // misdirects at most its own small velocity. Planning ahead for the range: a light wheel whose
+  // direction is turning (towards one end of the range, at its low-passed rate) and that has less
+  // than pi of range left that way is turned round to its other angle, which has pi more, so
+  // that it is not caught at the end of its range when it is fast (where the platform would have
+  // to stop). Wheels below flip_share also do not limit the configuration's steering rate, and
+  // their steering error counts in the alignment gate only in proportion to how far above
+  // flip_share their share is (fully from 2 flip_share). A wheel that would leave its range is
+  // turned round while moving if its share is below 2 flip_share; a heavier one stops the platform
+  // as before. 0: off (every wheel counts fully; the range's end stops the platform). < 0.5.
+  double flip_share = 0.45;
+  double flip_horizon_s = 1.0;             // ... or turned past 90 deg and at the end of its range
+                                           // within this time at its present rate [s]
+  double flip_rate_time_constant_s = 0.2;  // low-pass of a wheel direction's turning rate [s]
 };
 
 struct WheelCommand {
@@ -115,8 +132,17 @@ class SteeringCoordinator {
   // largest angle change [rad]. signs_: +1 forward, -1 backward per wheel, valid_: |w_i| > 0.
   // *out_of_range (if given): some valid wheel, followed continuously, would leave the steering
   // range (its angle within the range is the other one, about pi away).
+  // Wheels whose share of the fastest wheel's speed is below flip_share are left out of the
+  // largest change and of *out_of_range (they may turn round while moving); *share (if given):
+  // each wheel's share.
   double Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
-                std::array<bool, kPlatformWheels>* valid, bool* out_of_range = nullptr) const;
+                std::array<bool, kPlatformWheels>* valid, bool* out_of_range = nullptr,
+                WheelArray* share = nullptr) const;
+  // Planning ahead over the range: turns light wheels round that are running out of range in
+  // the direction they turn (SteeringConfig::flip_share). Updates the direction rates.
+  void PlanTurnRounds(const Eigen::Vector3d& u, const WheelArray& share,
+                      const WheelArray& measured_angle, double dt, WheelArray* angle,
+                      WheelArray* sign);
   // Whether the wheels, followed continuously from their present commanded angles along the
   // great circle from u_ to `to`, stay within +-limit all the way (false for a path of ~180 deg,
   // whose great circle is not defined).
@@ -130,6 +156,9 @@ class SteeringCoordinator {
   double rest_s_ = 0;   // time at rest with nothing asked [s]
   WheelArray angle_{};  // previous commanded angles
   double range_ = 0;    // steering range the angles are chosen in this cycle [rad]
+  WheelArray direction_{};       // each wheel's direction followed continuously [rad]
+  WheelArray direction_rate_{};  // its low-passed turning rate [rad/s]
+  bool direction_known_ = false;
 };
 
 }  // namespace tp

@@ -89,6 +89,9 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   s.park_after_s = st.Get("park_after_s", s.park_after_s, Range{0.0, 60.0});
   s.unwind_angle = kDeg * st.Get("unwind_angle_deg", s.unwind_angle / kDeg, Range{0.0, 180.0});
   s.unwind_speed = st.Get("unwind_speed", s.unwind_speed, Range{0.0, 5.0});
+  s.flip_share = st.Get("flip_share", s.flip_share, Range{0.0, 0.49});
+  s.flip_horizon_s = st.Get("flip_horizon_s", s.flip_horizon_s, Range{0.0, 10.0});
+  s.flip_rate_time_constant_s = st.Get("flip_rate_time_constant_s", s.flip_rate_time_constant_s, Range{0.0, 5.0});
   if (s.unwind_angle > 0 && s.unwind_angle < M_PI / 2) {
     st.Fail("unwind_angle_deg", "must be 0 (off) or at least 90 (every wheel direction has an angle within +-90 deg)");
   }

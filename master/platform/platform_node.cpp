@@ -154,30 +154,66 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   const double dt = std::clamp(dt_s, 1e-4, 0.05);
   estop_.Update(now_s);
   ReadCan(now_s);
+  WheelHealth wheels = CheckWheels(now_s);
+  UpdateWheelLatch(now_s, &wheels);
+  const bool fused = EstimatePose(wheels, now_s, dt);
+  CycleInput in;
+  const bool handles_fresh = ReadHandles(now_s, &in);
+  ReadOperator(now_s, &in);
+  // An arm that holds (fault, e-stop, stale sensor, taring) keeps its handle still on the platform:
+  // following it would chase the platform's own motion. The platform stops until both follow.
+  const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP} |
+                            int32_t{haptic_state_t::FLAG_DEVICE_FAULT};
+  const bool arm_holding = handles_fresh && ((left_sample_.msg.flags | right_sample_.msg.flags) & hold_bits) != 0;
+  const bool estop = estop_.stopped();
+  const bool stop = estop || stats.overrun_fault || !handles_fresh || arm_holding || !wheels_ready_ ||
+                    wheel_latched_ || wheels.fault_now || wheels.bus_down;
+  in.stop = stop;
+  in.measured_angle = wheels.angle;
+  in.dt = dt;
+  const CycleOutput out = cycle_.Update(in);
+  const bool at_rest = out.wheels.v_cmd.isZero();
+  SendSetpoints(out.wheels, !(stop && at_rest));
 
-  // Wheel modules: freshness, faults, the latched stop.
-  WheelArray angle{}, speed{}, weight{};
-  bool all_fresh = true, all_reported = true, any_fatal = false;
+  int32_t flags = latched_flags_;
+  if (estop) flags |= platform_state_t::FLAG_ESTOP;
+  if (!wheels.all_fresh || wheels.bus_down) flags |= platform_state_t::FLAG_WHEEL_STALE;
+  if (wheels.any_fatal) flags |= platform_state_t::FLAG_WHEEL_FAULT;
+  if (!handles_fresh || arm_holding) flags |= platform_state_t::FLAG_HANDLES_STALE;
+  if (!fused) flags |= platform_state_t::FLAG_TRACKING_STALE;
+  if (out.wheels.steering_wait) flags |= platform_state_t::FLAG_STEERING_WAIT;
+  if (out.velocity_limited || out.wheels.speed_limited) flags |= platform_state_t::FLAG_VEL_LIMIT;
+  if (out.acceleration_limited) flags |= platform_state_t::FLAG_ACC_LIMIT;
+  if (stop && at_rest) flags |= platform_state_t::FLAG_STOPPED;
+  FillState(out, wheels, fused, flags);
+  FillTarget(out);
+  UpdateHeartbeatState(wheels, estop, handles_fresh, arm_holding, stats);
+  Publish(now_s, stats);
+}
+
+PlatformNode::WheelHealth PlatformNode::CheckWheels(double now_s) {
+  WheelHealth h;
   int first_stale = -1, first_fatal = -1;
+  bool all_reported = true;
   for (int i = 0; i < kPlatformWheels; ++i) {
     const WheelFeedback& w = wheels_[i];
     const bool fresh = wheel_watch_[i].Update(now_s, now_s - w.last_status_s);
-    angle[i] = w.status.angle;
-    speed[i] = w.status.speed;
-    weight[i] = fresh ? 1.0 : 0.0;
+    h.angle[i] = w.status.angle;
+    h.speed[i] = w.status.speed;
+    h.weight[i] = fresh ? 1.0 : 0.0;
     all_reported = all_reported && w.reported;
     if (!fresh) {
-      all_fresh = false;
+      h.all_fresh = false;
       if (first_stale < 0) first_stale = i;
     }
     if (fresh && (w.status.faults & wheelcan::kFaultsFatal)) {
-      any_fatal = true;
+      h.any_fatal = true;
       if (first_fatal < 0) first_fatal = i;
     }
   }
-  if (!wheels_ready_ && all_reported && all_fresh) {
+  if (!wheels_ready_ && all_reported && h.all_fresh) {
     wheels_ready_ = true;
-    cycle_.Reset(angle);
+    cycle_.Reset(h.angle);
   }
   if (wheels_ready_ && !wheel_latched_ && (first_stale >= 0 || first_fatal >= 0)) {
     wheel_latched_ = true;
@@ -190,31 +226,35 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     // that clears itself after stale_recovery_s of answers resumes like any stale input.
     if (first_stale < 0 || c_.stale_recovery_s <= 0) estop_.RequireEnable(*latched_status_);
   }
+  return h;
+}
+
+void PlatformNode::UpdateWheelLatch(double now_s, WheelHealth* h) {
   // The CAN transport itself (the interface down, the transmit queue full): no module can be
   // reached, whatever their last answers said. The modules brake by their own setpoint watchdog.
-  const std::string& bus_fault = can_->fault();
-  const bool bus_down = !bus_fault.empty();
-  if (&bus_fault != logged_bus_fault_) {
-    if (bus_down) {
-      spdlog::error("tp-platform: {}: the wheel modules cannot be reached, stopping", bus_fault);
+  h->bus_fault = &can_->fault();
+  h->bus_down = !h->bus_fault->empty();
+  if (h->bus_fault != logged_bus_fault_) {
+    if (h->bus_down) {
+      spdlog::error("tp-platform: {}: the wheel modules cannot be reached, stopping", *h->bus_fault);
     } else {
       spdlog::warn("tp-platform: CAN {} works again", can_->name());
     }
-    logged_bus_fault_ = &bus_fault;
+    logged_bus_fault_ = h->bus_fault;
   }
-  const bool fault_now = wheels_ready_ && (!all_fresh || any_fatal || bus_down);
+  h->fault_now = wheels_ready_ && (!h->all_fresh || h->any_fatal || h->bus_down);
   // An e-stop release is refused while a module reports a fault or a latch waits for a fault
   // reset; a module that is only silent for a moment does not refuse it (the platform stays
   // stopped by the silence itself until the module answers again).
   wheel_fault_blocks_release_ =
-      any_fatal || (wheel_latched_ && (latched_flags_ == platform_state_t::FLAG_WHEEL_FAULT ||
-                                       c_.stale_recovery_s <= 0));
-  if (reset_requested_.exchange(false) && wheel_latched_ && !fault_now) {
+      h->any_fatal || (wheel_latched_ && (latched_flags_ == platform_state_t::FLAG_WHEEL_FAULT ||
+                                          c_.stale_recovery_s <= 0));
+  if (reset_requested_.exchange(false) && wheel_latched_ && !h->fault_now) {
     wheel_latched_ = false;
     latched_flags_ = 0;
   }
   // A latch from silence (not from a reported fault) may clear by itself after a healthy spell.
-  if (!fault_now) {
+  if (!h->fault_now) {
     if (healthy_since_s_ < 0) healthy_since_s_ = now_s;
   } else {
     healthy_since_s_ = -1;
@@ -226,9 +266,11 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     wheel_latched_ = false;
     latched_flags_ = 0;
   }
+}
 
-  // Pose estimate: odometry, then the tracked pose while it is fresh.
-  estimator_.Predict(angle, speed, weight, dt);
+bool PlatformNode::EstimatePose(const WheelHealth& h, double now_s, double dt) {
+  // Odometry, then the tracked pose while it is fresh.
+  estimator_.Predict(h.angle, h.speed, h.weight, dt);
   bool fused = false;
   if (tracking_.Get(&tracking_sample_)) {
     const tracking_platform_t& m = tracking_sample_.msg;
@@ -236,7 +278,10 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     fused = tracking_watch_.Update(now_s, m.stale ? INFINITY : age);
     if (fused) estimator_.FuseTracking(m.x, m.y, m.psi, age, dt);
   }
+  return fused;
+}
 
+bool PlatformNode::ReadHandles(double now_s, CycleInput* in) {
   // Handles and the arm mounting they report.
   const bool have_l = left_.Get(&left_sample_), have_r = right_.Get(&right_sample_);
   const bool fresh_l = left_watch_.Update(now_s, have_l ? left_age_.Update(now_s, left_.counters().accepted) : INFINITY);
@@ -254,79 +299,60 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
       mounting_ = reported;
       mounting_from_arms_ = true;
     }
+    r_opt_ = 0.5 * (ml.r_opt + mr.r_opt);  // (unused while the handles are stale)
   }
+  in->handles_valid = handles_fresh;
+  in->p_PL = Xy(ml.p_PE_P);
+  in->p_PR = Xy(mr.p_PE_P);
+  in->mounting = mounting_;
+  in->r_opt = r_opt_;
+  return handles_fresh;
+}
 
-  CycleInput in;
-  in.handles_valid = handles_fresh;
-  in.p_PL = Xy(ml.p_PE_P);
-  in.p_PR = Xy(mr.p_PE_P);
-  in.mounting = mounting_;
-  in.r_opt = handles_fresh ? 0.5 * (ml.r_opt + mr.r_opt) : 0.42;
-  if (operator_.Get(&operator_sample_)) {
-    const tracking_operator_t& m = operator_sample_.msg;
-    const double age = m.age_s + operator_age_.Update(now_s, operator_.counters().accepted);
-    in.operator_valid = !m.stale && age <= c_.operator_timeout_s;
-    const double c = std::cos(estimator_.psi()), s = std::sin(estimator_.psi());
-    auto to_P = [&](const double p[3]) {
-      const double dx = p[0] - estimator_.x(), dy = p[1] - estimator_.y();
-      return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
-    };
-    in.p_PSl = to_P(m.p_WSl);
-    in.p_PSr = to_P(m.p_WSr);
-    in.forward = WrapAngle(m.yaw - estimator_.psi());
-    // The feed-forward: the handles carried along by the operator's torso, a rigid motion measured
-    // by the tracker. (The arms' own v_WE_W would close a loop: a handle pushed along by the
-    // platform, at a wall or by the operator's arm, reports the platform's motion, and feeding that
-    // forward kept the platform drifting in the loopback.)
-    const double sample_s = now_s - age;
-    if (!in.operator_valid || torso_sample_prev_s_ < 0 || sample_s - torso_sample_prev_s_ > 0.2) {
-      torso_yaw_rate_ = 0;
-      torso_sample_prev_s_ = sample_s;
-      torso_yaw_prev_ = m.yaw;
-    } else if (sample_s - torso_sample_prev_s_ > 1e-3) {
-      const double h = sample_s - torso_sample_prev_s_;
-      const double raw = WrapAngle(m.yaw - torso_yaw_prev_) / h;
-      torso_yaw_rate_ += h / (kTorsoYawRateTimeConstantS + h) * (raw - torso_yaw_rate_);
-      torso_sample_prev_s_ = sample_s;
-      torso_yaw_prev_ = m.yaw;
-    }
-    const Eigen::Vector2d p_PT = to_P(m.p_WT);
-    const Eigen::Vector2d v_PT(c * m.v_WT[0] + s * m.v_WT[1], -s * m.v_WT[0] + c * m.v_WT[1]);
-    auto carried = [&](const Eigen::Vector2d& p) {
-      const Eigen::Vector2d r = p - p_PT;
-      return Eigen::Vector2d(v_PT + torso_yaw_rate_ * Eigen::Vector2d(-r.y(), r.x()));
-    };
-    in.v_PL = carried(in.p_PL);
-    in.v_PR = carried(in.p_PR);
-    in.handle_velocity_valid = handles_fresh && in.operator_valid;
+void PlatformNode::ReadOperator(double now_s, CycleInput* in) {
+  if (!operator_.Get(&operator_sample_)) return;
+  const tracking_operator_t& m = operator_sample_.msg;
+  const double age = m.age_s + operator_age_.Update(now_s, operator_.counters().accepted);
+  in->operator_valid = !m.stale && age <= c_.operator_timeout_s;
+  const double c = std::cos(estimator_.psi()), s = std::sin(estimator_.psi());
+  auto to_P = [&](const double p[3]) {
+    const double dx = p[0] - estimator_.x(), dy = p[1] - estimator_.y();
+    return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+  };
+  in->p_PSl = to_P(m.p_WSl);
+  in->p_PSr = to_P(m.p_WSr);
+  in->forward = WrapAngle(m.yaw - estimator_.psi());
+  // The feed-forward: the handles carried along by the operator's torso, a rigid motion measured
+  // by the tracker. (The arms' own v_WE_W would close a loop: a handle pushed along by the
+  // platform, at a wall or by the operator's arm, reports the platform's motion, and feeding that
+  // forward kept the platform drifting in the loopback.)
+  UpdateTorsoYawRate(now_s - age, in->operator_valid, m.yaw);
+  const Eigen::Vector2d p_PT = to_P(m.p_WT);
+  const Eigen::Vector2d v_PT(c * m.v_WT[0] + s * m.v_WT[1], -s * m.v_WT[0] + c * m.v_WT[1]);
+  auto carried = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d r = p - p_PT;
+    return Eigen::Vector2d(v_PT + torso_yaw_rate_ * Eigen::Vector2d(-r.y(), r.x()));
+  };
+  in->v_PL = carried(in->p_PL);
+  in->v_PR = carried(in->p_PR);
+  in->handle_velocity_valid = in->handles_valid && in->operator_valid;
+}
+
+void PlatformNode::UpdateTorsoYawRate(double sample_s, bool valid, double yaw) {
+  if (!valid || torso_sample_prev_s_ < 0 || sample_s - torso_sample_prev_s_ > 0.2) {
+    torso_yaw_rate_ = 0;
+    torso_sample_prev_s_ = sample_s;
+    torso_yaw_prev_ = yaw;
+  } else if (sample_s - torso_sample_prev_s_ > 1e-3) {
+    const double h = sample_s - torso_sample_prev_s_;
+    const double raw = WrapAngle(yaw - torso_yaw_prev_) / h;
+    torso_yaw_rate_ += h / (kTorsoYawRateTimeConstantS + h) * (raw - torso_yaw_rate_);
+    torso_sample_prev_s_ = sample_s;
+    torso_yaw_prev_ = yaw;
   }
-  // An arm that holds (fault, e-stop, stale sensor, taring) keeps its handle still on the platform:
-  // following it would chase the platform's own motion. The platform stops until both follow.
-  const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP} |
-                            int32_t{haptic_state_t::FLAG_DEVICE_FAULT};
-  const bool arm_holding = handles_fresh && ((ml.flags | mr.flags) & hold_bits) != 0;
-  const bool estop = estop_.stopped();
-  const bool stop = estop || stats.overrun_fault || !handles_fresh || arm_holding || !wheels_ready_ ||
-                    wheel_latched_ || fault_now || bus_down;
-  in.stop = stop;
-  in.measured_angle = angle;
-  in.dt = dt;
-  const CycleOutput out = cycle_.Update(in);
-  const bool at_rest = out.wheels.v_cmd.isZero();
-  SendSetpoints(out.wheels, !(stop && at_rest));
+}
 
-  // State and target.
-  int32_t flags = latched_flags_;
-  if (estop) flags |= platform_state_t::FLAG_ESTOP;
-  if (!all_fresh || bus_down) flags |= platform_state_t::FLAG_WHEEL_STALE;
-  if (any_fatal) flags |= platform_state_t::FLAG_WHEEL_FAULT;
-  if (!handles_fresh || arm_holding) flags |= platform_state_t::FLAG_HANDLES_STALE;
-  if (!fused) flags |= platform_state_t::FLAG_TRACKING_STALE;
-  if (out.wheels.steering_wait) flags |= platform_state_t::FLAG_STEERING_WAIT;
-  if (out.velocity_limited || out.wheels.speed_limited) flags |= platform_state_t::FLAG_VEL_LIMIT;
-  if (out.acceleration_limited) flags |= platform_state_t::FLAG_ACC_LIMIT;
-  if (stop && at_rest) flags |= platform_state_t::FLAG_STOPPED;
-
+void PlatformNode::FillState(const CycleOutput& out, const WheelHealth& h, bool fused, int32_t flags) {
   state_.x = estimator_.x();
   state_.y = estimator_.y();
   state_.psi = estimator_.psi();
@@ -338,14 +364,16 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   state_.cmd_vy = out.wheels.v_cmd.y();
   state_.cmd_psi_dot = out.wheels.v_cmd.z();
   for (int i = 0; i < kPlatformWheels; ++i) {
-    state_.wheel_angle[i] = angle[i];
-    state_.wheel_speed[i] = speed[i];
+    state_.wheel_angle[i] = h.angle[i];
+    state_.wheel_speed[i] = h.speed[i];
     state_.wheel_angle_cmd[i] = out.wheels.angle[i];
     state_.wheel_speed_cmd[i] = out.wheels.speed[i];
   }
   state_.tracking_fused = fused;
   state_.flags = flags;
+}
 
+void PlatformNode::FillTarget(const CycleOutput& out) {
   const OptimalPose& t = out.target;
   const double c = std::cos(state_.psi), s = std::sin(state_.psi);
   target_.x_rel = t.x;
@@ -361,17 +389,20 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
   target_.n_opt = t.n_opt;
   target_.strategy = static_cast<int8_t>(out.strategy_used);
   target_.flags = out.target_flags;
+}
 
-  // Heartbeat state: the most severe condition wins.
+void PlatformNode::UpdateHeartbeatState(const WheelHealth& h, bool estop, bool handles_fresh,
+                                        bool arm_holding, const LoopStats& stats) {
+  // The most severe condition wins.
   if (stats.overrun_fault) {
     hb_state_ = heartbeat_t::FAULT;
     status_ = &kStatusOverrun;
   } else if (estop_.latched()) {
     hb_state_ = heartbeat_t::ESTOPPED;
     status_ = &estop_.reason();
-  } else if (bus_down) {
+  } else if (h.bus_down) {
     hb_state_ = heartbeat_t::SAFE_STOP;
-    status_ = &bus_fault;
+    status_ = h.bus_fault;
   } else if (wheel_latched_) {
     hb_state_ = heartbeat_t::SAFE_STOP;
     status_ = latched_status_;
@@ -394,7 +425,6 @@ void PlatformNode::Step(double now_s, double dt_s, const LoopStats& stats) {
     hb_state_ = heartbeat_t::RUNNING;
     status_ = &kStatusRunning;
   }
-  Publish(now_s, stats);
 }
 
 void PlatformNode::Publish(double now_s, const LoopStats& stats) {

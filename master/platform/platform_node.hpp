@@ -77,8 +77,28 @@ class PlatformNode {
     double last_heartbeat_s = -1e300;
   };
 
+  // What the wheel modules report this cycle, and the state of the CAN bus.
+  struct WheelHealth {
+    WheelArray angle{}, speed{}, weight{};  // measured; weight 0 for a stale module
+    bool all_fresh = true, any_fatal = false;
+    bool bus_down = false;                 // the CAN transport itself failed
+    const std::string* bus_fault = nullptr;
+    bool fault_now = false;                // stale, faulted or unreachable modules (once ready)
+  };
+
+  // The stages of Step, in order.
   void ReadCan(double now_s);
+  WheelHealth CheckWheels(double now_s);  // freshness, faults; sets the latched stop
+  void UpdateWheelLatch(double now_s, WheelHealth* h);  // the bus, fault resets, recovery
+  bool EstimatePose(const WheelHealth& h, double now_s, double dt);  // true: tracking fused
+  bool ReadHandles(double now_s, CycleInput* in);  // true: both handles fresh
+  void ReadOperator(double now_s, CycleInput* in);  // shoulders, heading, the feed-forward
+  void UpdateTorsoYawRate(double sample_s, bool valid, double yaw);
   void SendSetpoints(const WheelCommand& cmd, bool enable);
+  void FillState(const CycleOutput& out, const WheelHealth& h, bool fused, int32_t flags);
+  void FillTarget(const CycleOutput& out);
+  void UpdateHeartbeatState(const WheelHealth& h, bool estop, bool handles_fresh, bool arm_holding,
+                            const LoopStats& stats);
   void Publish(double now_s, const LoopStats& stats);
 
   PlatformNodeConfig c_;
@@ -98,6 +118,7 @@ class PlatformNode {
   PoseEstimator estimator_;
   ArmMounting mounting_;
   bool mounting_from_arms_ = false;
+  double r_opt_ = CycleInput{}.r_opt;  // the arms' radius of best manipulability, as last reported
 
   InputAge left_age_, right_age_, operator_age_, tracking_age_;
   StaleWatch left_watch_, right_watch_, tracking_watch_;

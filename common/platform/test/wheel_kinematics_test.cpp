@@ -197,7 +197,15 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
     const WheelCommand cmd = sc.Update(v, measured, dt);
     if (was_moving && k > 0) {
       ++moving_cycles;
+      // Rate-limited, but for light wheels (SteeringConfig::flip_share), which may turn round.
+      const Vector3d uc = sc.configuration();
+      const double kappa = DefaultKappa(g);
+      WheelArray f{};
+      for (int i = 0; i < kPlatformWheels; ++i)
+        f[i] = Vector2d(uc.x() - kappa * g.p_PW[i].y() * uc.z(), uc.y() + kappa * g.p_PW[i].x() * uc.z()).norm();
+      const double f_max = *std::max_element(f.begin(), f.end());
       for (int i = 0; i < kPlatformWheels; ++i) {
+        if (f[i] < c.flip_share * f_max) continue;
         EXPECT_LE(std::abs(cmd.angle[i] - prev[i]), c.rate_limit * dt + 1e-12) << "cycle " << k;
       }
     }
@@ -213,10 +221,15 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
     } else {
       for (int i = 1; i < kPlatformWheels; ++i) EXPECT_NEAR(std::sin(cmd.angle[i] - cmd.angle[0]), 0, 1e-9);
     }
-    // The wheel velocities are those of one rigid-body motion: v_cmd.
+    // The wheel velocities are those of one rigid-body motion: v_cmd (a light wheel, whose
+    // steering error does not fully count, drives the projection on the heading it has: at most
+    // the cosine of its error less).
     for (int i = 0; i < kPlatformWheels; ++i) {
-      const Vector2d w = cmd.speed[i] * Vector2d(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
-      EXPECT_LT((w - WheelVelocity(cmd.v_cmd, g.p_PW[i])).norm(), 1e-9);
+      const Vector2d h(std::cos(cmd.angle[i]), std::sin(cmd.angle[i]));
+      const Vector2d asked = WheelVelocity(cmd.v_cmd, g.p_PW[i]);
+      EXPECT_LT((asked - asked.dot(h) * h).norm(), 1e-9);
+      EXPECT_LE(std::abs(cmd.speed[i] - asked.dot(h)),
+                asked.norm() * (1 - std::cos(cmd.angle[i] - measured[i])) + 1e-9);
       EXPECT_LE(std::abs(cmd.speed[i]), g.speed_max + 1e-12);
     }
     prev = cmd.angle;
@@ -368,6 +381,60 @@ TEST(SteeringCoordinator, PastTheEndOfTheRangeItTurnsTheWheelsRoundInsteadOfCree
     EXPECT_LT((cmd.v_cmd - Translation(0.3, 200)).norm(), 1e-9) << "unwind_angle " << unwind;
     EXPECT_LT(rig.MaxAngle(), Geometry().steer_angle_max + 1e-9);
   }
+}
+
+// Turning a wheel round while moving (SteeringConfig::flip_share). Analytic case: the platform
+// rotates at 0.5 rad/s about a centre that circles the rear-left wheel (radius 0.12 m, one turn
+// in 4 s), so that wheel's direction winds on by a full turn every 4 s while its speed stays at
+// 0.06 m/s, a sixth of the fastest wheel's. Followed continuously it runs out of range every few
+// seconds; the platform stops there without turning round on the way, and never with it.
+struct OrbitRun {
+  double longest_stop_s = 0, max_angle = 0, turn_rounds = 0;
+  double worst_misfit = 0;  // the turning wheel's velocity error against the configuration [m/s]
+};
+OrbitRun RunTheOrbit(double flip_share) {
+  SteeringConfig c;
+  c.flip_share = flip_share;
+  const WheelGeometry g = Geometry();
+  SteeringCoordinator sc(g, DefaultKappa(g), c);
+  const double dt = 0.004, rate = g.steer_rate_max, psi_dot = 0.5;
+  const Vector2d wheel = g.p_PW[2];
+  WheelArray measured{}, prev{};
+  OrbitRun r;
+  double stop_s = 0;
+  for (int k = 0; k < static_cast<int>(20.0 / dt); ++k) {
+    const double a = 2 * M_PI * k * dt / 4.0;
+    const Vector2d centre = wheel + 0.12 * Vector2d(std::cos(a), std::sin(a));
+    // Rotation about `centre`: the velocity of P's origin is psi_dot x (0 - centre).
+    const Vector3d v(psi_dot * centre.y(), -psi_dot * centre.x(), psi_dot);
+    const WheelCommand cmd = sc.Update(v, measured, dt);
+    prev = measured;
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      measured[i] += std::clamp(cmd.angle[i] - measured[i], -rate * dt, rate * dt);
+      r.max_angle = std::max({r.max_angle, std::abs(cmd.angle[i]), std::abs(measured[i])});
+    }
+    if (std::abs(cmd.angle[2] - prev[2]) > M_PI / 2) ++r.turn_rounds;
+    if (k * dt < 1.0) continue;  // getting going
+    stop_s = cmd.v_cmd.norm() < 0.05 ? stop_s + dt : 0.0;
+    r.longest_stop_s = std::max(r.longest_stop_s, stop_s);
+    // What the turning wheel drives along its heading, against what the configuration asks of it.
+    const Vector2d asked = WheelVelocity(cmd.v_cmd, wheel);
+    const Vector2d driven = cmd.speed[2] * Vector2d(std::cos(prev[2]), std::sin(prev[2]));
+    r.worst_misfit = std::max(r.worst_misfit, (asked - driven).norm());
+  }
+  return r;
+}
+
+TEST(SteeringCoordinator, TurnsALightWheelRoundWhileMovingInsteadOfStopping) {
+  const OrbitRun off = RunTheOrbit(0.0);
+  EXPECT_GT(off.longest_stop_s, 0.2);  // stopped to turn the wheel round at rest
+  const OrbitRun on = RunTheOrbit(SteeringConfig{}.flip_share);
+  EXPECT_LT(on.longest_stop_s, 1e-9);
+  EXPECT_GE(on.turn_rounds, 3);  // about one turn-round per 2 s of winding
+  EXPECT_LE(on.max_angle, Geometry().steer_angle_max + 1e-9);
+  // Driving the projection on its heading, the turning wheel misdirects at most its own speed
+  // (psi_dot times its 0.12 m from the centre).
+  EXPECT_LE(on.worst_misfit, 0.5 * 0.12 + 1e-6);
 }
 
 TEST(SteeringCoordinator, ScalesDownSoNoWheelExceedsItsSpeedLimit) {
