@@ -9,9 +9,9 @@ base:
   clearance_m: 0.02        # chassis bottom above the floor (wheels are not modelled)
   mass_kg: 80              # chassis without the arms
   max_speed_mps: 1.0       # drive limits the robot enforces on REMOTE_BASE_COMMAND
-  max_accel_mps2: 1.0
-  max_yaw_rate_radps: 1.5
-  max_yaw_accel_radps2: 2.0
+  max_accel_mps2: 2.0      # as the operator platform's (platform.yaml controller.accel_max), so the base
+  max_yaw_rate_radps: 1.5  # keeps up with it (with 1.0 and 2.0 it lagged; docs/demo_history.md, issue 20)
+  max_yaw_accel_radps2: 4.0
   max_force_n: 1500        # drive force limit per axis x, y (what the base pushes an obstacle with)
   max_torque_nm: 600       # drive yaw torque limit
 mounting:                  # like the operator's haptic arms: A_L/A_R at (n_P, -/+ d_P/2) in B

@@ -10,6 +10,6 @@ gain_translation: 2.0           # P gain on the base pose error [1/s] (plus the 
 gain_rotation: 2.0
 limits:                         # at most the robot's own limits (remote_robot.yaml base.*)
   max_speed_mps: 1.0
-  max_accel_mps2: 1.0
+  max_accel_mps2: 2.0           # the platform's accelerations (platform.yaml controller.*), so the base keeps up
   max_yaw_rate_radps: 1.5
-  max_yaw_accel_radps2: 2.0
+  max_yaw_accel_radps2: 4.0
