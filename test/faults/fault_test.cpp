@@ -446,8 +446,8 @@ TEST_F(StackTest, CuttingTheMasterOffMidMotionStopsTheRemoteRobotWithinAStatedDi
     if (!at_rest) t_rest = NAN;
   }
   ASSERT_NE(at_cut, nullptr);
-  // Stale time 0.1 s at the speed of the cut, then braking at the base's 1 m/s^2
-  // (config/remote_robot.yaml base.max_accel_mps2).
+  // Stale time 0.1 s at the speed of the cut, then braking at 1 m/s^2 at least (the base brakes
+  // at config/remote_robot.yaml base.max_accel_mps2, 2 m/s^2 since issue 20).
   const double bound = v_cut * 0.1 + v_cut * v_cut / (2 * 1.0);
   std::cout << "[ measured ] master cut off at base speed " << v_cut << " m/s: base travelled " << base_travel
             << " m after the cut (bound " << bound << " m + 5 cm), at rest "
