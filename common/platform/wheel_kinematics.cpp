@@ -164,7 +164,8 @@ double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, 
     (*sign)[i] = speed < 0 ? -1.0 : 1.0;
     if (!(*valid)[i]) continue;
     // Followed continuously the wheel would leave its range: the angle chosen is the other one.
-    const bool turns_round = std::abs(ContinuousAngle(std::atan2(w[i].y(), w[i].x()), angle_[i]) - (*angle)[i]) > M_PI / 2;
+    const double followed = ContinuousAngle(std::atan2(w[i].y(), w[i].x()), angle_[i]);
+    const bool turns_round = std::abs(followed - (*angle)[i]) > M_PI / 2;
     if (turns_round) {
       if (out_of_range && f >= 2 * light) *out_of_range = true;  // too fast to turn round on the way
     } else if (f >= light) {
