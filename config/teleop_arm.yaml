@@ -20,6 +20,21 @@ contact_yield:                  # contact force limit of the remote hand (0: off
   rate_mps_per_n: 0.002         # the limit (an integral limiter: offset rate per newton of excess)
   max_offset_m: 0.1             # farthest the hand target yields from the handle
   return_time_s: 1.0            # back to the handle with this time constant below the limit
+grasp_force:                    # bimanual grasp (teleoperator/teleop/grasp.hpp): while both handles grip and
+  enabled: true                 # both hands hold the object, the squeeze between the hands (internal force
+                                # along the hand-to-hand axis) follows the operator's squeeze on the handles
+                                # (f_operator_W of both HAPTIC_<S>_STATE) / force_feedback_gain, and the
+                                # object's weight and inertia are shared equally: each hand target gets an
+                                # admittance offset, opposite and equal on the two sides
+  engage_grip: 0.5              # both handles' grip at least this (remote_sim.yaml grasp.engage_grip)
+  min_n: 30                     # squeeze target bounds [N]: 30 N holds the 3 kg box by friction (mu 0.6:
+  max_n: 100                    # m g / 2 mu = 25 N); 100 N plus its weight and inertia stays well below the
+                                # 300 N grip slip limit and below contact_yield's 150 N
+  rate_mps_per_n: 0.002         # offset rate per newton of force error (as contact_yield: stable on the grip)
+  max_offset_m: 0.06            # farthest the squeeze offset moves a hand from its handle target
+  return_time_s: 3.0            # the offset returns with this time constant (the handle follows the hand)
+  release_force_n: 5            # the operator opens: the grip command stays closed until the squeeze is
+  release_timeout_s: 0.5        # below this (the object unloaded), or this long at most
 base_lag_max_m: 0.15            # the hand follows the handle in the world, but at most this far from the
                                 # handle's place on the platform mapped onto the measured remote base: a
                                 # lagging base carries the hands along (0: world only)

@@ -19,6 +19,7 @@ inline int Index(Side s) { return static_cast<int>(s); }
 // "LEFT" / "RIGHT" as in channel names.
 inline const char* ChannelSide(Side s) { return s == Side::kLeft ? "LEFT" : "RIGHT"; }
 inline const char* SideName(Side s) { return s == Side::kLeft ? "left" : "right"; }
+inline Side Other(Side s) { return s == Side::kLeft ? Side::kRight : Side::kLeft; }
 // Parses "left" / "right"; throws ConfigError otherwise.
 Side ParseSide(const std::string& name);
 

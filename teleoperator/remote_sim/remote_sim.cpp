@@ -621,6 +621,17 @@ const RemoteSimConfig& RemoteSim::config() const { return impl_->cfg; }
 int64_t RemoteSim::grasp_events() const { return impl_->grasp_events; }
 int64_t RemoteSim::slip_events() const { return impl_->slip_events; }
 
+int RemoteSim::robot_contact_points() const {
+  int n = 0;
+  btCollisionDispatcher& d = impl_->dispatcher;
+  for (int i = 0; i < d.getNumManifolds(); ++i) {
+    const btPersistentManifold* man = d.getManifoldByIndexInternal(i);
+    if (btMultiBodyLinkCollider::upcast(man->getBody0()) || btMultiBodyLinkCollider::upcast(man->getBody1()))
+      n += man->getNumContacts();
+  }
+  return n;
+}
+
 std::unique_ptr<RemoteRobot> MakeRemoteRobot(const RemoteSimConfig& config) {
   if (config.backend == "bullet") return std::make_unique<RemoteSim>(config);
   KinematicRobotStart start{config.initial_x, config.initial_y, config.initial_psi, {}};

@@ -109,6 +109,9 @@ class RemoteSim : public RemoteRobot {
   int FindObject(const std::string& name) const;       // -1 if absent
   const RemoteSimConfig& config() const;
   int64_t grasp_events() const;  // grasps engaged since start
+  // Contact points between the robot's links (hands included) and anything, this step (for
+  // benchmarks and diagnostics; walks the contact manifolds).
+  int robot_contact_points() const;
 
  private:
   struct Impl;

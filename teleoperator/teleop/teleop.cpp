@@ -81,6 +81,19 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
     c.drift.max_rate_radps =
         p.Get<double>("drift_max_rate_radps", c.drift.max_rate_radps, Range{0.0, 10.0});
   }
+  if (root.Has("grasp_force")) {
+    const ConfigNode g = root.Child("grasp_force");
+    GraspForceConfig& gc = c.grasp;
+    gc.enabled = g.Get<bool>("enabled", gc.enabled);
+    gc.engage_grip = g.Get<double>("engage_grip", gc.engage_grip, Range{0.01, 1.0});
+    gc.min_n = g.Get<double>("min_n", gc.min_n, Range{0.0, 5000});
+    gc.max_n = g.Get<double>("max_n", gc.max_n, Range{gc.min_n, 5000});
+    gc.rate_mps_per_n = g.Get<double>("rate_mps_per_n", gc.rate_mps_per_n, Range{1e-6, 0.1});
+    gc.max_offset_m = g.Get<double>("max_offset_m", gc.max_offset_m, Range{0.0, 1.0});
+    gc.return_time_s = g.Get<double>("return_time_s", gc.return_time_s, Range{0.01, 1000});
+    gc.release_force_n = g.Get<double>("release_force_n", gc.release_force_n, Range{0.0, 5000});
+    gc.release_timeout_s = g.Get<double>("release_timeout_s", gc.release_timeout_s, Range{0.0, 10});
+  }
   if (root.Has("contact_yield")) {
     const ConfigNode y = root.Child("contact_yield");
     c.yield.force_limit_n = y.Get<double>("force_limit_n", c.yield.force_limit_n, Range{0.0, 5000});
@@ -161,8 +174,8 @@ std::string ValidateRemoteState(const remote_state_t& m) {
     if (!std::isfinite(v)) return "non-finite base state";
   if (!AllFinite(m.q_left) || !AllFinite(m.q_right) || !AllFinite(m.qd_left) ||
       !AllFinite(m.qd_right) || !AllFinite(m.wrench_left) ||
-      !AllFinite(m.wrench_right))
-    return "non-finite joint state or wrench";
+      !AllFinite(m.wrench_right) || !AllFinite(m.p_WH_left) || !AllFinite(m.p_WH_right))
+    return "non-finite joint state, hand position or wrench";
   return "";
 }
 
@@ -198,6 +211,12 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
                     if (r.empty() && m.side != remote::Index(side)) r = "state of the other arm";
                     return r;
                   }),
+      other_handle_sub_(bus, channels::HapticState(remote::ChannelSide(remote::Other(side))),
+                        [side](const haptic_state_t& m) {
+                          std::string r = ValidateHapticState(m);
+                          if (r.empty() && m.side != remote::Index(remote::Other(side))) r = "state of this arm";
+                          return r;
+                        }),
       remote_sub_(bus, channels::kRemoteState, ValidateRemoteState),
       clock_(bus),
       estop_(bus, std::string("tp-teleop-arm-") + remote::SideName(side), std::move(estop)),
@@ -206,118 +225,177 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
       heartbeat_(bus, std::string("tp-teleop-arm-") + remote::SideName(side)),
       handle_watch_(config.handle_stale_s, "HAPTIC_STATE"),
       remote_watch_(config.remote_stale_s, "REMOTE_STATE"),
+      grasp_(config.grasp, side == remote::Side::kLeft),
       status_too_old_(fmt::format("handle state older than {:g} s (handle_max_age_s): remote arm holding",
                                   config.handle_max_age_s)) {
   heartbeat_.Report({&handle_watch_, &remote_watch_});
 }
 
 void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
-  const int s = remote::Index(side_);
-  const bool have_handle = handle_sub_.Get(&handle_);
-  const bool have_remote = remote_sub_.Get(&remote_);
-  const bool handle_fresh = handle_watch_.Update(now_s, have_handle ? handle_.Age(now_s) : INFINITY);
-  const bool remote_fresh = remote_watch_.Update(now_s, have_remote ? remote_.Age(now_s) : INFINITY);
+  const CycleInputs in = ReadInputs(now_s, now_utime);
+  dt_s = std::clamp(dt_s, 0.0, 0.05);
+  StepGrasp(in, dt_s);
+  if (in.follow) {
+    FollowHandle(dt_s);
+  } else {
+    Hold(in);
+  }
+  PublishCommand(in, now_s);
+  FeedBack(in, dt_s, now_s);
+  const int8_t state = in.estop      ? estop_.StopState()
+                       : in.follow   ? heartbeat_t::RUNNING
+                       : in.have_remote ? heartbeat_t::SAFE_STOP
+                                        : heartbeat_t::STARTING;
+  heartbeat_.Update(now_s, state, status_, stats,
+                    handle_sub_.counters() + other_handle_sub_.counters() + remote_sub_.counters(),
+                    handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
+TeleopArmNode::CycleInputs TeleopArmNode::ReadInputs(double now_s, int64_t now_utime) {
+  CycleInputs in;
+  in.have_handle = handle_sub_.Get(&handle_);
+  in.have_remote = remote_sub_.Get(&remote_);
+  in.handle_fresh = handle_watch_.Update(now_s, in.have_handle ? handle_.Age(now_s) : INFINITY);
+  in.remote_fresh = remote_watch_.Update(now_s, in.have_remote ? remote_.Age(now_s) : INFINITY);
+  in.other_fresh = other_handle_sub_.Get(&other_handle_) && other_handle_.Age(now_s) < c_.handle_stale_s;
   estop_.Update(now_s);
-  const bool estop = estop_.stopped();
+  in.estop = estop_.stopped();
   const int32_t hold_bits = int32_t{haptic_state_t::FLAG_HOLDING} | int32_t{haptic_state_t::FLAG_ESTOP};
-  const bool handle_holding = have_handle && (handle_.msg.flags & hold_bits) != 0;
-  if (have_handle) tdpa_peer_.Receive(handle_.msg.seq, handle_.msg.energy_in_J);
+  in.handle_holding = in.have_handle && (handle_.msg.flags & hold_bits) != 0;
+  if (in.have_handle) tdpa_peer_.Receive(handle_.msg.seq, handle_.msg.energy_in_J);
   clock_.Update(now_s, now_utime);
-  handle_age_s_ = have_handle ? clock_.Age(handle_.msg.utime) : NAN;
-  const bool handle_too_old = handle_age_s_ > c_.handle_max_age_s;
+  handle_age_s_ = in.have_handle ? clock_.Age(handle_.msg.utime) : NAN;
+  in.handle_too_old = handle_age_s_ > c_.handle_max_age_s;
+  in.follow = in.handle_fresh && in.remote_fresh && !in.estop && !in.handle_holding && !in.handle_too_old;
 
   flags_ = 0;
-  if (!handle_fresh) flags_ |= kArmHandleStale;
-  if (!remote_fresh) flags_ |= kArmRemoteStale;
-  if (estop) flags_ |= kArmEstop;
-  if (handle_holding) flags_ |= kArmHolding;
-  if (handle_too_old) flags_ |= kArmHandleTooOld;
+  if (!in.handle_fresh) flags_ |= kArmHandleStale;
+  if (!in.remote_fresh) flags_ |= kArmRemoteStale;
+  if (in.estop) flags_ |= kArmEstop;
+  if (in.handle_holding) flags_ |= kArmHolding;
+  if (in.handle_too_old) flags_ |= kArmHandleTooOld;
+  return in;
+}
 
+void TeleopArmNode::StepGrasp(const CycleInputs& in, double dt_s) {
   const remote_state_t& r = remote_.msg;
-  const double* q_meas = s == 0 ? r.q_left : r.q_right;
-  const bool follow = handle_fresh && remote_fresh && !estop && !handle_holding && !handle_too_old;
-  dt_s = std::clamp(dt_s, 0.0, 0.05);
+  const haptic_state_t& own = handle_.msg;
+  const haptic_state_t& other = other_handle_.msg;
+  const bool left = side_ == remote::Side::kLeft;
+  const haptic_state_t& hl = left ? own : other;
+  const haptic_state_t& hr = left ? other : own;
+  const Eigen::Matrix3d R_RW = c_.site.X_RW().linear();
+  GraspInput g;
+  g.trusted = in.follow && in.other_fresh;
+  g.gripping = own.grip >= c_.grasp.engage_grip && other.grip >= c_.grasp.engage_grip;
+  g.held = r.grasp_left && r.grasp_right;
+  g.p_left = Eigen::Vector3d(r.p_WH_left[0], r.p_WH_left[1], r.p_WH_left[2]);
+  g.p_right = Eigen::Vector3d(r.p_WH_right[0], r.p_WH_right[1], r.p_WH_right[2]);
+  g.f_left = Eigen::Vector3d(r.wrench_left[0], r.wrench_left[1], r.wrench_left[2]);
+  g.f_right = Eigen::Vector3d(r.wrench_right[0], r.wrench_right[1], r.wrench_right[2]);
+  g.f_op_left = R_RW * Eigen::Vector3d(hl.f_operator_W[0], hl.f_operator_W[1], hl.f_operator_W[2]);
+  g.f_op_right = R_RW * Eigen::Vector3d(hr.f_operator_W[0], hr.f_operator_W[1], hr.f_operator_W[2]);
+  g.handle_left = c_.site.X_RW() * Eigen::Vector3d(hl.p_WE_W[0], hl.p_WE_W[1], hl.p_WE_W[2]);
+  g.handle_right = c_.site.X_RW() * Eigen::Vector3d(hr.p_WE_W[0], hr.p_WE_W[1], hr.p_WE_W[2]);
+  g.force_feedback_gain = c_.force_feedback_gain;
+  const GraspOutput& out = grasp_.Step(g, dt_s);
+  if (out.phase == GraspPhase::kHolding) flags_ |= kArmGraspHolding;
+  if (out.phase == GraspPhase::kReleasing) flags_ |= kArmGraspReleasing;
+  if (out.clamped) flags_ |= kArmGraspClamped;
+}
 
-  if (follow) {
-    if (!engaged_) {  // (re)start from the measured configuration: no jump
-      for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
-      qd_ref_.setZero();
-      yield_offset_.setZero();
-      engaged_ = true;
-    }
-    // The wrist force of the last remote state (filtered below, in W) bounds the contact force.
-    if (have_wrench_ && UpdateContactYield(c_.yield, wrench_filtered_.head<3>(), dt_s, &yield_offset_))
-      flags_ |= kArmContactYielding;
-    const haptic_state_t& h = handle_.msg;
-    Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-    X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
-    X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
-    X_WE = PassiveTarget(X_WE, dt_s);
-    const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
-    Eigen::Isometry3d X_RH = c_.site.X_RW() * X_WE;
-    if (c_.base_lag_max_m > 0) {
-      const Eigen::Vector3d p_on_base = X_RB * Eigen::Vector3d(h.p_PE_P[0], h.p_PE_P[1], h.p_PE_P[2]);
-      const Eigen::Vector3d d = X_RH.translation() - p_on_base;
-      if (d.norm() > c_.base_lag_max_m) {
-        X_RH.translation() = p_on_base + d * (c_.base_lag_max_m / d.norm());
-        flags_ |= kArmBaseLagClamped;
-      }
-    }
-    X_RH.translation() += c_.site.X_RW().linear() * yield_offset_;
-    const Eigen::Isometry3d X_AH = (X_RB * c_.robot.X_BA(side_)).inverse() * X_RH;
-    const remote::ArmIkResult ik = remote::ArmInverseKinematics(c_.robot.kinematics(side_), X_AH, q_ref_);
-    if (ik.flags & (remote::kArmIkReachClamped | remote::kArmIkJointClamped)) flags_ |= kArmIkClamped;
-    if (ik.flags & remote::kArmIkWristSingular) flags_ |= kArmWristSingular;
-    // Shape the references within the joint limits: the command never asks for more than the
-    // robot can do, so the robot follows it without lag building up inside the driver.
-    remote::AxisLimits lim;
-    for (int j = 0; j < kArmDofs; ++j) {
-      const remote::AxisLimits jl = c_.robot.JointLimits(side_, j);
-      lim.max_velocity = jl.max_velocity * c_.velocity_scale;
-      lim.max_acceleration = jl.max_acceleration * c_.velocity_scale;
-      remote::TrackStep(ik.q[j], 0.0, lim, dt_s, &q_ref_[j], &qd_ref_[j]);
-      const remote::ArmKinematics& k = c_.robot.kinematics(side_);
-      if (q_ref_[j] < k.q_min[j] || q_ref_[j] > k.q_max[j]) {
-        q_ref_[j] = std::clamp(q_ref_[j], k.q_min[j], k.q_max[j]);
-        qd_ref_[j] = 0.0;
-      }
-    }
-    status_.clear();
-  } else {
-    engaged_ = false;
-    tdpa_have_pose_ = false;  // no motion commanded while holding; the drift restarts from zero
-    tdpa_drift_.setZero();
+void TeleopArmNode::FollowHandle(double dt_s) {
+  const remote_state_t& r = remote_.msg;
+  if (!engaged_) {  // (re)start from the measured configuration: no jump
+    const double* q_meas = side_ == remote::Side::kLeft ? r.q_left : r.q_right;
+    for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
     qd_ref_.setZero();
     yield_offset_.setZero();
-    if (remote_fresh)
-      for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
-    status_ = estop ? estop_.reason() + ": remote arm holding"
-              : !handle_fresh ? "handle state stale: remote arm holding"
-              : handle_too_old ? status_too_old_
-              : !remote_fresh ? "remote state stale: remote arm holding"
-                              : "handle holding: remote arm holding";
+    engaged_ = true;
   }
+  // The wrist force of the last remote state (filtered, in W) bounds the contact force.
+  if (have_wrench_ && UpdateContactYield(c_.yield, wrench_filtered_.head<3>(), dt_s, &yield_offset_))
+    flags_ |= kArmContactYielding;
+  const remote::ArmIkResult ik = remote::ArmInverseKinematics(c_.robot.kinematics(side_), HandTarget(dt_s), q_ref_);
+  if (ik.flags & (remote::kArmIkReachClamped | remote::kArmIkJointClamped)) flags_ |= kArmIkClamped;
+  if (ik.flags & remote::kArmIkWristSingular) flags_ |= kArmWristSingular;
+  // Shape the references within the joint limits: the command never asks for more than the
+  // robot can do, so the robot follows it without lag building up inside the driver.
+  const remote::ArmKinematics& k = c_.robot.kinematics(side_);
+  remote::AxisLimits lim;
+  for (int j = 0; j < kArmDofs; ++j) {
+    const remote::AxisLimits jl = c_.robot.JointLimits(side_, j);
+    lim.max_velocity = jl.max_velocity * c_.velocity_scale;
+    lim.max_acceleration = jl.max_acceleration * c_.velocity_scale;
+    remote::TrackStep(ik.q[j], 0.0, lim, dt_s, &q_ref_[j], &qd_ref_[j]);
+    if (q_ref_[j] < k.q_min[j] || q_ref_[j] > k.q_max[j]) {
+      q_ref_[j] = std::clamp(q_ref_[j], k.q_min[j], k.q_max[j]);
+      qd_ref_[j] = 0.0;
+    }
+  }
+  status_.clear();
+}
 
+Eigen::Isometry3d TeleopArmNode::HandTarget(double dt_s) {
+  const remote_state_t& r = remote_.msg;
+  const haptic_state_t& h = handle_.msg;
+  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
+  X_WE.translation() = Eigen::Vector3d(h.p_WE_W[0], h.p_WE_W[1], h.p_WE_W[2]);
+  X_WE.linear() = FromWxyz(h.quat_WE).normalized().toRotationMatrix();
+  X_WE = PassiveTarget(X_WE, dt_s);
+  const Eigen::Isometry3d X_RB = PlanarPose(r.base_x, r.base_y, r.base_psi);  // R = W'
+  Eigen::Isometry3d X_RH = c_.site.X_RW() * X_WE;
+  if (c_.base_lag_max_m > 0) {
+    const Eigen::Vector3d p_on_base = X_RB * Eigen::Vector3d(h.p_PE_P[0], h.p_PE_P[1], h.p_PE_P[2]);
+    const Eigen::Vector3d d = X_RH.translation() - p_on_base;
+    if (d.norm() > c_.base_lag_max_m) {
+      X_RH.translation() = p_on_base + d * (c_.base_lag_max_m / d.norm());
+      flags_ |= kArmBaseLagClamped;
+    }
+  }
+  X_RH.translation() += c_.site.X_RW().linear() * yield_offset_ + grasp_.offset();
+  return (X_RB * c_.robot.X_BA(side_)).inverse() * X_RH;
+}
+
+void TeleopArmNode::Hold(const CycleInputs& in) {
+  engaged_ = false;
+  tdpa_have_pose_ = false;  // no motion commanded while holding; the drift restarts from zero
+  tdpa_drift_.setZero();
+  qd_ref_.setZero();
+  yield_offset_.setZero();
+  const double* q_meas = side_ == remote::Side::kLeft ? remote_.msg.q_left : remote_.msg.q_right;
+  if (in.remote_fresh)
+    for (int j = 0; j < kArmDofs; ++j) q_ref_[j] = q_meas[j];
+  status_ = in.estop ? estop_.reason() + ": remote arm holding"
+            : !in.handle_fresh ? "handle state stale: remote arm holding"
+            : in.handle_too_old ? status_too_old_
+            : !in.remote_fresh ? "remote state stale: remote arm holding"
+                               : "handle holding: remote arm holding";
+}
+
+void TeleopArmNode::PublishCommand(const CycleInputs& in, double now_s) {
   for (int j = 0; j < kArmDofs; ++j) {
     cmd_.q[j] = q_ref_[j];
     cmd_.qd[j] = qd_ref_[j];
   }
-  cmd_.grip = have_handle ? std::clamp(handle_.msg.grip, 0.0, 1.0) : cmd_.grip;
-  cmd_.enable = follow;
+  // Releasing a held object, the grip stays closed until the grasp controller has unloaded it.
+  if (in.have_handle && !grasp_.output().hold_grip) cmd_.grip = std::clamp(handle_.msg.grip, 0.0, 1.0);
+  cmd_.enable = in.follow;
   // Nothing is commanded before the robot's configuration is known (references would be zeros).
   const double slot = 1.0 / c_.rate_hz;
-  const bool timer = c_.clock == "timer";
-  const bool cmd_due = timer || (have_handle && handle_.receive_time_s != sent_handle_t_) ||
+  const bool cmd_due = c_.clock == "timer" || (in.have_handle && handle_.receive_time_s != sent_handle_t_) ||
                        now_s - sent_cmd_s_ >= 0.99 * slot;
-  if (have_remote && cmd_due) {
+  if (in.have_remote && cmd_due) {
     cmd_pub_.Publish(cmd_);
     sent_handle_t_ = handle_.receive_time_s;
     sent_cmd_s_ = now_s;
   }
+}
 
-  // Feedback: the wrench the remote hand exerts on its environment, in W.
-  if (remote_fresh) {
-    const double* w = s == 0 ? r.wrench_left : r.wrench_right;
+void TeleopArmNode::FeedBack(const CycleInputs& in, double dt_s, double now_s) {
+  // The wrench the remote hand exerts on its environment, in W.
+  if (in.remote_fresh) {
+    const double* w = side_ == remote::Side::kLeft ? remote_.msg.wrench_left : remote_.msg.wrench_right;
     const Eigen::Matrix3d R_WR = c_.site.X_RW().linear().transpose();
     Vector6d x;
     x.head<3>() = R_WR * Eigen::Vector3d(w[0], w[1], w[2]);
@@ -352,19 +430,14 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int6
     wrench_.energy_dissipated_J[i] = tdpa_ledger_.dissipated[i];
   }
   wrench_.drift_m = tdpa_drift_.head<3>().norm();
-  wrench_.valid = remote_fresh;
-  if (timer || (have_remote && remote_.receive_time_s != sent_remote_t_) || now_s - sent_wrench_s_ >= 0.99 * slot) {
+  wrench_.valid = in.remote_fresh;
+  const double slot = 1.0 / c_.rate_hz;
+  if (c_.clock == "timer" || (in.have_remote && remote_.receive_time_s != sent_remote_t_) ||
+      now_s - sent_wrench_s_ >= 0.99 * slot) {
     wrench_pub_.Publish(wrench_);
     sent_remote_t_ = remote_.receive_time_s;
     sent_wrench_s_ = now_s;
   }
-
-  const int8_t state = estop      ? estop_.StopState()
-                       : follow   ? heartbeat_t::RUNNING
-                       : have_remote ? heartbeat_t::SAFE_STOP
-                                     : heartbeat_t::STARTING;
-  heartbeat_.Update(now_s, state, status_, stats, handle_sub_.counters() + remote_sub_.counters(),
-                    handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
 }
 
 Eigen::Isometry3d TeleopArmNode::PassiveTarget(const Eigen::Isometry3d& X_WE, double dt_s) {

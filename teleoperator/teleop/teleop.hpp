@@ -43,6 +43,7 @@
 #include "common/runtime/node.hpp"
 #include "common/tdpa/tdpa.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
+#include "teleoperator/teleop/grasp.hpp"
 #include "tp/bridge_stats_t.hpp"
 #include "tp/haptic_state_t.hpp"
 #include "tp/platform_state_t.hpp"
@@ -111,6 +112,7 @@ struct TeleopArmConfig {
   double base_lag_max_m = 0.15;
   bool passivity = true;            // false: the energies are observed only
   tdpa::DriftConfig drift;
+  GraspForceConfig grasp;           // bimanual internal force control (grasp.hpp)
 };
 
 struct TeleopBaseConfig {
@@ -167,6 +169,9 @@ enum TeleopArmFlag : int32_t {
   kArmBaseLagClamped = 256,   // the world target was more than base_lag_max_m off the base-relative one
   kArmPassivity = 512,        // the passivity controller shortened the commanded motion this cycle
   kArmHandleTooOld = 1024,    // the handle state is older than handle_max_age_s (bounded age)
+  kArmGraspHolding = 2048,    // both hands hold the object: the internal force is controlled
+  kArmGraspReleasing = 4096,  // the operator opened: the object is unloaded before the grip opens
+  kArmGraspClamped = 8192,    // the operator's squeeze asked for more (or less) than the grip's bounds
 };
 
 class TeleopArmNode {
@@ -186,6 +191,7 @@ class TeleopArmNode {
   bool engaged() const { return engaged_; }
   const Eigen::Vector3d& yield_offset() const { return yield_offset_; }  // hand target - handle (W)
   const std::string& status() const { return status_; }
+  const GraspForceControl& grasp() const { return grasp_; }
   const tdpa::Ledger& passivity() const { return tdpa_ledger_; }
   const tdpa::Axes& drift() const { return tdpa_drift_; }  // hand target - handle pose (W)
   // Age of the latest handle state from its utime and the bridge's clock offset [s] (its lower
@@ -193,12 +199,30 @@ class TeleopArmNode {
   double handle_age_s() const { return handle_age_s_; }
 
  private:
+  // What a cycle read: the inputs' freshness and the reasons to hold.
+  struct CycleInputs {
+    bool have_handle = false, have_remote = false, handle_fresh = false, remote_fresh = false;
+    bool other_fresh = false;  // the other arm's handle state (for the grasp force)
+    bool estop = false, handle_holding = false, handle_too_old = false;
+    bool follow = false;       // the hand follows the handle this cycle
+  };
+  // The stages of Step(), in order.
+  CycleInputs ReadInputs(double now_s, int64_t now_utime);      // subscriptions, watches, flags
+  void StepGrasp(const CycleInputs& in, double dt_s);           // the internal force offset
+  void FollowHandle(double dt_s);                                // target, IK, shaped references
+  void Hold(const CycleInputs& in);                              // references at the measured joints
+  void PublishCommand(const CycleInputs& in, double now_s);      // REMOTE_<S>_ARM_COMMAND
+  void FeedBack(const CycleInputs& in, double dt_s, double now_s);  // REMOTE_<S>_WRENCH
+  // The hand target X_AH: the handle through the passivity drift, the base-lag bound, the contact
+  // yield and the grasp force offsets.
+  Eigen::Isometry3d HandTarget(double dt_s);
   // The handle pose X_WE with the passivity drift applied; updates the channel's ledger.
   Eigen::Isometry3d PassiveTarget(const Eigen::Isometry3d& X_WE, double dt_s);
 
   TeleopArmConfig c_;
   remote::Side side_;
   Subscriber<haptic_state_t> handle_sub_;
+  Subscriber<haptic_state_t> other_handle_sub_;  // the other arm's handle (the operator's squeeze)
   Subscriber<remote_state_t> remote_sub_;
   RemoteClock clock_;
   EstopGuard estop_;
@@ -207,8 +231,10 @@ class TeleopArmNode {
   HeartbeatPublisher heartbeat_;
   StaleWatch handle_watch_, remote_watch_;
   Sample<haptic_state_t> handle_{};
+  Sample<haptic_state_t> other_handle_{};
   Sample<remote_state_t> remote_{};
   double handle_age_s_ = NAN;
+  GraspForceControl grasp_;
   std::string status_too_old_;
   remote_arm_command_t cmd_{};
   wrench_t wrench_{};
