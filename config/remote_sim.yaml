@@ -11,6 +11,9 @@ physics:
                                     # is caught up over the next cycles, not in one long cycle)
   gravity_mps2: 9.81
   dynamic_margin_m: 0.001           # convex hulls of dynamic objects are inflated by this
+  box_primitives: true              # a dynamic mesh that is a box collides as a box primitive (the
+                                    # box-box detector, exact size; in the jammed bench its step costs
+                                    # less than the hull's, BENCHMARKS.md); false: always the hull
   static_margin_m: 0.0              # static triangle meshes are exact
 base:
   # X_W'B at start: x [m], y [m], psi [deg]. Where tp-master-sim puts the platform for

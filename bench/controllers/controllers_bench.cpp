@@ -6,7 +6,7 @@
 //   PlatformCycle/<strategy>    PlatformCycle::Update: eq. 17-22 + P-controller + eq. 11
 //   RemoteArmInverseKinematics  remote::ArmInverseKinematics, hand targets on a circle
 //   RemoteSimStep       RemoteSim::Step (1 ms of Bullet physics), counter real_time_factor
-//   RemoteSimJammed/<variant>  the same with the held box jammed against both arms' links
+//   RemoteSimJammed/<variant>  the same with the held box jammed against the robot (shipped, hull)
 //   PassivityCycle      both ends of one arm's channel per 1 kHz cycle (common/tdpa): the two
 //                       PeerEnergy::Receive, ImpedanceStep and AdmittanceStep with drift
 //                       compensation, 6 axes each, on a contact that keeps both controllers busy
@@ -242,23 +242,15 @@ void RemoteSimStep(benchmark::State& state) {
 }
 BENCHMARK(RemoteSimStep)->Unit(benchmark::kMicrosecond);
 
-// ---- The held box jammed against the robot's arms: shipped config and scene, the robot at its
-// start with the box on the table between the hands (as the demo starts); the hands close on it,
-// grip, lift it 5 cm and roll it 35 degrees about the grasp axis (each hand turns about its q7),
-// so its upper edge is pressed into the SCARA links of both arms while both hands hold it. Timed
-// there. Variants (one run, side by side): shipped (config/remote_sim.yaml), and the physics
-// settings before issue 20 (solver_mode legacy: every contact on the arms and the held box
-// solved with the full iteration count and no early stop per island).
-remote::RemoteSimConfig JammedConfig(bool legacy) {
-  remote::RemoteSimConfig cfg = remote::LoadRemoteSimConfig(ConfigPath("remote_sim.yaml"));
-  (void)legacy;  // TODO(issue 20): the settings before the fix
-  return cfg;
-}
-
-// Drives both hands from where they are to hand targets p_B (in the base frame) with the hands
-// rolled by `roll` about their x axis, over `seconds` (smooth start, then held).
-void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], double roll, double grip,
-                double seconds) {
+// ---- The held box jammed against the robot: shipped config and scene, the robot at its start with
+// the box on the table between the hands (as the demo starts); the hands close on it, grip, lift it
+// 5 cm, pull it 0.3 m back towards the base (as a remote base lagging the platform does) and 5 cm
+// sideways, so that both hands press it into the left arm's linear-axis column while they hold it.
+// Timed there. Variants, side by side in one run: shipped (config/remote_sim.yaml) and hull (the
+// box as the convex hull of its mesh vertices, as before issue 20: physics.box_primitives false).
+// Counters: real_time_factor, robot_contacts (manifold points on robot links: the jam), grasped
+// (hands holding the box), slips.
+void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], double grip, double seconds) {
   const remote::RemoteRobotModel& m = sim.config().robot;
   const Eigen::Isometry3d X_WB = PlanarPose(sim.base().x, sim.base().y, sim.base().psi);
   Eigen::Vector3d from_B[2];
@@ -273,7 +265,6 @@ void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], doubl
       X_AH.translation() = m.X_BA(s).inverse() * (from_B[k] + f * (target_B[k] - from_B[k]));
       remote::ArmCommand c;
       c.q = remote::ArmInverseKinematics(m.kinematics(s), X_AH, sim.arm(s).q_ref).q;
-      c.q[6] += (s == remote::Side::kLeft ? 1.0 : -1.0) * roll;
       c.grip = grip;
       sim.CommandArm(s, c);
     }
@@ -281,23 +272,23 @@ void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], doubl
   }
 }
 
-void RemoteSimJammed(benchmark::State& state, bool legacy) {
-  const remote::RemoteSimConfig cfg = JammedConfig(legacy);
+void RemoteSimJammed(benchmark::State& state, bool box_primitives) {
+  remote::RemoteSimConfig cfg = remote::LoadRemoteSimConfig(ConfigPath("remote_sim.yaml"));
+  cfg.box_primitives = box_primitives;
   remote::RemoteSim sim(cfg);
   const Eigen::Isometry3d X_WB = PlanarPose(sim.base().x, sim.base().y, sim.base().psi);
   Eigen::Vector3d p_B[2];
-  for (remote::Side s : remote::kSides) {
-    const int k = remote::Index(s);
-    p_B[k] = X_WB.inverse() * sim.arm(s).X_WH.translation();
-  }
+  for (remote::Side s : remote::kSides) p_B[remote::Index(s)] = X_WB.inverse() * sim.arm(s).X_WH.translation();
   const Eigen::Vector3d mid = 0.5 * (p_B[0] + p_B[1]);
   for (Eigen::Vector3d& p : p_B) p -= 0.004 * (p - mid).normalized();  // 2 mm gap + 2 mm squeeze
-  DriveHands(sim, p_B, 0.0, 0.0, 1.0);
-  DriveHands(sim, p_B, 0.0, 1.0, 0.2);
+  DriveHands(sim, p_B, 0.0, 1.0);
+  DriveHands(sim, p_B, 1.0, 0.2);
   for (Eigen::Vector3d& p : p_B) p.z() += 0.05;
-  DriveHands(sim, p_B, 0.0, 1.0, 1.0);
-  const double roll = 35.0 * M_PI / 180;
-  DriveHands(sim, p_B, roll, 1.0, 1.0);
+  DriveHands(sim, p_B, 1.0, 1.0);
+  for (Eigen::Vector3d& p : p_B) p.x() -= 0.3;
+  DriveHands(sim, p_B, 1.0, 1.0);
+  for (Eigen::Vector3d& p : p_B) p.y() += 0.05;
+  DriveHands(sim, p_B, 1.0, 1.0);
   const int box = sim.FindObject("box");
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) sim.Step();
@@ -308,10 +299,9 @@ void RemoteSimJammed(benchmark::State& state, bool legacy) {
       (sim.arm(remote::Side::kLeft).grasped == box) + (sim.arm(remote::Side::kRight).grasped == box);
   state.counters["slips"] = static_cast<double>(sim.slip_events());
   state.counters["robot_contacts"] = sim.robot_contact_points();
-  state.counters["box_z_m"] = sim.objects()[box].X_WO.translation().z();
 }
-BENCHMARK_CAPTURE(RemoteSimJammed, shipped, false)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/shipped");
-BENCHMARK_CAPTURE(RemoteSimJammed, legacy, true)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/legacy");
+BENCHMARK_CAPTURE(RemoteSimJammed, shipped, true)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/shipped");
+BENCHMARK_CAPTURE(RemoteSimJammed, hull, false)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/hull");
 
 }  // namespace
 }  // namespace tp

@@ -11,6 +11,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <random>
 
 #include "common/geometry/geometry.hpp"
@@ -55,6 +56,27 @@ btVector3 BoxInertia(double m, double x, double y, double z) {
 }
 btVector3 SphereInertia(double m, double r) { return btVector3(1, 1, 1) * (0.4 * m * r * r); }
 
+// A mesh whose vertices are the corners of their bounding box in the body frame (a box, the
+// carried one and the crate) as Bullet's box primitive: box-box and box-link contacts go through
+// the box-box detector instead of GJK on a hull, with the same geometry (the hull inflated by the
+// margin). nullptr: not a box (or box_primitives off).
+std::unique_ptr<btConvexShape> BoxPrimitive(const Mesh& mesh, const Eigen::Isometry3d& X_BO,
+                                            const RemoteSimConfig& cfg) {
+  if (!cfg.box_primitives || mesh.vertices.empty()) return nullptr;
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(X_BO * v);
+  const Eigen::Vector3d half = 0.5 * box.sizes();
+  if (half.minCoeff() < 1e-3 || box.center().norm() > 1e-6 * half.norm()) return nullptr;
+  for (const auto& v : mesh.vertices) {
+    const Eigen::Vector3d p = (X_BO * v).cwiseAbs();
+    if ((p - half).cwiseAbs().maxCoeff() > 1e-6 * half.norm()) return nullptr;  // not a corner
+  }
+  // btBoxShape holds its margin inside its half extents: half + margin is the hull inflated by it.
+  auto shape = std::make_unique<btBoxShape>(BtVec(half + Eigen::Vector3d::Constant(cfg.dynamic_margin_m)));
+  shape->setMargin(cfg.dynamic_margin_m);
+  return shape;
+}
+
 }  // namespace
 
 RemoteSimConfig LoadRemoteSimConfig(const std::string& path) {
@@ -79,6 +101,7 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
   c.gravity_mps2 = physics.Get("gravity_mps2", c.gravity_mps2, Range{0.0, 20.0});
   c.dynamic_margin_m = physics.Get("dynamic_margin_m", c.dynamic_margin_m, Range{0.0, 0.05});
   c.static_margin_m = physics.Get("static_margin_m", c.static_margin_m, Range{0.0, 0.05});
+  c.box_primitives = physics.Get<bool>("box_primitives", c.box_primitives);
 
   const ConfigNode base = root.Child("base");
   const std::vector<double> pose = base.GetList("initial_pose", {0, 0, 0}, 3, Range{-1000, 1000});
@@ -179,6 +202,13 @@ struct RemoteSim::Impl {
 RemoteSim::Impl::Impl(const RemoteSimConfig& config) : cfg(config), rng(config.seed) {
   world = std::make_unique<btMultiBodyDynamicsWorld>(&dispatcher, &broadphase, &solver,
                                                      &collision_config);
+  // A hand (sphere) on a box primitive goes through GJK with the margins, as on a hull: a hand
+  // within the grasp tolerance of a box's side is touching it (the sphere-box detector would
+  // report contacts only within 1 mm), so grasping is the same with either shape.
+  btCollisionAlgorithmCreateFunc* convex =
+      collision_config.getCollisionAlgorithmCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE);
+  dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE, convex);
+  dispatcher.registerCollisionCreateFunc(BOX_SHAPE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE, convex);
   world->setGravity(btVector3(0, 0, -cfg.gravity_mps2));
   world->getSolverInfo().m_numIterations = cfg.solver_iterations;
   world->getSolverInfo().m_leastSquaresResidualThreshold = cfg.solver_residual_threshold;
@@ -232,10 +262,14 @@ void RemoteSim::Impl::BuildEnvironment() {
     X_OB.linear() = R;
     X_OB.translation() = mp.com;
     d.X_BO = X_OB.inverse();
-    auto hull = std::make_unique<btConvexHullShape>();
-    for (const auto& v : o.mesh.vertices) hull->addPoint(BtVec(d.X_BO * v), false);
-    hull->recalcLocalAabb();
-    hull->setMargin(cfg.dynamic_margin_m);
+    std::unique_ptr<btConvexShape> hull = BoxPrimitive(o.mesh, d.X_BO, cfg);
+    if (!hull) {
+      auto points = std::make_unique<btConvexHullShape>();
+      for (const auto& v : o.mesh.vertices) points->addPoint(BtVec(d.X_BO * v), false);
+      points->recalcLocalAabb();
+      points->setMargin(cfg.dynamic_margin_m);
+      hull = std::move(points);
+    }
     const Eigen::Vector3d I = density * eig.eigenvalues();
     btRigidBody::btRigidBodyConstructionInfo info(o.mass_kg, nullptr, hull.get(), BtVec(I));
     info.m_friction = o.friction;

@@ -55,6 +55,9 @@ struct RemoteSimConfig {
   double gravity_mps2 = 9.81;
   double dynamic_margin_m = 0.001;  // collision margin of dynamic convex hulls (inflates them)
   double static_margin_m = 0.0;     // collision margin of static triangle meshes
+  // Dynamic objects whose mesh is a box (every vertex a corner of its bounding box) collide as
+  // Bullet's box primitive instead of a convex hull of the vertices (false: always the hull).
+  bool box_primitives = true;
   // robot
   double initial_x = 0, initial_y = 0, initial_psi = 0;  // X_W'B at start [m, m, rad]
   double motor_time_constant_s = 0.01;  // arm joint servo: position error decays with this

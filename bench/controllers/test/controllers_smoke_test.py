@@ -10,6 +10,7 @@ PROGRAM = None
 EXPECTED = {"HapticArmCycle", "Vishard7InverseKinematics", "Vishard7DampedLeastSquares",
             "PlatformCycle/manipulability",
             "PlatformCycle/arm_workspace", "RemoteArmInverseKinematics", "RemoteSimStep",
+            "RemoteSimJammed/shipped", "RemoteSimJammed/hull",
             "PassivityCycle"}
 
 
