@@ -21,11 +21,12 @@ contact_yield:                  # contact force limit of the remote hand (0: off
   max_offset_m: 0.1             # farthest the hand target yields from the handle
   return_time_s: 1.0            # back to the handle with this time constant below the limit
 grasp_force:                    # bimanual grasp (teleoperator/teleop/grasp.hpp): while both handles grip and
-  enabled: true                 # both hands hold the object, the squeeze between the hands (internal force
+  enabled: false                # both hands hold the object, the squeeze between the hands (internal force
                                 # along the hand-to-hand axis) follows the operator's squeeze on the handles
                                 # (f_operator_W of both HAPTIC_<S>_STATE) / force_feedback_gain, and the
                                 # object's weight and inertia are shared equally: each hand target gets an
-                                # admittance offset, opposite and equal on the two sides
+                                # admittance offset, opposite and equal on the two sides. Off by default:
+                                # on paper_path it doubled the remote hand error (docs/demo_history.md)
   engage_grip: 0.5              # both handles' grip at least this (remote_sim.yaml grasp.engage_grip)
   min_n: 30                     # squeeze target bounds [N]: 30 N holds the 3 kg box by friction (mu 0.6:
   max_n: 100                    # m g / 2 mu = 25 N); 100 N plus its weight and inertia stays well below the

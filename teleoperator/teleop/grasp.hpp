@@ -40,7 +40,7 @@
 namespace tp::teleop {
 
 struct GraspForceConfig {
-  bool enabled = true;
+  bool enabled = false;  // shipped off (config/teleop_arm.yaml): see docs/demo_history.md
   double engage_grip = 0.5;         // both handles' grip at least this (and both hands holding)
   double min_n = 30.0;              // internal force target bounds [N]
   double max_n = 100.0;
