@@ -46,6 +46,7 @@ find_package(Bullet REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
 find_package(assimp REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 # Where lcm's shared library lives (inside the venv's wheel); baked into RPATH so programs run anywhere.
 get_target_property(TP_LCM_LIB lcm IMPORTED_LOCATION_RELEASE)

@@ -2,7 +2,7 @@
 add_library(tp_bench_loop report.cpp jitter.cpp background.cpp)
 add_library(tp::bench_loop ALIAS tp_bench_loop)
 target_include_directories(tp_bench_loop PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tp_bench_loop PUBLIC tp::runtime fmt::fmt)
+target_link_libraries(tp_bench_loop PUBLIC tp::runtime fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(tp-bench-loop main.cpp)
 target_link_libraries(tp-bench-loop PRIVATE tp::bench_loop)

@@ -35,106 +35,66 @@ Summary Summarize(std::vector<double> v) {
 
 double Median(std::vector<double> v) { return Summarize(std::move(v)).p50; }
 
-void JsonWriter::Separate() {
-  if (after_key_) {
-    after_key_ = false;
-    return;
+nlohmann::ordered_json* JsonWriter::Put(nlohmann::ordered_json v) {
+  if (open_.empty()) {
+    root_ = std::move(v);
+    return &root_;
   }
-  if (!first_.empty()) {
-    if (!first_.back()) out_ += ',';
-    first_.back() = false;
-    out_ += '\n';
-    out_.append(2 * first_.size(), ' ');
+  nlohmann::ordered_json& top = *open_.back();
+  if (top.is_array()) {
+    top.push_back(std::move(v));
+    return &top.back();
   }
+  nlohmann::ordered_json& slot = top[key_];
+  slot = std::move(v);
+  return &slot;
 }
 
 JsonWriter& JsonWriter::BeginObject() {
-  Separate();
-  out_ += '{';
-  first_.push_back(true);
+  open_.push_back(Put(nlohmann::ordered_json::object()));
   return *this;
 }
 
 JsonWriter& JsonWriter::EndObject() {
-  const bool empty = first_.back();
-  first_.pop_back();
-  if (!empty) {
-    out_ += '\n';
-    out_.append(2 * first_.size(), ' ');
-  }
-  out_ += '}';
-  if (first_.empty()) out_ += '\n';
+  open_.pop_back();
+  if (open_.empty()) out_ = root_.dump(2) + "\n";
   return *this;
 }
 
 JsonWriter& JsonWriter::BeginArray() {
-  Separate();
-  out_ += '[';
-  first_.push_back(true);
+  open_.push_back(Put(nlohmann::ordered_json::array()));
   return *this;
 }
 
 JsonWriter& JsonWriter::EndArray() {
-  const bool empty = first_.back();
-  first_.pop_back();
-  if (!empty) {
-    out_ += '\n';
-    out_.append(2 * first_.size(), ' ');
-  }
-  out_ += ']';
+  open_.pop_back();
+  if (open_.empty()) out_ = root_.dump(2) + "\n";
   return *this;
 }
 
 JsonWriter& JsonWriter::Key(const std::string& key) {
-  Separate();
-  WriteString(key);
-  out_ += ": ";
-  after_key_ = true;
+  key_ = key;
   return *this;
 }
 
 JsonWriter& JsonWriter::Value(double v) {
-  Separate();
-  out_ += std::isfinite(v) ? fmt::format("{}", v) : "null";
+  Put(v);
   return *this;
 }
 
 JsonWriter& JsonWriter::Value(int64_t v) {
-  Separate();
-  out_ += fmt::format("{}", v);
+  Put(v);
   return *this;
 }
 
 JsonWriter& JsonWriter::Value(bool v) {
-  Separate();
-  out_ += v ? "true" : "false";
+  Put(v);
   return *this;
 }
 
 JsonWriter& JsonWriter::Value(const std::string& v) {
-  Separate();
-  WriteString(v);
+  Put(v);
   return *this;
-}
-
-void JsonWriter::WriteString(const std::string& v) {
-  out_ += '"';
-  for (const char c : v) {
-    switch (c) {
-      case '"': out_ += "\\\""; break;
-      case '\\': out_ += "\\\\"; break;
-      case '\n': out_ += "\\n"; break;
-      case '\t': out_ += "\\t"; break;
-      case '\r': out_ += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out_ += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        } else {
-          out_ += c;
-        }
-    }
-  }
-  out_ += '"';
 }
 
 JsonWriter& JsonWriter::SummaryObject(const std::string& key, const Summary& s, double scale) {

@@ -1,9 +1,11 @@
 #pragma once
 // What the timing benchmarks (bench/loop, bench/messaging) share: percentile summaries of samples
-// and a small JSON writer for their results.
+// and a streaming front end to nlohmann's JSON for their results.
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace tp::bench {
 
@@ -20,8 +22,9 @@ Summary Summarize(std::vector<double> values);
 // Median of values (0 when empty).
 double Median(std::vector<double> values);
 
-// Streaming JSON writer: nested objects and arrays, commas and escaping handled; non-finite
-// numbers are written as null. Keys are only valid inside objects.
+// Builds a JSON document in the order it is written (nested objects and arrays; keys only inside
+// objects) and gives it as text once the outermost value is closed. The values, their escaping and
+// formatting are nlohmann's; non-finite numbers are written as null.
 class JsonWriter {
  public:
   JsonWriter& BeginObject();
@@ -46,11 +49,12 @@ class JsonWriter {
   const std::string& str() const { return out_; }
 
  private:
-  void Separate();
-  void WriteString(const std::string& v);
+  // Places v in the open container (or as the document) and returns where it went.
+  nlohmann::ordered_json* Put(nlohmann::ordered_json v);
+  nlohmann::ordered_json root_;
+  std::vector<nlohmann::ordered_json*> open_;  // the open containers, innermost last
+  std::string key_;                            // the key of the next value in an object
   std::string out_;
-  std::vector<bool> first_;  // per open container: no element written yet
-  bool after_key_ = false;
 };
 
 // Writes text to path ("-" or empty: stdout). Throws std::runtime_error naming the path.

@@ -22,6 +22,7 @@ inline constexpr const char* kCanTx = "CAN_PLATFORM_TX";
 inline constexpr const char* kCanRx = "CAN_PLATFORM_RX";
 inline constexpr const char* kRemoteState = "REMOTE_STATE";
 inline constexpr const char* kRemoteBaseCommand = "REMOTE_BASE_COMMAND";
+inline constexpr const char* kMasterSimTruth = "MASTER_SIM_TRUTH";  // tp-master-sim's own record
 // side: "LEFT" or "RIGHT"
 inline std::string HapticSensor(const std::string& side) { return "HAPTIC_" + side + "_SENSOR"; }
 inline std::string HapticCommand(const std::string& side) { return "HAPTIC_" + side + "_COMMAND"; }

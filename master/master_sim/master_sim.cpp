@@ -100,6 +100,7 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
   status_.reserve(256);
   truth_msg_.scenario = scenario.name;
   truth_msg_.style = config.style;
+  truth_msg_.walk_own_time_s = op_.plan().OwnTime();
 }
 
 Eigen::Isometry3d MasterSim::X_WP() const {

@@ -19,6 +19,7 @@
 #include "common/can/can_frame.hpp"
 #include "common/kinematics/vishard7.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/channels.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
@@ -34,7 +35,7 @@
 
 namespace tp {
 
-inline constexpr const char* kMasterSimTruthChannel = "MASTER_SIM_TRUTH";
+inline constexpr const char* kMasterSimTruthChannel = channels::kMasterSimTruth;
 
 struct MasterSimConfig {
   double rate_hz = 1000.0;            // physics step rate

@@ -235,6 +235,17 @@ Walker::Walker(const WalkPlan& plan) : plan_(&plan) {
 
 double Walker::DesiredYaw(const WalkPlan::State& st) const { return st.facing; }
 
+double WalkPlan::OwnTime() const {
+  constexpr double kStep_s = 0.001, kGiveUp_s = 3600.0;
+  Walker w(*this);
+  double t = 0;
+  while (!w.done() && t < kGiveUp_s) {
+    w.Step(kStep_s, 1.0);
+    t += kStep_s;
+  }
+  return t;
+}
+
 void Walker::Step(double dt, double speed_scale, bool frozen) {
   if (!(dt > 0)) return;
   const std::vector<WalkPoint>& pts = plan_->points();

@@ -62,6 +62,9 @@ class WalkPlan {
   double length() const { return points_.back().s; }
   // Walking time of the speed profile, pauses included, when the operator never has to wait [s].
   double NominalDuration() const;
+  // Time a Walker stepped at 1 ms takes on this plan at full speed, never waiting for the handles:
+  // the operator model's own time for the path [s].
+  double OwnTime() const;
   const WalkStyle& style() const { return style_; }
 
   // The path at arc length s (clamped to [0, length]); `hint` is the index found last time

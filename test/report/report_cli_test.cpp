@@ -79,31 +79,31 @@ TEST_F(ReportCli, WritesTheReportTheTableAndThePictures) {
                        dir_);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
 
-  const Json report = Json::Parse(ReadText(dir_ / "out" / "report.json"));
-  ASSERT_EQ(report.Get("runs").as_array().size(), 1u);
-  const Json& run = report.Get("runs").as_array()[0];
-  EXPECT_EQ(run.Get("strategy").as_string(), "arm_workspace");
-  EXPECT_EQ(run.Get("scenario").as_string(), "line");
-  EXPECT_NEAR(run.Get("distance_m").as_number(), Reference::kDistance_m, 0.012);
-  EXPECT_NEAR(run.Get("duration_s").as_number(), Reference::kDuration_s, 0.1);
-  EXPECT_NEAR(run.Get("avg_speed_mps").as_number(), Reference::kSpeed_mps, 0.0025);
-  EXPECT_NEAR(run.Get("manipulability_min").Get("left").as_number(), Reference::kManipMinLeft, 1e-9);
-  EXPECT_NEAR(run.Get("manipulability_mean").Get("left").as_number(), Reference::kManipMeanLeft, 1e-6);
-  EXPECT_NEAR(run.Get("manipulability_min").Get("right").as_number(), Reference::kManipMinRight, 1e-9);
-  EXPECT_NEAR(run.Get("manipulability_mean").Get("right").as_number(), Reference::kManipMeanRight, 1e-6);
-  EXPECT_NEAR(run.Get("workspace_limit_fraction").as_number(), Reference::kLimitEither, 1e-6);
-  EXPECT_NEAR(run.Get("platform_speed_max_mps").as_number(), Reference::kPlatformSpeedMax_mps, 1e-6);
-  EXPECT_NEAR(run.Get("remote_hand_error_rms_m").Get("left").as_number(), Reference::kHandErrorLeft_m, 1e-6);
-  EXPECT_NEAR(run.Get("remote_hand_error_rms_m").Get("right").as_number(), Reference::kHandErrorRight_m, 1e-6);
-  EXPECT_TRUE(run.Get("box_dropped").as_bool());
-  EXPECT_EQ(run.Get("processes").Get("tp-platform").Get("overruns").as_number(), 3);
-  EXPECT_EQ(run.Get("processes").Get("tp-haptic-arm-left").Get("rx_lost").as_number(), 1);
-  EXPECT_EQ(run.Get("inputs").Get("REMOTE_STATE").Get("rejected").as_number(), 1);
+  const Json report = ParseJson(ReadText(dir_ / "out" / "report.json"));
+  ASSERT_EQ(report.at("runs").size(), 1u);
+  const Json& run = report.at("runs")[0];
+  EXPECT_EQ(run.at("strategy").get<std::string>(), "arm_workspace");
+  EXPECT_EQ(run.at("scenario").get<std::string>(), "line");
+  EXPECT_NEAR(run.at("distance_m").get<double>(), Reference::kDistance_m, 0.012);
+  EXPECT_NEAR(run.at("duration_s").get<double>(), Reference::kDuration_s, 0.1);
+  EXPECT_NEAR(run.at("avg_speed_mps").get<double>(), Reference::kSpeed_mps, 0.0025);
+  EXPECT_NEAR(run.at("manipulability_min").at("left").get<double>(), Reference::kManipMinLeft, 1e-9);
+  EXPECT_NEAR(run.at("manipulability_mean").at("left").get<double>(), Reference::kManipMeanLeft, 1e-6);
+  EXPECT_NEAR(run.at("manipulability_min").at("right").get<double>(), Reference::kManipMinRight, 1e-9);
+  EXPECT_NEAR(run.at("manipulability_mean").at("right").get<double>(), Reference::kManipMeanRight, 1e-6);
+  EXPECT_NEAR(run.at("workspace_limit_fraction").get<double>(), Reference::kLimitEither, 1e-6);
+  EXPECT_NEAR(run.at("platform_speed_max_mps").get<double>(), Reference::kPlatformSpeedMax_mps, 1e-6);
+  EXPECT_NEAR(run.at("remote_hand_error_rms_m").at("left").get<double>(), Reference::kHandErrorLeft_m, 1e-6);
+  EXPECT_NEAR(run.at("remote_hand_error_rms_m").at("right").get<double>(), Reference::kHandErrorRight_m, 1e-6);
+  EXPECT_TRUE(run.at("box_dropped").get<bool>());
+  EXPECT_EQ(run.at("processes").at("tp-platform").at("overruns").get<double>(), 3);
+  EXPECT_EQ(run.at("processes").at("tp-haptic-arm-left").at("rx_lost").get<double>(), 1);
+  EXPECT_EQ(run.at("inputs").at("REMOTE_STATE").at("rejected").get<double>(), 1);
   // Passivity (the reference ledgers, worked out in synthetic_log.hpp and passivity_test.cpp).
-  const Json& passivity = run.Get("passivity");
-  EXPECT_NEAR(passivity.Get("dissipated_operator_J").Get("left").as_number(), 0.1, 1e-9);
-  EXPECT_NEAR(passivity.Get("lowest_channel_energy_J").Get("left").as_number(), -0.6983, 1e-9);
-  EXPECT_EQ(passivity.Get("active_fraction_remote").Get("right").as_number(), 0.0);  // off, not null
+  const Json& passivity = run.at("passivity");
+  EXPECT_NEAR(passivity.at("dissipated_operator_J").at("left").get<double>(), 0.1, 1e-9);
+  EXPECT_NEAR(passivity.at("lowest_channel_energy_J").at("left").get<double>(), -0.6983, 1e-9);
+  EXPECT_EQ(passivity.at("active_fraction_remote").at("right").get<double>(), 0.0);  // off, not null
   EXPECT_NE(r.out.find("passivity: lowest channel energy [J] (L / R)"), std::string::npos) << r.out;
 
   // The table on stdout, the log lines on stderr.
@@ -172,13 +172,13 @@ TEST_F(ReportCli, WritesAReportHtmlThatABrowserShowsWithEveryPicture) {
 TEST_F(ReportCli, JsonOnlyPrintsTheReportAndDrawsNothing) {
   const Result r = RunCommand("tp-report " + Path("session/log.lcm") + " --json-only --out " + Path("out"), dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Json printed = Json::Parse(r.out);
-  EXPECT_EQ(printed.Dump(), Json::Parse(ReadText(dir_ / "out" / "report.json")).Dump());
+  const Json printed = ParseJson(r.out);
+  EXPECT_EQ(printed.dump(2), ParseJson(ReadText(dir_ / "out" / "report.json")).dump(2));
   EXPECT_FALSE(fs::exists(dir_ / "out" / "trajectory.png"));
   // No scenario given: noted, and the box is still judged (it fell with no hand on it).
-  const Json& run = printed.Get("runs").as_array()[0];
-  EXPECT_EQ(run.Get("notes").as_array().size(), 1u);
-  EXPECT_TRUE(run.Get("box_dropped").as_bool());
+  const Json& run = printed.at("runs")[0];
+  EXPECT_EQ(run.at("notes").size(), 1u);
+  EXPECT_TRUE(run.at("box_dropped").get<bool>());
 }
 
 TEST_F(ReportCli, TwoSessionsAndAMergeGiveOneReportWithBothRuns) {
@@ -187,9 +187,9 @@ TEST_F(ReportCli, TwoSessionsAndAMergeGiveOneReportWithBothRuns) {
                               " --strategy manipulability --strategy arm_workspace --out " + Path("both"),
                           dir_);
   ASSERT_EQ(both.exit_code, 0) << both.err;
-  const Json report = Json::Parse(ReadText(dir_ / "both" / "report.json"));
-  ASSERT_EQ(report.Get("runs").as_array().size(), 2u);
-  EXPECT_EQ(report.Get("runs").as_array()[0].Get("strategy").as_string(), "manipulability");
+  const Json report = ParseJson(ReadText(dir_ / "both" / "report.json"));
+  ASSERT_EQ(report.at("runs").size(), 2u);
+  EXPECT_EQ(report.at("runs")[0].at("strategy").get<std::string>(), "manipulability");
   EXPECT_NE(both.out.find("manipulability"), std::string::npos);
   const cv::Mat traj = cv::imread(Path("both/trajectory.png"));
   EXPECT_GT(traj.cols, traj.rows * 3 / 2);  // two room panels side by side
@@ -201,9 +201,9 @@ TEST_F(ReportCli, TwoSessionsAndAMergeGiveOneReportWithBothRuns) {
                                 " --out " + Path("merged"),
                             dir_);
   ASSERT_EQ(merged.exit_code, 0) << merged.err;
-  const Json m = Json::Parse(ReadText(dir_ / "merged" / "report.json"));
-  ASSERT_EQ(m.Get("runs").as_array().size(), 2u);
-  EXPECT_EQ(m.Get("runs").as_array()[1].Get("strategy").as_string(), "arm_workspace");
+  const Json m = ParseJson(ReadText(dir_ / "merged" / "report.json"));
+  ASSERT_EQ(m.at("runs").size(), 2u);
+  EXPECT_EQ(m.at("runs")[1].at("strategy").get<std::string>(), "arm_workspace");
   std::istringstream lines(merged.out);
   std::string header;
   std::getline(lines, header);

@@ -103,7 +103,7 @@ std::string FormatHtml(const Json& report, const std::vector<std::string>& pictu
   if (!settings.empty()) os << "<h2>Settings of the run</h2>\n";
   for (const auto& s : settings)
     os << "<h3>" << HtmlEscape(s.title) << "</h3>\n<pre>" << HtmlEscape(s.text) << "</pre>\n";
-  os << "<h2>report.json</h2>\n<pre>" << HtmlEscape(report.Dump()) << "</pre>\n</body></html>\n";
+  os << "<h2>report.json</h2>\n<pre>" << HtmlEscape(report.dump(2)) << "</pre>\n</body></html>\n";
   return os.str();
 }
 

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       std::vector<Json> reports;
       for (const auto& in : inputs) {
         try {
-          reports.push_back(Json::Parse(ReadFile(in)));
+          reports.push_back(ParseJson(ReadFile(in)));
         } catch (const JsonError& e) {
           throw std::runtime_error(in + ": " + e.what());
         }
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
       const Json merged = MergeReports(reports);
       const std::string dir = out_dir.empty() ? "." : out_dir;
       fs::create_directories(dir);
-      WriteFile((fs::path(dir) / "report.json").string(), merged.Dump() + "\n");
+      WriteFile((fs::path(dir) / "report.json").string(), merged.dump(2) + "\n");
       // The page embeds the pictures and shows the manifest found beside each merged report.
       std::vector<std::string> pictures;
       std::vector<HtmlSection> settings;
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
         if (fs::is_regular_file(manifest, ec)) settings.push_back({manifest, ReadFile(manifest)});
       }
       WriteFile((fs::path(dir) / "report.html").string(), FormatHtml(merged, pictures, settings));
-      std::cout << (json_only ? merged.Dump() + "\n" : FormatSummary(merged));
+      std::cout << (json_only ? merged.dump(2) + "\n" : FormatSummary(merged));
       return 0;
     }
 
@@ -163,10 +163,10 @@ int main(int argc, char** argv) {
     std::vector<Json> runs;
     for (size_t i = 0; i < metrics.size(); ++i) {
       Json run = ToJson(metrics[i]);
-      Json notes = Json::MakeArray();
-      if (!scenarios[i]) notes.Push("no scenario file: no path drawn, no box goal");
-      else if (!scenarios[i]->note.empty()) notes.Push(scenarios[i]->note);
-      run.Set("notes", notes);
+      Json notes = Json::array();
+      if (!scenarios[i]) notes.push_back("no scenario file: no path drawn, no box goal");
+      else if (!scenarios[i]->note.empty()) notes.push_back(scenarios[i]->note);
+      run["notes"] = notes;
       runs.push_back(run);
     }
     const Json report = MakeReport(runs);
@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
     }
     fs::create_directories(dir);
     const std::string json_path = (fs::path(dir) / "report.json").string();
-    WriteFile(json_path, report.Dump() + "\n");
+    WriteFile(json_path, report.dump(2) + "\n");
     spdlog::info("wrote {}", json_path);
     std::vector<std::string> picture_files;
     if (!json_only) {
@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
     const std::string html_path = (fs::path(dir) / "report.html").string();
     WriteFile(html_path, FormatHtml(report, picture_files, settings));
     spdlog::info("wrote {}", html_path);
-    std::cout << (json_only ? report.Dump() + "\n" : FormatSummary(report));
+    std::cout << (json_only ? report.dump(2) + "\n" : FormatSummary(report));
     return 0;
   });
 }

@@ -8,21 +8,49 @@
 #include <sstream>
 
 #include "common/config/model_config.hpp"
+#include "common/geometry/geometry.hpp"
 #include "common/runtime/node.hpp"
 
 namespace tp::report {
+
+namespace {
+
+// The file at $TP_ROOT/config/<name> when it exists, else "".
+std::string ShippedConfig(const std::string& name) {
+  const char* root = std::getenv("TP_ROOT");
+  std::error_code ec;
+  const std::string path = root ? std::string(root) + "/config/" + name : "";
+  return !path.empty() && std::filesystem::is_regular_file(path, ec) ? path : "";
+}
+
+// The remote robot and the site offset of a teleop-arm config (its keys `robot_file` and
+// `site_offset`; the file belongs to tp-teleop-arm, which checks the others).
+RemoteGeometry LoadRemoteGeometry(const std::string& file) {
+  RemoteGeometry g;
+  if (file.empty()) return g;
+  const ConfigNode root = ConfigNode::LoadFile(file);
+  if (root.Has("robot_file"))
+    g.robot = remote::LoadRemoteRobotModelFile(ResolveConfigPath(root, root.Require<std::string>("robot_file")));
+  if (root.Has("site_offset")) {
+    const ConfigNode o = root.Child("site_offset");
+    g.X_RW = PlanarPose(o.Get<double>("x_m", 0.0, Range{-1e4, 1e4}), o.Get<double>("y_m", 0.0, Range{-1e4, 1e4}),
+                        o.Get<double>("yaw_deg", 0.0, Range{-360, 360}) * M_PI / 180.0);
+  }
+  return g;
+}
+
+}  // namespace
 
 ReportConfig LoadReportConfig(const ConfigNode& n) {
   ReportConfig c;
   c.path.window_s = n.Get("path.smoothing_window_s", c.path.window_s, Range{0.0, 10.0});
   c.path.step_m = n.Get("path.step_m", c.path.step_m, Range{1e-4, 1.0});
   c.arm_config = n.Get<std::string>("arm_config", "");
-  if (c.arm_config.empty()) {
-    const char* root = std::getenv("TP_ROOT");
-    std::error_code ec;
-    const std::string fallback = root ? std::string(root) + "/config/haptic_arm.yaml" : "";
-    if (!fallback.empty() && std::filesystem::is_regular_file(fallback, ec)) c.arm_config = fallback;
-  }
+  if (c.arm_config.empty()) c.arm_config = ShippedConfig("haptic_arm.yaml");
+  c.remote_config = n.Get<std::string>("remote_config", "");
+  if (c.remote_config.empty()) c.remote_config = ShippedConfig("teleop_arm.yaml");
+  c.remote = LoadRemoteGeometry(c.remote_config);
+  c.rtf_window_s = n.Get("real_time_factor.window_s", c.rtf_window_s, Range{0.05, 60.0});
   // The arm file belongs to tp-haptic-arm (which checks its keys); only its model is read here.
   if (!c.arm_config.empty()) c.arm = LoadVishard7Model(ConfigNode::LoadFile(c.arm_config).Child("model"));
   c.workspace = WorkspaceFromModel(c.arm);
@@ -191,8 +219,16 @@ RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const Scena
     std::optional<Eigen::Vector2d> goal = c.box_goal;
     if (!goal && scenario) goal = scenario->goal;
     r.box = EvaluateBox(s.remote, c.box, goal);
+    for (int arm : {kLeft, kRight}) {
+      r.hand_error_parts[arm] = BreakDownHandError(s.remote, s.handle[arm], s.arm_command[arm], s.platform,
+                                                   c.remote, arm, c.hand_max_gap_s);
+    }
+    r.real_time = ComputeRealTimeFactor(s.remote, c.rtf_window_s, c.max_gap_s);
+    r.grasp = EvaluateGrasp(s.remote, s.arm_command, c.max_gap_s);
     if (!r.box.found) r.missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
   }
+
+  r.waiting = EvaluateWaiting(s.torso, s.platform, s.truth, c.max_gap_s);
 
   // Passivity of each arm's channel: both ledgers are whole in the active part.
   for (int arm : {kLeft, kRight}) {
@@ -221,13 +257,6 @@ RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const Scena
 
 namespace {
 
-Json PerArm(double left, double right) {
-  Json j = Json::MakeObject();
-  j.Set("left", NumberOrNull(left));
-  j.Set("right", NumberOrNull(right));
-  return j;
-}
-
 // report.json's `passivity` key: each figure per arm.
 Json PassivityJson(const std::array<PassivityFigures, 2>& p) {
   using F = double PassivityFigures::*;
@@ -239,8 +268,8 @@ Json PassivityJson(const std::array<PassivityFigures, 2>& p) {
       {"active_fraction_remote", &PassivityFigures::active_fraction_remote},
       {"drift_max_m", &PassivityFigures::drift_max_m},
   };
-  Json j = Json::MakeObject();
-  for (const auto& [key, field] : keys) j.Set(key, PerArm(p[kLeft].*field, p[kRight].*field));
+  Json j = Json::object();
+  for (const auto& [key, field] : keys) j[key] = PerArm(p[kLeft].*field, p[kRight].*field);
   return j;
 }
 
@@ -259,84 +288,88 @@ const char* StateName(int state) {
 }  // namespace
 
 Json ToJson(const RunMetrics& r) {
-  Json j = Json::MakeObject();
-  j.Set("strategy", r.strategy);
-  j.Set("scenario", r.scenario);
-  j.Set("source", r.source);
-  j.Set("distance_m", NumberOrNull(r.distance_m));
-  j.Set("duration_s", NumberOrNull(r.duration_s));
-  j.Set("avg_speed_mps", NumberOrNull(r.avg_speed_mps));
-  j.Set("manipulability_min", PerArm(r.manipulability[kLeft].min, r.manipulability[kRight].min));
-  j.Set("manipulability_mean", PerArm(r.manipulability[kLeft].mean, r.manipulability[kRight].mean));
-  j.Set("workspace_limit_fraction", NumberOrNull(r.workspace_limit_fraction));
-  j.Set("workspace_limit_fraction_by_arm",
-        PerArm(r.workspace_limit_fraction_by_arm[kLeft], r.workspace_limit_fraction_by_arm[kRight]));
-  j.Set("workspace_wall_flag_fraction",
-        PerArm(r.workspace_wall_flag_fraction[kLeft], r.workspace_wall_flag_fraction[kRight]));
-  j.Set("platform_speed_max_mps", NumberOrNull(r.platform_speed_max_mps));
-  j.Set("platform_distance_m", NumberOrNull(r.platform_distance_m));
-  j.Set("remote_base_distance_m", NumberOrNull(r.remote_base_distance_m));
-  j.Set("remote_hand_error_rms_m", PerArm(r.hand_error[kLeft].rms_m, r.hand_error[kRight].rms_m));
-  j.Set("remote_hand_error_max_m", PerArm(r.hand_error[kLeft].max_m, r.hand_error[kRight].max_m));
-  j.Set("box_dropped", r.box.found ? Json(r.box.dropped) : Json());
-  Json box = Json::MakeObject();
-  box.Set("found", r.box.found);
-  box.Set("lifted", r.box.lifted);
-  box.Set("drops", r.box.drops);
-  box.Set("first_drop_time_s", NumberOrNull(r.box.first_drop_time_s));
-  box.Set("reason", r.box.reason);
-  box.Set("rest_height_m", NumberOrNull(r.box.rest_height_m));
-  box.Set("final_height_m", NumberOrNull(r.box.final_height_m));
-  box.Set("final_goal_distance_m", NumberOrNull(r.box.final_goal_distance_m));
-  j.Set("box", box);
-  j.Set("passivity", PassivityJson(r.passivity));
+  Json j = Json::object();
+  j["strategy"] = r.strategy;
+  j["scenario"] = r.scenario;
+  j["source"] = r.source;
+  j["distance_m"] = NumberOrNull(r.distance_m);
+  j["duration_s"] = NumberOrNull(r.duration_s);
+  j["avg_speed_mps"] = NumberOrNull(r.avg_speed_mps);
+  j["manipulability_min"] = PerArm(r.manipulability[kLeft].min, r.manipulability[kRight].min);
+  j["manipulability_mean"] = PerArm(r.manipulability[kLeft].mean, r.manipulability[kRight].mean);
+  j["workspace_limit_fraction"] = NumberOrNull(r.workspace_limit_fraction);
+  j["workspace_limit_fraction_by_arm"] =
+      PerArm(r.workspace_limit_fraction_by_arm[kLeft], r.workspace_limit_fraction_by_arm[kRight]);
+  j["workspace_wall_flag_fraction"] =
+      PerArm(r.workspace_wall_flag_fraction[kLeft], r.workspace_wall_flag_fraction[kRight]);
+  j["platform_speed_max_mps"] = NumberOrNull(r.platform_speed_max_mps);
+  j["platform_distance_m"] = NumberOrNull(r.platform_distance_m);
+  j["remote_base_distance_m"] = NumberOrNull(r.remote_base_distance_m);
+  j["remote_hand_error_rms_m"] = PerArm(r.hand_error[kLeft].rms_m, r.hand_error[kRight].rms_m);
+  j["remote_hand_error_max_m"] = PerArm(r.hand_error[kLeft].max_m, r.hand_error[kRight].max_m);
+  j["box_dropped"] = r.box.found ? Json(r.box.dropped) : Json();
+  Json box = Json::object();
+  box["found"] = r.box.found;
+  box["lifted"] = r.box.lifted;
+  box["drops"] = r.box.drops;
+  box["first_drop_time_s"] = NumberOrNull(r.box.first_drop_time_s);
+  box["reason"] = r.box.reason;
+  box["rest_height_m"] = NumberOrNull(r.box.rest_height_m);
+  box["final_height_m"] = NumberOrNull(r.box.final_height_m);
+  box["final_goal_distance_m"] = NumberOrNull(r.box.final_goal_distance_m);
+  j["box"] = box;
+  j["hand_error_breakdown"] = ToJson(r.hand_error_parts);
+  j["real_time_factor"] = ToJson(r.real_time);
+  j["grasp"] = ToJson(r.grasp);
+  j["waiting"] = ToJson(r.waiting);
+  j["passivity"] = PassivityJson(r.passivity);
 
-  Json procs = Json::MakeObject();
+  Json procs = Json::object();
   for (const auto& p : r.processes) {
-    Json q = Json::MakeObject();
-    q.Set("state", StateName(p.state));
-    q.Set("status", p.status);
-    q.Set("period_target_s", NumberOrNull(p.period_target_s));
-    q.Set("period_p50_s", NumberOrNull(p.period_p50_s));
-    q.Set("period_p99_s", NumberOrNull(p.period_p99_s));
-    q.Set("period_max_s", NumberOrNull(p.period_max_s));
-    q.Set("cycles", p.cycles);
-    q.Set("overruns", p.overruns);
-    q.Set("rx_rejected", p.rx_rejected);
-    q.Set("rx_lost", p.rx_lost);
-    procs.Set(p.process, q);
+    Json q = Json::object();
+    q["state"] = StateName(p.state);
+    q["status"] = p.status;
+    q["period_target_s"] = NumberOrNull(p.period_target_s);
+    q["period_p50_s"] = NumberOrNull(p.period_p50_s);
+    q["period_p99_s"] = NumberOrNull(p.period_p99_s);
+    q["period_max_s"] = NumberOrNull(p.period_max_s);
+    q["cycles"] = p.cycles;
+    q["overruns"] = p.overruns;
+    q["rx_rejected"] = p.rx_rejected;
+    q["rx_lost"] = p.rx_lost;
+    procs[p.process] = q;
   }
-  j.Set("processes", procs);
+  j["processes"] = procs;
 
-  Json inputs = Json::MakeObject();
+  Json inputs = Json::object();
   for (const auto& [channel, count] : r.inputs) {
-    Json q = Json::MakeObject();
-    q.Set("accepted", count.accepted);
-    q.Set("rejected", count.rejected);
-    if (!count.last_reject_reason.empty()) q.Set("last_reject_reason", count.last_reject_reason);
-    inputs.Set(channel, q);
+    Json q = Json::object();
+    q["accepted"] = count.accepted;
+    q["rejected"] = count.rejected;
+    if (!count.last_reject_reason.empty()) q["last_reject_reason"] = count.last_reject_reason;
+    inputs[channel] = q;
   }
-  j.Set("inputs", inputs);
-  Json missing = Json::MakeArray();
-  for (const auto& m : r.missing) missing.Push(m);
-  j.Set("missing", missing);
-  j.Set("log_duration_s", r.log_duration_s);
-  j.Set("log_truncated", r.log_truncated);
+  j["inputs"] = inputs;
+  Json missing = Json::array();
+  for (const auto& m : r.missing) missing.push_back(m);
+  j["missing"] = missing;
+  j["log_duration_s"] = r.log_duration_s;
+  j["log_truncated"] = r.log_truncated;
   return j;
 }
 
 Json MakeReport(const std::vector<Json>& runs) {
-  Json report = Json::MakeObject();
-  report.Set("runs", Json(Json::Array(runs.begin(), runs.end())));
+  Json report = Json::object();
+  report["runs"] = runs;
   return report;
 }
 
 Json MergeReports(const std::vector<Json>& reports) {
   std::vector<Json> runs;
   for (const Json& r : reports) {
-    const Json* list = r.Find("runs");
+    const Json* list = Find(r, "runs");
     if (!list || !list->is_array()) throw JsonError("not a tp-report report (no 'runs' list)");
-    for (const Json& run : list->as_array()) runs.push_back(run);
+    for (const Json& run : (*list)) runs.push_back(run);
   }
   return MakeReport(runs);
 }
@@ -345,25 +378,36 @@ namespace {
 
 std::string Num(const Json* v, int decimals) {
   if (!v || v->is_null()) return "-";
-  if (v->is_bool()) return v->as_bool() ? "true" : "false";
-  if (v->is_string()) return v->as_string();
+  if (v->is_boolean()) return v->get<bool>() ? "true" : "false";
+  if (v->is_string()) return v->get<std::string>();
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v->as_number());
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v->get<double>());
   return buf;
 }
 
 // A key of the run, or of an object in it with "outer.inner".
 const Json* FindKey(const Json& run, const std::string& key) {
   const size_t dot = key.find('.');
-  if (dot == std::string::npos) return run.Find(key);
-  const Json* outer = run.Find(key.substr(0, dot));
-  return outer && outer->is_object() ? outer->Find(key.substr(dot + 1)) : nullptr;
+  if (dot == std::string::npos) return Find(run, key);
+  const Json* outer = Find(run, key.substr(0, dot));
+  return outer && outer->is_object() ? Find(*outer, key.substr(dot + 1)) : nullptr;
 }
 
+// "left / right" of a per-arm key: {"left": x, "right": y} at `key`, or, for "outer.inner",
+// also {"left": {"inner": x}, "right": {"inner": y}} at `outer`.
 std::string ArmPair(const Json& run, const std::string& key, int decimals) {
-  const Json* v = FindKey(run, key);
-  if (!v || !v->is_object()) return "-";
-  return Num(v->Find("left"), decimals) + " / " + Num(v->Find("right"), decimals);
+  if (const Json* v = FindKey(run, key); v && v->is_object())
+    return Num(Find(*v, "left"), decimals) + " / " + Num(Find(*v, "right"), decimals);
+  const size_t dot = key.find('.');
+  if (dot == std::string::npos) return "-";
+  const std::string inner = key.substr(dot + 1);
+  const Json* outer = Find(run, key.substr(0, dot));
+  if (!outer || !outer->is_object()) return "-";
+  auto side = [&](const char* name) {
+    const Json* s = Find(*outer, name);
+    return s && s->is_object() ? Find(*s, inner) : nullptr;
+  };
+  return Num(side("left"), decimals) + " / " + Num(side("right"), decimals);
 }
 
 std::string Table(const std::vector<std::vector<std::string>>& rows) {
@@ -386,10 +430,10 @@ std::string Table(const std::vector<std::vector<std::string>>& rows) {
 }
 
 std::string Ms(const Json& proc, const char* key) {
-  const Json* v = proc.Find(key);
+  const Json* v = Find(proc, key);
   if (!v || !v->is_number()) return "-";
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v->as_number() * 1e3);
+  std::snprintf(buf, sizeof buf, "%.3f", v->get<double>() * 1e3);
   return buf;
 }
 
@@ -397,10 +441,10 @@ std::string Ms(const Json& proc, const char* key) {
 
 SummaryTables MakeSummaryTables(const Json& report) {
   SummaryTables t;
-  const auto& runs = report.Get("runs").as_array();
+  const auto& runs = report.at("runs");
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head{"key"};
-  for (const Json& run : runs) head.push_back(Num(run.Find("strategy"), 0));
+  for (const Json& run : runs) head.push_back(Num(Find(run, "strategy"), 0));
   head.push_back("paper (unexperienced / experienced)");
   rows.push_back(head);
   struct Row {
@@ -422,7 +466,17 @@ SummaryTables MakeSummaryTables(const Json& report) {
       {"platform_speed_max_mps", "platform_speed_max_mps", 3, false, ""},
       {"platform_distance_m", "platform_distance_m", 2, false, ""},
       {"remote_hand_error_rms_m (L / R)", "remote_hand_error_rms_m", 4, true, ""},
+      {"remote_hand_error_max_m (L / R)", "remote_hand_error_max_m", 4, true, ""},
+      {"  of it, delay rms [m] (L / R)", "hand_error_breakdown.delay_rms_m", 4, true, ""},
+      {"  of it, command rms [m] (L / R)", "hand_error_breakdown.command_rms_m", 4, true, ""},
+      {"  of it, arm tracking rms [m] (L / R)", "hand_error_breakdown.tracking_rms_m", 4, true, ""},
+      {"  remote base lag at the hand rms [m] (L / R)", "hand_error_breakdown.base_lag_rms_m", 4, true, ""},
       {"box_dropped", "box_dropped", 0, false, "false (not dropped)"},
+      {"grasp slips (L / R)", "grasp.slips", 0, true, ""},
+      {"squeeze max [N]", "grasp.squeeze_max_n", 0, false, ""},
+      {"simulation real-time factor, worst 1 s", "real_time_factor.worst", 3, false, ""},
+      {"longest platform stop while walking [s]", "waiting.longest_platform_stop_s", 2, false, ""},
+      {"walk time over the operator's own", "waiting.walk_excess_fraction", 3, false, ""},
       {"passivity: dissipated operator side [J] (L / R)", "passivity.dissipated_operator_J", 3, true, ""},
       {"passivity: dissipated remote side [J] (L / R)", "passivity.dissipated_remote_J", 3, true, ""},
       {"passivity: lowest channel energy [J] (L / R)", "passivity.lowest_channel_energy_J", 3, true, ""},
@@ -439,21 +493,21 @@ SummaryTables MakeSummaryTables(const Json& report) {
   std::vector<std::vector<std::string>> procs{
       {"run", "process", "state", "period p50 [ms]", "p99 [ms]", "max [ms]", "overruns", "rejected", "lost"}};
   for (const Json& run : runs) {
-    const Json* ps = run.Find("processes");
+    const Json* ps = Find(run, "processes");
     if (!ps || !ps->is_object()) continue;
-    for (const auto& [name, p] : ps->as_object()) {
-      procs.push_back({Num(run.Find("strategy"), 0), name, Num(p.Find("state"), 0), Ms(p, "period_p50_s"),
-                       Ms(p, "period_p99_s"), Ms(p, "period_max_s"), Num(p.Find("overruns"), 0),
-                       Num(p.Find("rx_rejected"), 0), Num(p.Find("rx_lost"), 0)});
+    for (const auto& [name, p] : ps->items()) {
+      procs.push_back({Num(Find(run, "strategy"), 0), name, Num(Find(p, "state"), 0), Ms(p, "period_p50_s"),
+                       Ms(p, "period_p99_s"), Ms(p, "period_max_s"), Num(Find(p, "overruns"), 0),
+                       Num(Find(p, "rx_rejected"), 0), Num(Find(p, "rx_lost"), 0)});
     }
   }
   if (procs.size() > 1) t.processes = std::move(procs);
   std::vector<std::string>& notes = t.notes;
   for (const Json& run : runs) {
-    const Json* missing = run.Find("missing");
-    if (!missing || !missing->is_array() || missing->as_array().empty()) continue;
-    std::string line = Num(run.Find("strategy"), 0) + ": not in the log:";
-    for (const Json& m : missing->as_array()) line += " " + m.as_string();
+    const Json* missing = Find(run, "missing");
+    if (!missing || !missing->is_array() || (*missing).empty()) continue;
+    std::string line = Num(Find(run, "strategy"), 0) + ": not in the log:";
+    for (const Json& m : (*missing)) line += " " + m.get<std::string>();
     notes.push_back(line);
   }
   return t;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/config/config.hpp"
+#include "tools/report/fidelity.hpp"
 #include "tools/report/json.hpp"
 #include "tools/report/metrics.hpp"
 #include "tools/report/passivity.hpp"
@@ -24,6 +25,9 @@ struct ReportConfig {
   double max_gap_s = 0.2;          // longer gaps in a stream count as no data
   double hand_max_gap_s = 0.1;     // largest handle-sample gap to interpolate across for the hand error
   BoxConfig box;
+  std::string remote_config;       // the teleop-arm config giving the remote robot and site offset
+  RemoteGeometry remote;           // hand error breakdown: from remote_config
+  double rtf_window_s = 1.0;       // real-time factor window [s]
   std::optional<Eigen::Vector2d> box_goal;  // overrides the scenario's goal
   double room_x_m = 5.0, room_y_m = 5.0;    // the room, centred on W's origin (drawing)
   double platform_length_m = 0.9, platform_width_m = 0.7;  // footprint along x_P, y_P (drawing)
@@ -57,6 +61,10 @@ struct RunMetrics {
   double remote_base_distance_m = NAN;
   std::array<ErrorStats, 2> hand_error;
   BoxResult box;
+  std::array<HandErrorBreakdown, 2> hand_error_parts;
+  RealTimeFactor real_time;
+  GraspFigures grasp;
+  WaitFigures waiting;
   std::array<PassivityFigures, 2> passivity;   // per arm, of the whole log (tools/report/passivity.hpp)
   std::vector<ProcessStats> processes;
   std::map<std::string, ChannelCount> inputs;

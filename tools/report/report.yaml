@@ -18,6 +18,12 @@ max_gap_s: 0.2             # a longer gap in a stream counts as no data [s]
 hand_error:
   max_gap_s: 0.1           # largest gap between handle samples to interpolate across [s]
 
+remote_config: ""          # teleop-arm config whose robot_file and site_offset give the remote robot
+                           # (hand_error_breakdown); "" = $TP_ROOT/config/teleop_arm.yaml if it exists
+
+real_time_factor:
+  window_s: 1.0            # the simulation's real-time factor over windows of this length [s]
+
 box:                       # box_dropped
   name: box                # object name in REMOTE_STATE
   lift_m: 0.05             # carried when this much above its resting height [m]

@@ -72,7 +72,7 @@ std::string ValidateTrackingOperator(const tracking_operator_t& m) {
 
 std::string ValidatePlatformState(const platform_state_t& m) {
   if (m.utime <= 0) return "utime not set";
-  if (!AllFinite({m.x, m.y, m.psi, m.vx, m.vy})) return "pose or velocity not finite";
+  if (!AllFinite({m.x, m.y, m.psi, m.vx, m.vy, m.psi_dot})) return "pose or velocity not finite";
   if (std::fabs(m.x) > kMaxPosition_m || std::fabs(m.y) > kMaxPosition_m) return "pose out of range";
   if (std::hypot(m.vx, m.vy) > kMaxSpeed_mps) return "velocity out of range";
   return "";
@@ -110,8 +110,34 @@ std::string ValidateWrench(const wrench_t& m) {
   return "";
 }
 
+// Joint values of an arm: finite and within a bound no joint of ours reaches [rad or m].
+bool ValidJoints(const double (&q)[7]) {
+  if (!AllFinite(q)) return false;
+  for (double x : q)
+    if (std::fabs(x) > 100.0) return false;
+  return true;
+}
+
+std::string ValidateArmCommand(const remote_arm_command_t& m) {
+  if (m.utime <= 0) return "utime not set";
+  if (!ValidJoints(m.q) || !AllFinite(m.qd)) return "joint references not finite or out of range";
+  if (!std::isfinite(m.grip) || m.grip < 0 || m.grip > 1) return "grip not in [0, 1]";
+  return "";
+}
+
+std::string ValidateTruth(const master_sim_truth_t& m) {
+  if (m.utime <= 0) return "utime not set";
+  if (m.phase < master_sim_truth_t::SETTLING || m.phase > master_sim_truth_t::DONE) return "unknown phase";
+  if (!std::isfinite(m.walk_own_time_s) || m.walk_own_time_s < 0 || m.walk_own_time_s > 1e5)
+    return "walk_own_time_s not finite or out of range";
+  return "";
+}
+
 std::string ValidateRemoteState(const remote_state_t& m) {
   if (m.utime <= 0) return "utime not set";
+  if (!std::isfinite(m.sim_time_s)) return "sim_time_s not finite";
+  if (!ValidJoints(m.q_left) || !ValidJoints(m.q_right)) return "joint positions not finite or out of range";
+  if (!AllFinite(m.wrench_left) || !AllFinite(m.wrench_right)) return "wrench not finite";
   if (!AllFinite({m.base_x, m.base_y, m.base_psi})) return "base pose not finite";
   if (std::fabs(m.base_x) > kMaxPosition_m || std::fabs(m.base_y) > kMaxPosition_m)
     return "base pose out of range";
@@ -139,7 +165,8 @@ TorsoSample ToSample(const tracking_operator_t& m, int64_t start_utime) {
 }
 
 PlatformSample ToSample(const platform_state_t& m, int64_t start_utime) {
-  return PlatformSample{Seconds(m.utime, start_utime), m.x, m.y, m.psi, m.vx, m.vy, m.tracking_fused != 0};
+  return PlatformSample{Seconds(m.utime, start_utime), m.x, m.y, m.psi, m.vx, m.vy,
+                        m.tracking_fused != 0, m.psi_dot, m.flags};
 }
 
 TargetSample ToSample(const platform_target_t& m, int64_t start_utime) {
@@ -161,14 +188,28 @@ HandleSample ToSample(const haptic_state_t& m, int64_t start_utime) {
 RemoteSample ToSample(const remote_state_t& m, int64_t start_utime) {
   RemoteSample s;
   s.t = Seconds(m.utime, start_utime);
+  s.sim_time_s = m.sim_time_s;
   s.base_x = m.base_x;
   s.base_y = m.base_y;
   s.base_psi = m.base_psi;
   s.p_WH = {V3(m.p_WH_left), V3(m.p_WH_right)};
+  s.f_W = {Eigen::Vector3d(m.wrench_left[0], m.wrench_left[1], m.wrench_left[2]),
+           Eigen::Vector3d(m.wrench_right[0], m.wrench_right[1], m.wrench_right[2])};
+  s.q = {Eigen::Map<const JointVector>(m.q_left), Eigen::Map<const JointVector>(m.q_right)};
   s.grasp = {m.grasp_left != 0, m.grasp_right != 0};
   s.objects.reserve(m.objects.size());
   for (const auto& o : m.objects) s.objects.push_back(ObjectPose{o.name, V3(o.p), YawOfWxyz(o.quat)});
   return s;
+}
+
+ArmCommandSample ToSample(const remote_arm_command_t& m, int64_t start_utime) {
+  return ArmCommandSample{Seconds(m.utime, start_utime), Eigen::Map<const JointVector>(m.q), m.grip,
+                          m.enable != 0};
+}
+
+TruthSample ToSample(const master_sim_truth_t& m, int64_t start_utime) {
+  return TruthSample{Seconds(m.utime, start_utime), m.phase, m.walk_own_time_s,
+                     (m.flags & master_sim_truth_t::FLAG_WAITING) != 0};
 }
 
 EnergySample ToEnergySample(const haptic_state_t& m, int64_t start_utime) {
@@ -241,6 +282,7 @@ namespace {
 void DecodeEvent(const lcm::LogEvent& ev, Session& s) {
   static const std::string left = channels::HapticState("LEFT"), right = channels::HapticState("RIGHT");
   static const std::string wrench_left = channels::RemoteWrench("LEFT"), wrench_right = channels::RemoteWrench("RIGHT");
+  static const std::string arm_left = channels::RemoteArmCommand("LEFT"), arm_right = channels::RemoteArmCommand("RIGHT");
   const int64_t t0 = s.start_utime;
   const std::string& ch = ev.channel;
   if (ch == channels::kTrackingOperator) {
@@ -269,6 +311,13 @@ void DecodeEvent(const lcm::LogEvent& ev, Session& s) {
     const int arm = ch == wrench_left ? kLeft : kRight;
     Decode<wrench_t>(ev, ValidateWrench, &s.channels[ch],
         [&](const wrench_t& m) { s.remote_energy[arm].push_back(ToEnergySample(m, t0)); });
+  } else if (ch == arm_left || ch == arm_right) {
+    const int arm = ch == arm_left ? kLeft : kRight;
+    Decode<remote_arm_command_t>(ev, ValidateArmCommand, &s.channels[ch],
+        [&](const remote_arm_command_t& m) { s.arm_command[arm].push_back(ToSample(m, t0)); });
+  } else if (ch == channels::kMasterSimTruth) {
+    Decode<master_sim_truth_t>(ev, ValidateTruth, &s.channels[ch],
+        [&](const master_sim_truth_t& m) { s.truth.push_back(ToSample(m, t0)); });
   } else if (ch == channels::kRemoteState) {
     Decode<remote_state_t>(ev, ValidateRemoteState, &s.channels[ch],
         [&](const remote_state_t& m) { s.remote.push_back(ToSample(m, t0)); });
@@ -281,11 +330,12 @@ void DecodeEvent(const lcm::LogEvent& ev, Session& s) {
 // Every channel this reader decodes, with zero counts until its first message.
 void ListChannels(Session& s) {
   for (const char* c : {channels::kTrackingOperator, channels::kPlatformState, channels::kPlatformTarget,
-                        channels::kRemoteState, channels::kHeartbeat})
+                        channels::kRemoteState, channels::kHeartbeat, channels::kMasterSimTruth})
     s.channels[c];
   for (const char* side : {"LEFT", "RIGHT"}) {
     s.channels[channels::HapticState(side)];
     s.channels[channels::RemoteWrench(side)];
+    s.channels[channels::RemoteArmCommand(side)];
   }
 }
 
@@ -294,7 +344,9 @@ void SortStreams(Session& s) {
   SortByTime(&s.platform);
   SortByTime(&s.target);
   SortByTime(&s.remote);
+  SortByTime(&s.truth);
   for (int arm : {kLeft, kRight}) {
+    SortByTime(&s.arm_command[arm]);
     SortByTime(&s.handle[arm]);
     SortByTime(&s.operator_energy[arm]);
     SortByTime(&s.remote_energy[arm]);

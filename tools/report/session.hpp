@@ -16,8 +16,10 @@
 
 #include "tp/haptic_state_t.hpp"
 #include "tp/heartbeat_t.hpp"
+#include "tp/master_sim_truth_t.hpp"
 #include "tp/platform_state_t.hpp"
 #include "tp/platform_target_t.hpp"
+#include "tp/remote_arm_command_t.hpp"
 #include "tp/remote_state_t.hpp"
 #include "tp/tracking_operator_t.hpp"
 #include "tp/wrench_t.hpp"
@@ -38,6 +40,8 @@ struct PlatformSample {
   double x = 0, y = 0, psi = 0;  // X_WP [m, m, rad]
   double vx = 0, vy = 0;         // velocity of P in W [m/s]
   bool fused = true;             // tracking_fused: the estimate took in a fresh tracked pose
+  double psi_dot = 0;            // yaw rate [rad/s]
+  int32_t flags = 0;             // platform_state_t::FLAG_*
 };
 
 struct TargetSample {
@@ -62,12 +66,33 @@ struct ObjectPose {
   double yaw = 0;              // heading in W' [rad]
 };
 
+using JointVector = Eigen::Matrix<double, 7, 1>;
+
 struct RemoteSample {
   double t = 0;
+  double sim_time_s = 0;       // the simulation's (or robot's) own time [s]
   double base_x = 0, base_y = 0, base_psi = 0;  // X_W'B
-  std::array<Eigen::Vector3d, 2> p_WH{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // hands in W' (= W) [m], [left, right]
+  std::array<Eigen::Vector3d, 2> p_WH{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // hands in W' [m], [left, right]
+  std::array<Eigen::Vector3d, 2> f_W{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};   // force each hand exerts, in W' [N]
+  std::array<JointVector, 2> q{JointVector::Zero(), JointVector::Zero()};  // measured joints
   std::array<bool, 2> grasp{false, false};
   std::vector<ObjectPose> objects;
+};
+
+// REMOTE_<S>_ARM_COMMAND: what tp-teleop-arm asked of one remote arm.
+struct ArmCommandSample {
+  double t = 0;
+  JointVector q = JointVector::Zero();  // joint references
+  double grip = 0;                      // 0 open .. 1 closed
+  bool enable = false;
+};
+
+// MASTER_SIM_TRUTH (only in simulated sessions): the operator model's own record.
+struct TruthSample {
+  double t = 0;
+  int phase = 0;                 // master_sim_truth_t::SETTLING .. DONE
+  double walk_own_time_s = 0;    // the walk's duration when the operator never waits [s]
+  bool waiting = false;          // FLAG_WAITING: the operator slows or stops for the handles
 };
 
 // One side's passivity ledger of one arm's channel (common/tdpa), as its message carries it:
@@ -103,6 +128,8 @@ struct Session {
   std::vector<TargetSample> target;
   std::array<std::vector<HandleSample>, 2> handle;
   std::vector<RemoteSample> remote;
+  std::array<std::vector<ArmCommandSample>, 2> arm_command;
+  std::vector<TruthSample> truth;
   // Passivity ledgers per arm, of the whole log (ActivePart keeps them whole).
   std::array<std::vector<EnergySample>, 2> operator_energy, remote_energy;
   std::map<std::string, heartbeat_t> last_heartbeat;  // by process name, the last one in the log
@@ -117,6 +144,8 @@ std::string ValidateHapticState(const haptic_state_t& m);
 std::string ValidateRemoteState(const remote_state_t& m);
 std::string ValidateHeartbeat(const heartbeat_t& m);
 std::string ValidateWrench(const wrench_t& m);
+std::string ValidateArmCommand(const remote_arm_command_t& m);
+std::string ValidateTruth(const master_sim_truth_t& m);
 
 // Conversions from messages to samples (t in seconds relative to start_utime).
 TorsoSample ToSample(const tracking_operator_t& m, int64_t start_utime);
@@ -124,6 +153,8 @@ PlatformSample ToSample(const platform_state_t& m, int64_t start_utime);
 TargetSample ToSample(const platform_target_t& m, int64_t start_utime);
 HandleSample ToSample(const haptic_state_t& m, int64_t start_utime);
 RemoteSample ToSample(const remote_state_t& m, int64_t start_utime);
+ArmCommandSample ToSample(const remote_arm_command_t& m, int64_t start_utime);
+TruthSample ToSample(const master_sim_truth_t& m, int64_t start_utime);
 EnergySample ToEnergySample(const haptic_state_t& m, int64_t start_utime);
 EnergySample ToEnergySample(const wrench_t& m, int64_t start_utime);
 

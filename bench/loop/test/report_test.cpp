@@ -59,31 +59,30 @@ TEST(Summarize, IsAllZerosForNoSamples) {
 
 TEST(Median, IsTheMiddleValue) { EXPECT_EQ(Median({5.0, 1.0, 9.0, 7.0, 3.0}), 5.0); }
 
-TEST(JsonWriter, WritesNestedContainersWithCommasAndIndentation) {
+TEST(JsonWriter, WritesNestedContainersInTheOrderWritten) {
   JsonWriter j;
   j.BeginObject();
   j.Field("a", 1);
-  j.Key("list").BeginArray().Value(1.5).Value(true).BeginObject().EndObject().EndArray();
+  j.Key("list").BeginArray().Value(1.5).Value(true).BeginObject().Field("k", "v").EndObject().EndArray();
   j.Key("empty").BeginArray().EndArray();
   j.Field("s", "x");
   j.EndObject();
-  EXPECT_EQ(j.str(),
-            "{\n"
-            "  \"a\": 1,\n"
-            "  \"list\": [\n"
-            "    1.5,\n"
-            "    true,\n"
-            "    {}\n"
-            "  ],\n"
-            "  \"empty\": [],\n"
-            "  \"s\": \"x\"\n"
-            "}\n");
+  const auto back = nlohmann::ordered_json::parse(j.str());
+  const auto want = nlohmann::ordered_json::parse(
+      R"({"a": 1, "list": [1.5, true, {"k": "v"}], "empty": [], "s": "x"})");
+  EXPECT_EQ(back, want);
+  EXPECT_EQ(back.begin().key(), "a");
+  EXPECT_EQ(j.str().back(), '\n');
 }
 
 TEST(JsonWriter, EscapesStringsAndWritesNonFiniteNumbersAsNull) {
   JsonWriter j;
   j.BeginArray().Value("q\"b\\n\nt\t\x01").Value(NAN).Value(INFINITY).EndArray();
-  EXPECT_EQ(j.str(), "[\n  \"q\\\"b\\\\n\\nt\\t\\u0001\",\n  null,\n  null\n]");
+  EXPECT_NE(j.str().find("\\u0001"), std::string::npos) << j.str();
+  const auto back = nlohmann::json::parse(j.str());
+  EXPECT_EQ(back[0].get<std::string>(), "q\"b\\n\nt\t\x01");
+  EXPECT_TRUE(back[1].is_null());
+  EXPECT_TRUE(back[2].is_null());
 }
 
 TEST(JsonWriter, WritesSummariesScaled) {
@@ -93,9 +92,10 @@ TEST(JsonWriter, WritesSummariesScaled) {
   s.max = 2e-6;
   JsonWriter j;
   j.BeginObject().SummaryObject("t_us", s, 1e6).EndObject();
-  EXPECT_NE(j.str().find("\"p50\": 1,"), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"max\": 2\n"), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"count\": 2,"), std::string::npos) << j.str();
+  const auto back = nlohmann::json::parse(j.str());
+  EXPECT_DOUBLE_EQ(back["t_us"]["p50"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(back["t_us"]["max"].get<double>(), 2.0);
+  EXPECT_EQ(back["t_us"]["count"].get<int>(), 2);
 }
 
 }  // namespace

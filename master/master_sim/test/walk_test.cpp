@@ -42,6 +42,7 @@ TEST(WalkPresets, PaperPathGivesThePapersDistancesAndTimes) {
   std::cout << "[ measured ] unexperienced " << u.distance << " m in " << u.time << " s, experienced "
             << e.distance << " m in " << e.time << " s, nominal " << n.distance << " m in " << n.time
             << " s\n";
+  EXPECT_NEAR(WalkPlan(sc, WalkStylePreset("unexperienced"), 1).OwnTime(), u.time, 1e-6);
   EXPECT_NEAR(u.distance, 21.2, 0.05 * 21.2);
   EXPECT_NEAR(u.time, 74.0, 0.05 * 74.0);
   EXPECT_NEAR(e.distance, 16.0, 0.05 * 16.0);

@@ -24,11 +24,11 @@ TEST(Html, EscapesTextAndEmbedsEachPictureOrNamesTheOneItCannotRead) {
   std::filesystem::create_directories(dir);
   const std::string png = (dir / "a.png").string();
   std::ofstream(png, std::ios::binary) << "foo";
-  Json run = Json::MakeObject();
-  run.Set("strategy", "manipulability");
-  run.Set("scenario", "<script>");
-  Json report = Json::MakeObject();
-  report.Set("runs", Json(Json::Array{run}));
+  Json run = Json::object();
+  run["strategy"] = "manipulability";
+  run["scenario"] = "<script>";
+  Json report = Json::object();
+  report["runs"] = Json::array({run});
   const std::string html = FormatHtml(report, {png, (dir / "missing.png").string()},
                                       {{"manifest", "note: a & b"}});
   EXPECT_NE(html.find("src=\"data:image/png;base64,Zm9v\""), std::string::npos);

@@ -90,13 +90,13 @@ TEST_F(PassivityReport, AControllerThatIsOffGivesZerosNotNulls) {
   EXPECT_EQ(right.active_fraction_remote, 0.0);
   EXPECT_EQ(right.drift_max_m, 0.0);
   EXPECT_NEAR(right.lowest_channel_energy_J, 0.0, 1e-12);  // in = out on the operator side
-  const Json j = ToJson(run_).Get("passivity");
+  const Json j = ToJson(run_).at("passivity");
   for (const char* key : {"dissipated_operator_J", "dissipated_remote_J", "lowest_channel_energy_J",
                           "active_fraction_operator", "active_fraction_remote", "drift_max_m"}) {
-    EXPECT_TRUE(j.Get(key).Get("left").is_number()) << key;
-    EXPECT_TRUE(j.Get(key).Get("right").is_number()) << key;
+    EXPECT_TRUE(j.at(key).at("left").is_number()) << key;
+    EXPECT_TRUE(j.at(key).at("right").is_number()) << key;
   }
-  EXPECT_NEAR(j.Get("lowest_channel_energy_J").Get("left").as_number(), run_.passivity[kLeft].lowest_channel_energy_J, 1e-12);
+  EXPECT_NEAR(j.at("lowest_channel_energy_J").at("left").get<double>(), run_.passivity[kLeft].lowest_channel_energy_J, 1e-12);
 }
 
 }  // namespace

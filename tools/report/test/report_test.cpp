@@ -95,8 +95,8 @@ TEST_F(ReportTest, CircleWalkMeasuresItsCircumference) {
   EXPECT_EQ(r.strategy, "unknown");
   EXPECT_EQ(r.missing.size(), 7u);  // torso only: 2 haptic states, 2 remote wrenches, platform, remote, heartbeat
   const Json j = ToJson(r);
-  EXPECT_TRUE(j.Get("box_dropped").is_null());
-  EXPECT_TRUE(j.Get("manipulability_mean").Get("left").is_null());
+  EXPECT_TRUE(j.at("box_dropped").is_null());
+  EXPECT_TRUE(j.at("manipulability_mean").at("left").is_null());
 }
 
 // A session recorded in parts (tp-log record --split-mb: log.lcm, log.001.lcm, ...) gives the
@@ -125,8 +125,8 @@ TEST_F(ReportTest, ASessionInPartsGivesTheReportOfTheWholeLog) {
   EXPECT_FALSE(s.truncated);
   // Everything but the source line (the file names differ).
   const std::regex source("\"source\": \"[^\"]*\"");
-  EXPECT_EQ(std::regex_replace(ToJson(ComputeRun(s, ReportConfig{}, nullptr)).Dump(), source, ""),
-            std::regex_replace(ToJson(ComputeRun(LoadSession(whole), ReportConfig{}, nullptr)).Dump(), source, ""));
+  EXPECT_EQ(std::regex_replace(ToJson(ComputeRun(s, ReportConfig{}, nullptr)).dump(2), source, ""),
+            std::regex_replace(ToJson(ComputeRun(LoadSession(whole), ReportConfig{}, nullptr)).dump(2), source, ""));
 }
 
 TEST_F(ReportTest, JsonHoldsEveryKeyOfTheIssue) {
@@ -136,12 +136,12 @@ TEST_F(ReportTest, JsonHoldsEveryKeyOfTheIssue) {
   for (const char* key : {"strategy", "scenario", "distance_m", "duration_s", "avg_speed_mps",
                           "manipulability_min", "manipulability_mean", "workspace_limit_fraction",
                           "platform_speed_max_mps", "remote_hand_error_rms_m", "box_dropped", "processes"})
-    EXPECT_TRUE(j.Has(key)) << key;
-  EXPECT_NEAR(j.Get("manipulability_mean").Get("right").as_number(), Reference::kManipMeanRight, 1e-9);
-  EXPECT_EQ(j.Get("processes").Get("tp-platform").Get("overruns").as_number(), 3);
-  EXPECT_TRUE(j.Get("box_dropped").as_bool());
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j.at("manipulability_mean").at("right").get<double>(), Reference::kManipMeanRight, 1e-9);
+  EXPECT_EQ(j.at("processes").at("tp-platform").at("overruns").get<double>(), 3);
+  EXPECT_TRUE(j.at("box_dropped").get<bool>());
   // Round trip through text.
-  EXPECT_EQ(Json::Parse(j.Dump()).Dump(), j.Dump());
+  EXPECT_EQ(ParseJson(j.dump(2)).dump(2), j.dump(2));
 }
 
 TEST_F(ReportTest, MergeConcatenatesRunsAndTheSummaryShowsThemSideBySide) {
@@ -153,9 +153,9 @@ TEST_F(ReportTest, MergeConcatenatesRunsAndTheSummaryShowsThemSideBySide) {
   b.strategy = "arm_workspace";
   b.distance_m = 16.0;
   const Json merged = MergeReports({MakeReport({ToJson(a)}), MakeReport({ToJson(b)})});
-  ASSERT_EQ(merged.Get("runs").as_array().size(), 2u);
-  EXPECT_EQ(merged.Get("runs").as_array()[1].Get("strategy").as_string(), "arm_workspace");
-  EXPECT_THROW(MergeReports({Json::Parse("{\"x\": 1}")}), JsonError);
+  ASSERT_EQ(merged.at("runs").size(), 2u);
+  EXPECT_EQ(merged.at("runs")[1].at("strategy").get<std::string>(), "arm_workspace");
+  EXPECT_THROW(MergeReports({ParseJson("{\"x\": 1}")}), JsonError);
 
   const std::string table = FormatSummary(merged);
   std::istringstream lines(table);

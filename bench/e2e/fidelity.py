@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+"""Fidelity on the paper's path: the demo run N times per operator preset, one table.
+
+Runs `tools/demo.sh` (the loopback stack, the simulated operator walking the scenario, the
+session recorded and evaluated by tp-report) --runs times for each operator preset, alternating
+the presets, and prints one row per run from its report.json: distance, time, the walk's time
+over the operator model's own time, the remote hand error rms / max per hand, slips and drops of
+the box, the worst one-second real-time factor of the remote simulation and the longest platform
+stop while the operator walks. The slips are counted twice: by tp-report from the log (a hand
+letting go while its command closes the grip) and from tp-remote-sim's own "slipped" lines in the
+stack log; a run whose two counts disagree is flagged. The table and every figure go to
+OUT/fidelity.json and OUT/fidelity.md.
+
+  tools/tp fidelity [--runs 5] [--presets unexperienced,experienced] [--strategy manipulability]
+                    [--scenario paper_path] [--out out/fidelity-DATE]
+
+The demo's multicast port is fixed (TP_LCM_URL): run it alone on the machine or in a network
+namespace of its own. Exit status 0 when every run finished, whatever the figures.
+"""
+import argparse
+import datetime
+import json
+import os
+import re
+import subprocess
+import sys
+
+TARGETS = {"hand_rms_m": 0.01, "hand_max_m": 0.05, "walk_excess": 0.02, "stop_s": 0.2, "rtf": 1.0}
+
+
+def scenario_for(root, scenario, preset, out):
+    """The scenario file with the operator preset as its style (a copy in OUT)."""
+    src = scenario if scenario.endswith(".yaml") else os.path.join(root, "config", "scenarios", scenario + ".yaml")
+    with open(src) as f:
+        text = f.read()
+    if not re.search(r"^style:", text, re.M):
+        raise SystemExit(f"fidelity: {src} has no top-level 'style:' key to set the operator preset in")
+    text = re.sub(r"^style:.*$", f"style: {preset}", text, count=1, flags=re.M)
+    path = os.path.join(out, f"{os.path.basename(src)[:-5]}-{preset}.yaml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def pair(j, key):
+    v = j.get(key) or {}
+    return v.get("left"), v.get("right")
+
+
+def row_of(report, stack_log, preset, index):
+    """One table row from a run's report.json and stack log."""
+    run = report["runs"][0]
+    grasp, wait, rtf = run.get("grasp") or {}, run.get("waiting") or {}, run.get("real_time_factor") or {}
+    slips = [s or 0 for s in pair(grasp, "slips")]
+    with open(stack_log, errors="replace") as f:
+        logged = sum(1 for line in f if "slipped out of the" in line)
+    return {
+        "preset": preset, "run": index,
+        "distance_m": run.get("distance_m"), "duration_s": run.get("duration_s"),
+        "walk_excess": wait.get("walk_excess_fraction"),
+        "hand_rms_m": list(pair(run, "remote_hand_error_rms_m")),
+        "hand_max_m": list(pair(run, "remote_hand_error_max_m")),
+        "slips": sum(slips), "slips_logged": logged, "drops": (run.get("box") or {}).get("drops"),
+        "box_dropped": run.get("box_dropped"),
+        "squeeze_max_n": grasp.get("squeeze_max_n"),
+        "rtf_worst": rtf.get("worst"),
+        "stop_s": wait.get("longest_platform_stop_s"),
+        "breakdown": run.get("hand_error_breakdown"),
+    }
+
+
+def fmt(x, d=3):
+    return "-" if x is None else f"{x:.{d}f}"
+
+
+def table(rows):
+    head = ("| preset | run | distance [m] | time [s] | walk over own | hand rms L / R [cm] | "
+            "hand max L / R [cm] | slips (log / sim) | drops | squeeze max [N] | worst RTF | longest stop [s] |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        cm = lambda v: "-" if v is None else f"{100 * v:.1f}"
+        excess = "-" if r["walk_excess"] is None else f"{100 * r['walk_excess']:+.1f} %"
+        flag = "" if r["slips"] == r["slips_logged"] else " (differ)"
+        lines.append(
+            f"| {r['preset']} | {r['run']} | {fmt(r['distance_m'], 2)} | {fmt(r['duration_s'], 1)} | {excess} | "
+            f"{cm(r['hand_rms_m'][0])} / {cm(r['hand_rms_m'][1])} | {cm(r['hand_max_m'][0])} / {cm(r['hand_max_m'][1])} | "
+            f"{r['slips']} / {r['slips_logged']}{flag} | {r['drops']} | {fmt(r['squeeze_max_n'], 0)} | "
+            f"{fmt(r['rtf_worst'], 2)} | {fmt(r['stop_s'], 2)} |")
+    return "\n".join(lines)
+
+
+def verdict(rows):
+    """Which runs miss which target of issue 20 (one line per miss)."""
+    misses = []
+    for r in rows:
+        name = f"{r['preset']} run {r['run']}"
+        for arm, v in zip("LR", r["hand_rms_m"]):
+            if v is None or v > TARGETS["hand_rms_m"]:
+                misses.append(f"{name}: hand {arm} rms {fmt(v, 4)} m > {TARGETS['hand_rms_m']} m")
+        for arm, v in zip("LR", r["hand_max_m"]):
+            if v is None or v > TARGETS["hand_max_m"]:
+                misses.append(f"{name}: hand {arm} max {fmt(v, 4)} m > {TARGETS['hand_max_m']} m")
+        if r["slips"] or r["slips_logged"] or r["box_dropped"]:
+            misses.append(f"{name}: {max(r['slips'], r['slips_logged'])} slip(s), dropped: {r['box_dropped']}")
+        if r["walk_excess"] is None or r["walk_excess"] > TARGETS["walk_excess"]:
+            misses.append(f"{name}: walk {fmt(r['walk_excess'])} over the operator's own time")
+        if r["stop_s"] is None or r["stop_s"] > TARGETS["stop_s"]:
+            misses.append(f"{name}: platform stopped {fmt(r['stop_s'], 2)} s while the operator walked")
+        if r["rtf_worst"] is None or r["rtf_worst"] < 0.95:
+            misses.append(f"{name}: worst one-second real-time factor {fmt(r['rtf_worst'], 2)}")
+    return misses
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=5, help="runs per preset (default 5)")
+    ap.add_argument("--presets", default="unexperienced,experienced")
+    ap.add_argument("--strategy", default="manipulability", choices=["manipulability", "arm_workspace"])
+    ap.add_argument("--scenario", default="paper_path", help="a name in config/scenarios/ or a file")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    if args.runs < 1:
+        ap.error("--runs must be at least 1")
+    root = os.environ.get("TP_ROOT") or os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    out = args.out or os.path.join(root, "out", "fidelity-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
+    os.makedirs(out, exist_ok=True)
+    presets = [p for p in args.presets.split(",") if p]
+    scenarios = {p: scenario_for(root, args.scenario, p, out) for p in presets}
+    rows = []
+    for index in range(1, args.runs + 1):
+        for preset in presets:  # alternating, so a slow spell of the machine hits both
+            run_dir = os.path.join(out, f"{preset}-{index}")
+            print(f"fidelity: {preset} run {index} -> {run_dir}", flush=True)
+            cmd = [os.path.join(root, "tools", "demo.sh"), "--scenario", scenarios[preset], "--strategy",
+                   args.strategy, "--out", run_dir, "--no-video"]
+            done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            if done.returncode != 0:
+                print(f"fidelity: the demo failed (exit {done.returncode}):\n{done.stderr[-2000:]}", file=sys.stderr)
+                return 1
+            with open(os.path.join(run_dir, args.strategy, "report.json")) as f:
+                report = json.load(f)
+            rows.append(row_of(report, os.path.join(run_dir, f"{args.strategy}-stack.log"), preset, index))
+            print(table(rows[-1:]).splitlines()[-1], flush=True)
+    text = table(rows)
+    misses = verdict(rows)
+    summary = text + "\n\n" + ("Every target of issue 20 met." if not misses else
+                               "Targets missed:\n" + "\n".join("- " + m for m in misses)) + "\n"
+    print("\n" + summary)
+    with open(os.path.join(out, "fidelity.md"), "w") as f:
+        f.write(summary)
+    with open(os.path.join(out, "fidelity.json"), "w") as f:
+        json.dump({"strategy": args.strategy, "scenario": args.scenario, "runs": rows, "misses": misses}, f, indent=2)
+    print(f"fidelity: table in {out}/fidelity.md, figures in {out}/fidelity.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
