@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/geometry/geometry.hpp"
+#include "common/runtime/loop.hpp"
 #include "teleoperator/remote_model/arm_kinematics.hpp"
 
 namespace tp::report {
@@ -16,34 +17,11 @@ const T* LatestAt(const std::vector<T>& v, double t) {
   return it == v.begin() ? nullptr : &*(it - 1);
 }
 
-// Root mean square and maximum of distances, added one at a time.
-class ErrorSum {
- public:
-  void Add(double d) {
-    sum_sq_ += d * d;
-    max_ = std::max(max_, d);
-    ++n_;
-  }
-  ErrorStats Stats() const {
-    ErrorStats e;
-    e.samples = n_;
-    if (n_ > 0) {
-      e.rms_m = std::sqrt(sum_sq_ / static_cast<double>(n_));
-      e.max_m = max_;
-    }
-    return e;
-  }
-
- private:
-  double sum_sq_ = 0, max_ = 0;
-  size_t n_ = 0;
-};
-
-double Median(std::vector<double> v) {
+// The median by the percentile rule of every figure (common/runtime/loop.hpp); NaN when empty.
+double Median(const std::vector<double>& v) {
   if (v.empty()) return NAN;
-  const size_t k = (v.size() - 1) / 2;  // the lower median: a sample, like the percentile rule
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
+  std::vector<double> scratch(v.size());
+  return Percentile(v.data(), v.size(), 0.5, scratch.data());
 }
 
 Eigen::Isometry3d BasePose(const RemoteSample& r) { return PlanarPose(r.base_x, r.base_y, r.base_psi); }
@@ -169,10 +147,8 @@ void EvaluatePlatformStops(const std::vector<TorsoSample>& torso, const std::vec
   constexpr double kStill_mps = 0.01, kStill_radps = 0.02, kWalking_mps = 0.05, kCounted_s = 0.2;
   const std::vector<double> speed = TorsoSpeed(torso, 0.1);
   auto operator_walks = [&](double t) {
-    auto it = std::upper_bound(torso.begin(), torso.end(), t, [](double x, const TorsoSample& s) { return x < s.t; });
-    if (it == torso.begin()) return false;
-    const size_t k = static_cast<size_t>(it - torso.begin()) - 1;
-    return t - torso[k].t <= max_gap_s && speed[k] > kWalking_mps;
+    const TorsoSample* at = LatestAt(torso, t);
+    return at && t - at->t <= max_gap_s && speed[static_cast<size_t>(at - torso.data())] > kWalking_mps;
   };
   w->longest_platform_stop_s = 0;
   double start = NAN;

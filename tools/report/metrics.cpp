@@ -174,23 +174,29 @@ std::optional<Eigen::Vector3d> HandleAt(const std::vector<HandleSample>& handle,
   return ((1 - w) * a.p_WE_W + w * b.p_WE_W).eval();
 }
 
-ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<HandleSample>& handle,
-                     int arm, double max_gap_s) {
+void ErrorSum::Add(double d) {
+  sum_sq_ += d * d;
+  max_ = std::max(max_, d);
+  ++n_;
+}
+
+ErrorStats ErrorSum::Stats() const {
   ErrorStats e;
-  double sum_sq = 0, max_e = 0;
-  for (const RemoteSample& r : remote) {
-    const auto p = HandleAt(handle, r.t, max_gap_s);
-    if (!p) continue;
-    const double d = (r.p_WH[arm] - *p).norm();
-    sum_sq += d * d;
-    max_e = std::max(max_e, d);
-    ++e.samples;
-  }
-  if (e.samples > 0) {
-    e.rms_m = std::sqrt(sum_sq / static_cast<double>(e.samples));
-    e.max_m = max_e;
+  e.samples = n_;
+  if (n_ > 0) {
+    e.rms_m = std::sqrt(sum_sq_ / static_cast<double>(n_));
+    e.max_m = max_;
   }
   return e;
+}
+
+ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<HandleSample>& handle,
+                     int arm, double max_gap_s) {
+  ErrorSum e;
+  for (const RemoteSample& r : remote) {
+    if (const auto p = HandleAt(handle, r.t, max_gap_s)) e.Add((r.p_WH[arm] - *p).norm());
+  }
+  return e.Stats();
 }
 
 const ObjectPose* FindObject(const RemoteSample& s, const std::string& name) {

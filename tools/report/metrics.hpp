@@ -85,6 +85,17 @@ struct ErrorStats {
   double rms_m = NAN, max_m = NAN;
   size_t samples = 0;
 };
+// Root mean square and maximum of distances, added one at a time.
+class ErrorSum {
+ public:
+  void Add(double d);
+  ErrorStats Stats() const;
+
+ private:
+  double sum_sq_ = 0, max_ = 0;
+  size_t n_ = 0;
+};
+
 // Distance between the remote hand (REMOTE_STATE, W' = W) and the operator's handle interpolated to the
 // remote sample's time, over every remote sample that has a handle within max_gap_s.
 ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<HandleSample>& handle,
