@@ -88,7 +88,10 @@ passivity:                  # time-domain passivity of the channel to the remote
                             # axis of W where it would give the handle more energy than the remote side
                             # put into the channel (REMOTE_<S>_WRENCH energy_in_J)
 
-device: sim                 # HAPTIC_<S>_SENSOR / HAPTIC_<S>_COMMAND over LCM
+device:                     # the arm behind tp-haptic-arm (master/haptic_arm/device.hpp)
+  backend: sim              # sim: HAPTIC_<S>_SENSOR / HAPTIC_<S>_COMMAND over LCM (tp-master-sim);
+                            # ideal: in-process, joints follow the commands within the limits,
+                            # no operator input (tests; loop.clock falls back to timer)
 
 loop:
   period_s: 0.001

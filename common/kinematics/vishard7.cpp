@@ -378,4 +378,16 @@ Vector7d HomeConfiguration(const Vishard7Model& m) {
       .q;
 }
 
+bool ReferencesWithinLimits(const Vishard7Model& m, const double (&q_ref)[7], const double (&qd_ref)[7],
+                            double speed_factor) {
+  for (int i = 0; i < 7; ++i) {
+    const double tol = 1e-9 * (1 + std::abs(m.q_max[i] - m.q_min[i]));
+    if (!std::isfinite(q_ref[i]) || !std::isfinite(qd_ref[i]) || q_ref[i] < m.q_min[i] - tol ||
+        q_ref[i] > m.q_max[i] + tol || std::abs(qd_ref[i]) > speed_factor * m.qd_max[i]) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace tp

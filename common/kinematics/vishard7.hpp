@@ -181,4 +181,9 @@ ManipulabilityOptimum ComputeManipulabilityOptimum(const Vishard7Model& m);
 // A comfortable operating configuration: E at (r_opt, 0, 0) in N, Euler angles zero.
 Vector7d HomeConfiguration(const Vishard7Model& m);
 
+// Joint references a drive takes (HAPTIC_<S>_COMMAND's q_ref, qd_ref): finite, positions within
+// the joint limits (to 1e-9 of their range), speeds within speed_factor x qd_max.
+bool ReferencesWithinLimits(const Vishard7Model& m, const double (&q_ref)[7], const double (&qd_ref)[7],
+                            double speed_factor = 1.01);
+
 }  // namespace tp

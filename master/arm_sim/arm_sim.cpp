@@ -59,13 +59,7 @@ ArmSim::ArmSim(const ArmSimConfig& config, const Vishard7Model& model, uint32_t 
 }
 
 bool ArmSim::ApplyCommand(const haptic_command_t& cmd) {
-  bool ok = AllFinite(cmd.q_ref) && AllFinite(cmd.qd_ref);
-  for (int i = 0; ok && i < 7; ++i) {
-    const double tol = 1e-9 * (1 + std::abs(model_.q_max[i] - model_.q_min[i]));
-    ok = cmd.q_ref[i] >= model_.q_min[i] - tol && cmd.q_ref[i] <= model_.q_max[i] + tol &&
-         std::abs(cmd.qd_ref[i]) <= 1.01 * model_.qd_max[i];
-  }
-  if (!ok) {
+  if (!ReferencesWithinLimits(model_, cmd.q_ref, cmd.qd_ref)) {
     ++rejected_;
     return false;
   }

@@ -1,5 +1,6 @@
 add_library(tp_haptic_arm
-  haptic_arm_config.cpp admittance.cpp walls.cpp controller.cpp device.cpp node.cpp)
+  haptic_arm_config.cpp admittance.cpp walls.cpp controller.cpp device.cpp ideal_device.cpp
+  node.cpp)
 add_library(tp::haptic_arm ALIAS tp_haptic_arm)
 target_include_directories(tp_haptic_arm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_haptic_arm PUBLIC tp::model_config tp::kinematics tp::runtime tp::geometry tp::tdpa)

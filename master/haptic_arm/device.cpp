@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/runtime/node.hpp"
+#include "master/haptic_arm/ideal_device.hpp"
 
 namespace tp {
 
@@ -53,9 +54,36 @@ void SimHapticDevice::Deactivate() {
   command_.Publish(last_);
 }
 
+namespace {
+
+// Every implementation `device.backend` can name. A new driver: one line here.
+struct HapticDeviceEntry {
+  const char* backend;
+  std::unique_ptr<HapticDevice> (*make)(Bus& bus, const HapticArmConfig& config);
+};
+constexpr HapticDeviceEntry kHapticDevices[] = {
+    {"sim", [](Bus& bus, const HapticArmConfig& c) -> std::unique_ptr<HapticDevice> {
+       return std::make_unique<SimHapticDevice>(bus, c);
+     }},
+    {"ideal", [](Bus&, const HapticArmConfig& c) -> std::unique_ptr<HapticDevice> {
+       return std::make_unique<IdealHapticDevice>(c);
+     }},
+};
+
+}  // namespace
+
+std::vector<std::string> HapticDeviceBackends() {
+  std::vector<std::string> names;
+  for (const HapticDeviceEntry& e : kHapticDevices) names.emplace_back(e.backend);
+  return names;
+}
+
 std::unique_ptr<HapticDevice> MakeHapticDevice(Bus& bus, const HapticArmConfig& config) {
-  if (config.device == "sim") return std::make_unique<SimHapticDevice>(bus, config);
-  throw ConfigError("device '" + config.device + "' is not implemented; use device: sim");
+  for (const HapticDeviceEntry& e : kHapticDevices)
+    if (config.device_backend == e.backend) return e.make(bus, config);
+  std::string allowed;
+  for (const std::string& n : HapticDeviceBackends()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw ConfigError("device.backend: value '" + config.device_backend + "' is not one of: " + allowed);
 }
 
 }  // namespace tp

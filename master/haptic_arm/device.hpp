@@ -1,13 +1,18 @@
 #pragma once
 // The hardware seam of one ViSHaRD7 arm (ros2_control style: configure -> activate -> read/write
 // at 1 kHz -> deactivate). The controller only sees haptic_sensor_t in and haptic_command_t out,
-// so a simulated and a real arm are interchangeable; `device:` in the config picks one.
+// so a simulated and a real arm are interchangeable; `device: {backend: ...}` in
+// config/haptic_arm.yaml picks one. The safety around the device (staleness, hold, e-stop, the
+// state and heartbeat messages) is written once, in HapticArmNode and HapticArmController.
 //
-// Implementations
+// Implementations (the table kHapticDevices in device.cpp)
 //  - "sim" (SimHapticDevice): HAPTIC_<S>_SENSOR in, HAPTIC_<S>_COMMAND out over LCM, answered by
 //    tp-master-sim (master/arm_sim) or, in tests, by the test helper around the same ArmSim.
+//  - "ideal" (IdealHapticDevice, ideal_device.hpp): in-process, joints follow the references
+//    within the model's limits, the operator's wrench and grip set by the caller (tests).
 //
-// A real driver (the paper's hardware, Sec. 3.1) implements the same class; nothing else changes:
+// A real driver (the paper's hardware, Sec. 3.1) implements the same class in one new file and
+// takes one line in kHapticDevices (its name for `device.backend`); nothing else changes:
 //  - Configure(): open the Sensoray S626 PCI boards (encoder counters of joints 1..7, DAC channels
 //    to the Copley amplifiers of joints 2..7 in torque mode and the maxon DES 70/10 of the linear
 //    axis, digital I/O for amplifier enable, brake and fault lines) and the JR3 force/torque sensor
@@ -25,6 +30,7 @@
 //  - Deactivate(): engage the brake, disable the amplifiers, zero the DACs.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/kinematics/vishard7.hpp"
 #include "common/runtime/bus.hpp"
@@ -50,6 +56,9 @@ class HapticDevice {
   virtual void Deactivate() = 0;
   // Incoming message counters (accepted/rejected/lost) for the heartbeat.
   virtual RxCounters counters() const = 0;
+  // The bus channel whose arrivals clock the control loop (`loop.clock: sensor`), or "" for a
+  // device that is not read over the bus (the loop then runs on its own timer).
+  virtual std::string clock_channel() const { return ""; }
 };
 
 // Validates a sensor message against the model: finite values, joint positions within the limits
@@ -66,6 +75,7 @@ class SimHapticDevice final : public HapticDevice {
   bool Write(haptic_command_t& command) override;
   void Deactivate() override;
   RxCounters counters() const override { return sensor_.counters(); }
+  std::string clock_channel() const override { return sensor_.channel(); }
 
  private:
   Subscriber<haptic_sensor_t> sensor_;
@@ -74,7 +84,9 @@ class SimHapticDevice final : public HapticDevice {
   haptic_command_t last_{};
 };
 
-// The implementation named by config.device. Throws ConfigError for an unknown one.
+// The names `device.backend` may take, in kHapticDevices order ("sim", "ideal").
+std::vector<std::string> HapticDeviceBackends();
+// The implementation named by config.device_backend. Throws ConfigError for an unknown one.
 std::unique_ptr<HapticDevice> MakeHapticDevice(Bus& bus, const HapticArmConfig& config);
 
 }  // namespace tp

@@ -4,6 +4,7 @@
 
 #include "common/config/eigen_config.hpp"
 #include "common/config/model_config.hpp"
+#include "master/haptic_arm/device.hpp"
 
 namespace tp {
 
@@ -55,7 +56,7 @@ HapticArmConfig LoadHapticArmConfig(const ConfigNode& root, const std::string& s
     c.passivity.enabled = root.Child("passivity").Get("enabled", c.passivity.enabled);
   }
 
-  c.device = root.GetChoice("device", c.device, {"sim"});
+  c.device_backend = root.Child("device").GetChoice("backend", c.device_backend, HapticDeviceBackends());
   const ConfigNode l = root.Child("loop");
   c.period_s = l.Get("period_s", c.period_s, {1e-4, 0.01});
   c.clock = l.GetChoice("clock", c.clock, {"timer", "sensor"});

@@ -65,7 +65,7 @@ struct HapticArmConfig {
   TimeoutConfig timeouts;
   PassivityConfig passivity;
   Vishard7Mounting mounting;        // of this side
-  std::string device = "sim";       // device implementation: "sim"
+  std::string device_backend = "sim";  // device implementation (device.hpp): "sim" or "ideal"
   double period_s = 0.001;          // control period (1 kHz)
   // "timer": cycles on the loop's own clock; "sensor": a cycle starts as each HAPTIC_<S>_SENSOR
   // arrives (clocked by the device, like libfranka), at most 2 periods apart.

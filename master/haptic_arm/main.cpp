@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
     const tp::HapticArmConfig config = tp::LoadHapticArmConfig(root, side);
     root.CheckAllKeysUsed();
     auto bus = tp::MakeLcmBus(common.lcm_url);
-    tp::HapticArmNode node(*bus, config, tp::MakeHapticDevice(*bus, config), common.estop);
+    std::unique_ptr<tp::HapticDevice> device = tp::MakeHapticDevice(*bus, config);
+    const std::string clock_channel = config.clock == "sensor" ? device->clock_channel() : "";
+    tp::HapticArmNode node(*bus, config, std::move(device), common.estop);
     tp::LoopConfig loop_config;
     loop_config.period_s = config.period_s;
     loop_config.rt_priority = common.rt_priority;
@@ -35,16 +37,17 @@ int main(int argc, char** argv) {
     // sample (LoopTrigger with a pump); timer-clocked, at each cycle (LoopConfig::dispatch).
     tp::LoopTrigger sensor_arrived(bus.get());  // subscribed after the device: its sample is stored first
     loop_config.dispatch = bus.get();
-    if (config.clock == "sensor") {
-      bus->Subscribe(tp::channels::HapticSensor(config.SideUpper()),
+    if (!clock_channel.empty()) {  // sensor-clocked; a device off the bus runs on the timer
+      bus->Subscribe(clock_channel,
                      [&](const std::string&, const void*, int, double) { sensor_arrived.Notify(); });
       loop_config.trigger = &sensor_arrived;
     }
     tp::PeriodicLoop loop(loop_config);
     spdlog::info("{}: r_opt = {:.4f} m, sigma_max = {:.3f} m/s, base at ({:.3f}, {:.3f}, {:.3f}) in P, "
-                 "on {}, clocked by the {}", node.ProcessName(), config.optimum.r_opt, config.optimum.sigma,
-                 config.mounting.p_PN_P.x(), config.mounting.p_PN_P.y(), config.mounting.p_PN_P.z(),
-                 bus->url(), config.clock);
+                 "on {}, device {}, clocked by the {}", node.ProcessName(), config.optimum.r_opt,
+                 config.optimum.sigma, config.mounting.p_PN_P.x(), config.mounting.p_PN_P.y(),
+                 config.mounting.p_PN_P.z(), bus->url(), config.device_backend,
+                 clock_channel.empty() ? "timer" : "sensor");
     loop.Run([&](const tp::LoopTick& tick) { return node.Cycle(tick.now_s, tick.dt_s, &loop); });
     node.Shutdown();
     spdlog::info("{}: stopped, arm held", node.ProcessName());

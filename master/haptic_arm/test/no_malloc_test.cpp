@@ -8,6 +8,7 @@
 #include <cstddef>
 
 #include "common/runtime/clock.hpp"
+#include "master/haptic_arm/ideal_device.hpp"
 #include "master/haptic_arm/node.hpp"
 #include "common/testing/capture_bus.hpp"
 #include "common/testing/estop_station.hpp"
@@ -182,6 +183,37 @@ TEST(NoMalloc, NodeCycleDoesNotAllocate) {
   EXPECT_EQ(node.controller().mode(), ArmMode::kRunning);
   EXPECT_EQ(bus.count("HAPTIC_LEFT_STATE"), 1500);
   EXPECT_GE(bus.count("TP_HEARTBEAT"), 10);
+  EXPECT_EQ(allocations, 0);
+}
+
+// The same cycle with the in-process device (its Read and Write are in the counted region too).
+TEST(NoMalloc, NodeCycleWithTheIdealDeviceDoesNotAllocate) {
+  HapticArmConfig cfg = LoadHapticArmConfig(ConfigNode::Empty(), "left");
+  cfg.device_backend = "ideal";
+  testutil::CaptureBus bus;
+  bus.Record("HAPTIC_LEFT_STATE");
+  bus.Record("TP_HEARTBEAT");
+  auto device = std::make_unique<IdealHapticDevice>(cfg);
+  IdealHapticDevice& arm = *device;
+  HapticArmNode node(bus, cfg, std::move(device));
+  PeriodicLoop loop(LoopConfig{});
+  long allocations = 0;
+  double t = 100.0;
+  testutil::EstopStation station = testutil::EstopStation::StackStart();
+  for (int k = 0; k < 1500; ++k) {
+    t += 0.001;
+    bus.Deliver(channels::kEstop, station.Next(), t);
+    arm.SetOperatorWrench(Eigen::Vector3d(0, k < 300 ? 0 : 4, 0), Eigen::Vector3d::Zero());
+    if (k < 300) {
+      node.Cycle(t, 0.001, &loop);
+    } else {
+      Counting c;
+      node.Cycle(t, 0.001, &loop);
+      allocations += t_allocations;
+    }
+  }
+  EXPECT_EQ(node.controller().mode(), ArmMode::kRunning);
+  EXPECT_GT(arm.commands_taken(), 1400);
   EXPECT_EQ(allocations, 0);
 }
 
