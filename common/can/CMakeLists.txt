@@ -1,4 +1,4 @@
-add_library(tp_can can_frame.cpp wheel_protocol.cpp lcm_can_bus.cpp socketcan_bus.cpp)
+add_library(tp_can can_bus.cpp can_frame.cpp wheel_protocol.cpp lcm_can_bus.cpp socketcan_bus.cpp)
 add_library(tp::can ALIAS tp_can)
 target_include_directories(tp_can PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_can PUBLIC tp::runtime tp::lcmtypes)

@@ -1,7 +1,10 @@
 #pragma once
-// CanBus: send and receive classic CAN frames, with two implementations: SocketCAN (raw socket on
-// a named Linux interface such as can0 or vcan0) and frames carried over LCM (tp::can_frame_t) for
-// simulation and tests. Both are non-blocking and never allocate in Send/Receive.
+// CanBus: send and receive classic CAN frames, the seam where the wheel modules plug in. Above it,
+// the wheel protocol (wheel_protocol.hpp) is the modules' contract, the same for the simulated
+// modules (master/wheel_sim) and real ones. Two implementations: SocketCAN (raw socket on a named
+// Linux interface such as can0 or vcan0) and frames carried over LCM (tp::can_frame_t) for
+// simulation and tests; `can.backend` picks one (CanBackends). Both are non-blocking and never
+// allocate in Send/Receive.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -89,8 +92,12 @@ class SocketCanBus final : public CanBus {
   const std::string* fault_ = &kNoFault;
 };
 
+// The names `can.backend` may take ("lcm", "socketcan"): the table in can_bus.cpp, where a new
+// CanBus implementation takes one line. The configs check against this list.
+std::vector<std::string> CanBackends();
 // Opens the configured backend: "lcm" (on `bus`, controller-side channels) or "socketcan"
-// (on `interface`). Throws like the constructors above.
+// (on `interface`). Throws like the constructors above, and std::runtime_error naming
+// can.backend, the value and the choices for an unknown one.
 std::unique_ptr<CanBus> MakeControllerCanBus(const std::string& backend,
                                              const std::string& interface, Bus& bus);
 // The same for the wheel modules' end of the bus (the simulated modules): "lcm" sends on

@@ -60,25 +60,4 @@ CanBusCounters LcmCanBus::counters() const {
   return c;
 }
 
-namespace {
-
-std::unique_ptr<CanBus> MakeCanBus(const std::string& backend, const std::string& interface,
-                                   Bus& bus, const char* tx, const char* rx) {
-  if (backend == "lcm") return std::make_unique<LcmCanBus>(bus, tx, rx);
-  if (backend == "socketcan") return std::make_unique<SocketCanBus>(interface);
-  throw std::runtime_error("unknown CAN backend '" + backend + "' (use lcm or socketcan)");
-}
-
-}  // namespace
-
-std::unique_ptr<CanBus> MakeControllerCanBus(const std::string& backend,
-                                             const std::string& interface, Bus& bus) {
-  return MakeCanBus(backend, interface, bus, channels::kCanTx, channels::kCanRx);
-}
-
-std::unique_ptr<CanBus> MakeModuleCanBus(const std::string& backend, const std::string& interface,
-                                         Bus& bus) {
-  return MakeCanBus(backend, interface, bus, channels::kCanRx, channels::kCanTx);
-}
-
 }  // namespace tp

@@ -55,7 +55,7 @@ MasterSimConfig LoadMasterSimConfig(const ConfigNode& root, const Scenario& scen
   c.operator_model = LoadOperatorConfig(root.Child("operator"), c.style);
   c.tracker = LoadTrackerSimConfig(root.Child("tracker"));
   const ConfigNode can = root.Child("can");
-  c.can_backend = can.GetChoice("backend", c.can_backend, {"lcm", "socketcan"});
+  c.can_backend = can.GetChoice("backend", c.can_backend, CanBackends());
   c.can_interface = can.Get<std::string>("interface", c.can_interface);
   root.CheckAllKeysUsed();
   return c;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/can/can_bus.hpp"
 #include "common/can/wheel_protocol.hpp"
 #include "common/config/model_config.hpp"
 
@@ -17,7 +18,7 @@ PlatformNodeConfig LoadPlatformNodeConfig(const ConfigNode& root) {
   c.geometry = LoadWheelGeometry(root.Child("wheels"));
 
   const ConfigNode can = root.Child("can");
-  c.can_backend = can.GetChoice("backend", c.can_backend, {"lcm", "socketcan"});
+  c.can_backend = can.GetChoice("backend", c.can_backend, CanBackends());
   c.can_interface = can.Get<std::string>("interface", c.can_interface);
   c.can_bitrate = can.Get("bitrate", c.can_bitrate, Range{1e5, 1e6});
   c.status_timeout_s = can.Get("status_timeout_s", c.status_timeout_s, Range{0.005, 1.0});

@@ -110,7 +110,14 @@ TEST(MakeControllerCanBus, PicksTheBackendByName) {
   MemoryBus a;
   EXPECT_EQ(MakeControllerCanBus("lcm", "", a)->name(), "lcm:CAN_PLATFORM_TX>CAN_PLATFORM_RX");
   EXPECT_THROW(MakeControllerCanBus("socketcan", "vcantp7", a), std::runtime_error);
-  EXPECT_THROW(MakeControllerCanBus("usb", "", a), std::runtime_error);
+  EXPECT_EQ(MakeModuleCanBus("lcm", "", a)->name(), "lcm:CAN_PLATFORM_RX>CAN_PLATFORM_TX");
+  try {
+    MakeControllerCanBus("usb", "", a);
+    ADD_FAILURE() << "unknown backend accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("can.backend: value 'usb' is not one of: lcm, socketcan"));
+  }
+  EXPECT_EQ(CanBackends(), (std::vector<std::string>{"lcm", "socketcan"}));
 }
 
 }  // namespace
