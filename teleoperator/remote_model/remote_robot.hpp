@@ -1,7 +1,7 @@
 #pragma once
 // The seam where a remote robot plugs in: commands in, state out, limits, controlled stops. The
 // safety logic around it (staleness, e-stop, enable and hold, the state and heartbeat messages)
-// is written once, in tp-remote-sim's node (teleoperator/remote_sim/remote_sim_node.hpp), for
+// is written once, in tp-remote-sim's node (teleoperator/remote_node/remote_node.hpp), for
 // every implementation: the Bullet simulation (RemoteSim), the kinematic robot of the tests
 // (KinematicRobot), and a real robot's driver (one new class plus a `backend` value in
 // config/remote_sim.yaml).

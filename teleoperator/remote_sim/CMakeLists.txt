@@ -1,4 +1,5 @@
-# tp-remote-sim: the remote robot and its world in Bullet (double precision: Debian's *-float64 libs).
+# The remote robot and its world in Bullet (double precision: Debian's *-float64 libs): one
+# implementation of RemoteRobot. The process around it, tp-remote-sim, is teleoperator/remote_node.
 find_library(TP_BULLET_DYNAMICS BulletDynamics-float64 REQUIRED)
 find_library(TP_BULLET_COLLISION BulletCollision-float64 REQUIRED)
 find_library(TP_BULLET_LINEARMATH LinearMath-float64 REQUIRED)
@@ -14,16 +15,13 @@ add_library(tp::remote_scene ALIAS tp_remote_scene)
 target_include_directories(tp_remote_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_remote_scene PUBLIC tp::remote_model tp::runtime Eigen3::Eigen PRIVATE assimp::assimp)
 
-add_library(tp_remote_sim remote_sim.cpp remote_sim_node.cpp)
+add_library(tp_remote_sim remote_sim.cpp)
 add_library(tp::remote_sim ALIAS tp_remote_sim)
 target_include_directories(tp_remote_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_remote_sim PUBLIC tp::remote_scene tp::remote_model tp::runtime tp::geometry
   PRIVATE tp_bullet64)
 
-add_executable(tp-remote-sim main.cpp)
-target_link_libraries(tp-remote-sim PRIVATE tp::remote_sim)
-
 tp_add_gtest(remote_sim_test
-  SOURCES test/scene_test.cpp test/remote_sim_test.cpp test/remote_sim_node_test.cpp
+  SOURCES test/scene_test.cpp test/remote_sim_test.cpp
   LIBS tp::remote_sim
   TIMEOUT 300)

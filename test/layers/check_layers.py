@@ -39,6 +39,7 @@ FOLDERS = {
     "master/wheel_sim": "simulation",
     "master/master_sim": "simulation",
     "teleoperator/remote_sim": "simulation",
+    "teleoperator/remote_node": "node",
 }
 TOOLS = "tools"  # every tools/<name> folder is one tool
 
@@ -52,6 +53,7 @@ ALLOWED = {
     "model": COMMON,
     "controller": COMMON | {"model"},
     "simulation": COMMON | {"model", "simulation"},
+    "node": COMMON | {"model", "simulation"},
     "tool": COMMON | {"model"},
 }
 # Edges that break the rules and are known, each with its reason; any other edge fails the check.
@@ -70,6 +72,7 @@ WHY = {
     "model": "a model uses only common/",
     "controller": "a controller uses common/ and models, never a simulation or another controller",
     "simulation": "a simulation shares models with the controllers it stands in for, not their code",
+    "node": "a robot's process uses common/, models and the robot implementations of its site",
     "tool": "a tool uses only common/, the message contract and models, never a process or another tool",
 }
 # System headers the maths may not include (YAML, transport, logging, files, sockets).
@@ -117,7 +120,7 @@ def check_edge(src, dst):
         return f"'{dst}' has no layer"
     if b not in ALLOWED[a]:
         return f"{a} -> {b}: {WHY[a]}"
-    if a in ("controller", "simulation", "model") and b in ("model", "simulation") and site(src) != site(dst):
+    if a in ("controller", "simulation", "model", "node") and b in ("model", "simulation") and site(src) != site(dst):
         return f"{site(src)} -> {site(dst)}: the two sites share only the message contract"
     return None
 
@@ -200,6 +203,8 @@ def self_test():
                                     "simulation -> controller"),
         "master/platform/h.cpp": ('#include "teleoperator/remote_model/robot_model.hpp"\n',
                                   "the two sites share only the message contract"),
+        "teleoperator/teleop/j.cpp": ('#include "teleoperator/remote_node/remote_node.hpp"\n',
+                                      "controller -> node"),
         "master/newthing/i.cpp": ("", "folder 'master/newthing' has no layer"),
         "master/arm_sim/CMakeLists.txt": ("target_link_libraries(tp_arm_sim PUBLIC tp::haptic_arm)\n",
                                           "links tp::haptic_arm"),
@@ -208,6 +213,7 @@ def self_test():
         "master/haptic_arm/CMakeLists.txt": "add_library(tp_haptic_arm x.cpp)\n",
         "common/kinematics/ok.cpp": '#include "common/geometry/geometry.hpp"\n#include "tp/x_t.hpp"\n',
         "master/master_sim/ok.cpp": '#include "master/arm_sim/arm_sim.hpp"\n',
+        "teleoperator/remote_node/ok.cpp": '#include "teleoperator/remote_sim/remote_sim.hpp"\n',
         "common/kinematics/test/ok_test.cpp": '#include "common/config/config.hpp"\n',
     }
     with tempfile.TemporaryDirectory() as root:

@@ -15,7 +15,7 @@
 #include "common/geometry/geometry.hpp"
 #include "common/testing/capture_bus.hpp"
 #include "common/testing/estop_station.hpp"
-#include "teleoperator/remote_sim/remote_sim_node.hpp"
+#include "teleoperator/remote_node/remote_node.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
 #include "teleoperator/teleop/teleop.hpp"
 
@@ -47,7 +47,7 @@ struct GraspRig {
                           "REMOTE_LEFT_WRENCH", "REMOTE_RIGHT_WRENCH", "TP_HEARTBEAT"})
       bus.Record(c);
     cfg.robot = sim_cfg.robot;
-    sim = std::make_unique<remote::RemoteSimNode>(bus, sim_cfg);
+    sim = std::make_unique<remote::RemoteNode>(bus, sim_cfg);
     for (Side s : remote::kSides) arm[remote::Index(s)] = std::make_unique<TeleopArmNode>(bus, cfg, s);
     box = static_cast<remote::RemoteSim&>(sim->robot()).FindObject("box");
     const double r = sim_cfg.robot.hand_radius;
@@ -140,7 +140,7 @@ struct GraspRig {
   TeleopArmConfig cfg;
   Vector3d box_half;
   remote::RemoteSimConfig sim_cfg;
-  std::unique_ptr<remote::RemoteSimNode> sim;
+  std::unique_ptr<remote::RemoteNode> sim;
   std::unique_ptr<TeleopArmNode> arm[2];
   int box = -1;
   Eigen::Matrix3d R_WE[2];

@@ -1,4 +1,4 @@
-#include "teleoperator/remote_sim/remote_sim_node.hpp"
+#include "teleoperator/remote_node/remote_node.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -26,11 +26,11 @@ std::string ValidateBaseCommand(const remote_base_command_t& m) {
   return "";
 }
 
-RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop,
+RemoteNode::RemoteNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop,
                              const std::string& process)
-    : RemoteSimNode(bus, config, MakeRemoteRobot(config), std::move(estop), process) {}
+    : RemoteNode(bus, config, MakeRemoteRobot(config), std::move(estop), process) {}
 
-RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
+RemoteNode::RemoteNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
                              EstopConfig estop, const std::string& process)
     : robot_(std::move(robot)),
       grasp_max_force_n_(config.grasp_max_force_n),
@@ -59,11 +59,11 @@ RemoteSimNode::RemoteSimNode(Bus& bus, const RemoteSimConfig& config, std::uniqu
   FillState();
 }
 
-RxCounters RemoteSimNode::rx() const {
+RxCounters RemoteNode::rx() const {
   return arm_sub_left_.counters() + arm_sub_right_.counters() + base_sub_.counters();
 }
 
-bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch* watch) {
+bool RemoteNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch* watch) {
   if (accepted != in->accepted) {
     in->accepted = accepted;
     in->last_rx_s = now_s;
@@ -71,7 +71,7 @@ bool RemoteSimNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch*
   return watch->Update(now_s, now_s - in->last_rx_s);
 }
 
-void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
+void RemoteNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
   estop_.Update(now_s);
   const bool estop = estop_.stopped();
   bool any_stale = false, any_disabled = false, base_stale = false;
@@ -134,7 +134,7 @@ void RemoteSimNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
                     flags);
 }
 
-void RemoteSimNode::FillState() {
+void RemoteNode::FillState() {
   const BaseState& b = robot_->base();
   state_.sim_time_s = robot_->time();
   state_.base_x = b.x;
@@ -170,7 +170,7 @@ void RemoteSimNode::FillState() {
   }
 }
 
-void RemoteSimNode::LogGraspEvents() {
+void RemoteNode::LogGraspEvents() {
   const int64_t slips = robot_->slip_events();
   for (Side s : kSides) {
     const int i = Index(s);

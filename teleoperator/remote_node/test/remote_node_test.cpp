@@ -6,7 +6,7 @@
 #include "common/testing/estop_station.hpp"
 
 #include "common/runtime/node.hpp"
-#include "teleoperator/remote_sim/remote_sim_node.hpp"
+#include "teleoperator/remote_node/remote_node.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
 
 namespace tp::remote {
@@ -21,9 +21,9 @@ RemoteSimConfig WithBackend(RemoteSimConfig c, const std::string& backend) {
   return c;
 }
 
-class RemoteSimNodeTest : public ::testing::TestWithParam<std::string> {
+class RemoteNodeTest : public ::testing::TestWithParam<std::string> {
  protected:
-  explicit RemoteSimNodeTest()
+  explicit RemoteNodeTest()
       : config_(WithBackend(MakeConfig(TempDir("node"), [] {
           TestWorld w;
           w.box = true;
@@ -67,7 +67,7 @@ class RemoteSimNodeTest : public ::testing::TestWithParam<std::string> {
 
   RemoteSimConfig config_;
   MemoryBus bus_;
-  RemoteSimNode node_;
+  RemoteNode node_;
   Publisher<remote_arm_command_t> left_, right_;
   Publisher<remote_base_command_t> base_;
   Publisher<estop_t> estop_pub_;
@@ -79,7 +79,7 @@ class RemoteSimNodeTest : public ::testing::TestWithParam<std::string> {
   testutil::EstopStation station_ = testutil::EstopStation::StackStart();
 };
 
-TEST_P(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
+TEST_P(RemoteNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
   Cycles(200, false, false);
   const auto s = state_.Latest();
   ASSERT_TRUE(s);
@@ -97,7 +97,7 @@ TEST_P(RemoteSimNodeTest, PublishesStateAndHoldsWhileNoCommandsArrive) {
   EXPECT_EQ(hb->msg.flags, s->msg.flags);
 }
 
-TEST_P(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
+TEST_P(RemoteNodeTest, FollowsArmAndBaseCommands) {
   arm_[0].q[0] += 0.1;  // left hand 10 cm up
   arm_[1].q[1] += 0.2;
   arm_[0].grip = 0.3;
@@ -115,7 +115,7 @@ TEST_P(RemoteSimNodeTest, FollowsArmAndBaseCommands) {
   EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::RUNNING);
 }
 
-TEST_P(RemoteSimNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
+TEST_P(RemoteNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
   // Move joint 2 at constant speed, then go silent.
   const double speed = 1.0;
   for (int i = 0; i < 500; ++i) {
@@ -145,7 +145,7 @@ TEST_P(RemoteSimNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
   EXPECT_GE(heartbeat_.Latest()->msg.rx_stale_events, 1);
 }
 
-TEST_P(RemoteSimNodeTest, StaleBaseCommandsStopTheBase) {
+TEST_P(RemoteNodeTest, StaleBaseCommandsStopTheBase) {
   base_cmd_.vy = 0.5;
   Cycles(1000);
   ASSERT_NEAR(state_.Latest()->msg.base_vy, 0.5, 1e-6);
@@ -159,7 +159,7 @@ TEST_P(RemoteSimNodeTest, StaleBaseCommandsStopTheBase) {
   EXPECT_NEAR(state_.Latest()->msg.base_vy, 0.0, 1e-6);
 }
 
-TEST_P(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
+TEST_P(RemoteNodeTest, RejectsInvalidCommandsAndCountsThem) {
   remote_arm_command_t bad = arm_[0];
   bad.q[2] = NAN;
   left_.Publish(bad);
@@ -179,7 +179,7 @@ TEST_P(RemoteSimNodeTest, RejectsInvalidCommandsAndCountsThem) {
   EXPECT_TRUE(ValidateArmCommand(config_.robot, Side::kLeft, arm_[0]).empty());
 }
 
-TEST_P(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
+TEST_P(RemoteNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
   base_cmd_.vx = 0.3;
   Cycles(500);
   station_.Engage("button");
@@ -202,7 +202,7 @@ TEST_P(RemoteSimNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
   EXPECT_NEAR(state_.Latest()->msg.base_vx, 0.3, 1e-6);
 }
 
-TEST_P(RemoteSimNodeTest, DisabledCommandsHoldWithoutStaleness) {
+TEST_P(RemoteNodeTest, DisabledCommandsHoldWithoutStaleness) {
   arm_[0].enable = false;
   arm_[0].q[0] += 0.2;
   Cycles(300);
@@ -210,7 +210,7 @@ TEST_P(RemoteSimNodeTest, DisabledCommandsHoldWithoutStaleness) {
   EXPECT_NEAR(state_.Latest()->msg.q_left[0], arm_[0].q[0] - 0.2, 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, RemoteSimNodeTest, ::testing::Values("bullet", "kinematic"),
+INSTANTIATE_TEST_SUITE_P(Robots, RemoteNodeTest, ::testing::Values("bullet", "kinematic"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace

@@ -1,11 +1,12 @@
-// tp-remote-sim: the remote mobile teleoperator and its world in Bullet, stepped at 1 kHz.
+// tp-remote-sim: the remote mobile teleoperator (the robot config/remote_sim.yaml's `backend`
+// names: the Bullet simulation or the kinematic robot), stepped at 1 kHz behind RemoteNode's safety.
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
-#include "teleoperator/remote_sim/remote_sim_node.hpp"
+#include "teleoperator/remote_node/remote_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tp-remote-sim: the remote mobile teleoperator (base, two 7-DOF arms, hands) and its "
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   return tp::RunMain(app, argc, argv, &options, [&] {
     const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
-    tp::remote::RemoteSimNode node(*bus, config, options.estop);
+    tp::remote::RemoteNode node(*bus, config, options.estop);
     spdlog::info("tp-remote-sim: robot '{}', scene '{}' ({} objects), {} ms steps, speed {}", config.backend,
                  config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
     auto done = [&] { return duration > 0 && node.robot().time() >= duration - 1e-9; };

@@ -1,8 +1,10 @@
 #pragma once
 // tp-remote-sim's message boundary and the safety logic around any RemoteRobot
 // (teleoperator/remote_model/remote_robot.hpp): the Bullet simulation, the kinematic robot, or a
-// real robot's driver all speak exactly these channels. Reads REMOTE_LEFT_ARM_COMMAND, REMOTE_RIGHT_ARM_COMMAND, REMOTE_BASE_COMMAND and
-// TP_ESTOP; publishes REMOTE_STATE and TP_HEARTBEAT.
+// real robot's driver all speak exactly these channels. Reads REMOTE_LEFT_ARM_COMMAND,
+// REMOTE_RIGHT_ARM_COMMAND, REMOTE_BASE_COMMAND and TP_ESTOP; publishes REMOTE_STATE and
+// TP_HEARTBEAT. The robots themselves live in teleoperator/remote_sim (Bullet) and
+// teleoperator/remote_model (the kinematic robot); this folder holds only what is common to them.
 //
 // Safe behaviour: an arm whose commands are older than timeouts.arm_command_s (or disabled), the
 // base when its commands are older than timeouts.base_command_s (or disabled), and everything on
@@ -27,13 +29,13 @@ namespace tp::remote {
 std::string ValidateArmCommand(const RemoteRobotModel& model, Side side, const remote_arm_command_t& m);
 std::string ValidateBaseCommand(const remote_base_command_t& m);
 
-class RemoteSimNode {
+class RemoteNode {
  public:
   // The robot the config names (MakeRemoteRobot: `backend`).
-  RemoteSimNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop = {},
+  RemoteNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop = {},
                 const std::string& process = "tp-remote-sim");
   // Any robot (a driver, the kinematic robot); config gives the timeouts, rates and grasp limits.
-  RemoteSimNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
+  RemoteNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
                 EstopConfig estop = {}, const std::string& process = "tp-remote-sim");
   // One cycle: reads the latest commands, applies the safe behaviour, steps the world `steps`
   // times (more than one when the process catches up with the wall clock), publishing REMOTE_STATE
