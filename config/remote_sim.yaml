@@ -15,6 +15,9 @@ physics:
                                     # box-box detector, exact size; in the jammed bench its step costs
                                     # less than the hull's, BENCHMARKS.md); false: always the hull
   static_margin_m: 0.0              # static triangle meshes are exact
+  profile_log_s: 0                  # every this many simulated seconds log what the steps cost
+                                    # (thread CPU per step, solver iterations and rows, contact
+                                    # points, wall-clock real-time factor); 0: never
 base:
   # X_W'B at start: x [m], y [m], psi [deg]. Where tp-master-sim puts the platform for
   # config/scenarios/paper_path.yaml (facing the operator at S, south), with the box between the hands.

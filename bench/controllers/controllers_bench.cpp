@@ -6,13 +6,15 @@
 //   PlatformCycle/<strategy>    PlatformCycle::Update: eq. 17-22 + P-controller + eq. 11
 //   RemoteArmInverseKinematics  remote::ArmInverseKinematics, hand targets on a circle
 //   RemoteSimStep       RemoteSim::Step (1 ms of Bullet physics), counter real_time_factor
-//   RemoteSimJammed/<variant>  the same with the held box jammed against the robot (shipped, hull)
+//   RemoteSimJammed/<variant>  the same with the held box jammed against the robot (shipped, hull,
+//                       iterations20)
 //   PassivityCycle      both ends of one arm's channel per 1 kHz cycle (common/tdpa): the two
 //                       PeerEnergy::Receive, ImpedanceStep and AdmittanceStep with drift
 //                       compensation, 6 axes each, on a contact that keeps both controllers busy
 //                       (HapticArmCycle includes the operator side's share of it)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -219,6 +221,31 @@ void RemoteArmInverseKinematics(benchmark::State& state) {
 }
 BENCHMARK(RemoteArmInverseKinematics);
 
+// Steps the simulation in the benchmark loop. Counters: real_time_factor (simulated time / wall
+// time), what a step solved on average (RemoteSim::StepStats: solver iterations, constraint rows,
+// contact points) and its thread CPU time as RemoteSim measures it (step_cpu_us, step_cpu_max_us).
+void TimedSteps(benchmark::State& state, remote::RemoteSim& sim) {
+  double iterations = 0, rows = 0, points = 0, cpu_s = 0, cpu_max_s = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    sim.Step();
+    const remote::RemoteSim::StepStats& st = sim.last_step();
+    iterations += st.solver_iterations;
+    rows += st.joint_rows + st.contact_rows + st.friction_rows;
+    points += st.contact_points;
+    cpu_s += st.cpu_s;
+    cpu_max_s = std::max(cpu_max_s, st.cpu_s);
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double n = static_cast<double>(state.iterations());
+  state.counters["real_time_factor"] = wall_s > 0 ? n * sim.config().time_step_s / wall_s : 0.0;
+  state.counters["solver_iterations"] = iterations / n;
+  state.counters["solver_rows"] = rows / n;
+  state.counters["contact_points"] = points / n;
+  state.counters["step_cpu_us"] = 1e6 * cpu_s / n;
+  state.counters["step_cpu_max_us"] = 1e6 * cpu_max_s;
+}
+
 // ---- One physics step: shipped config and scene, the robot standing at its start, both hands
 // open (holding nothing) and commanded to stay where they are. Counter real_time_factor =
 // simulated time / wall time (>= 1: faster than real time).
@@ -231,11 +258,7 @@ void RemoteSimStep(benchmark::State& state) {
     sim.CommandArm(s, c);
   }
   for (int k = 0; k < 200; ++k) sim.Step();  // contacts settle, solver arrays at their size
-  const auto start = std::chrono::steady_clock::now();
-  for (auto _ : state) sim.Step();
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double simulated_s = static_cast<double>(state.iterations()) * cfg.time_step_s;
-  state.counters["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+  TimedSteps(state, sim);
   state.counters["time_step_s"] = cfg.time_step_s;
   state.counters["grasped"] =
       (sim.arm(remote::Side::kLeft).grasped >= 0) + (sim.arm(remote::Side::kRight).grasped >= 0);
@@ -246,10 +269,12 @@ BENCHMARK(RemoteSimStep)->Unit(benchmark::kMicrosecond);
 // the box on the table between the hands (as the demo starts); the hands close on it, grip, lift it
 // 5 cm, pull it 0.3 m back towards the base (as a remote base lagging the platform does) and 5 cm
 // sideways, so that both hands press it into the left arm's linear-axis column while they hold it.
-// Timed there. Variants, side by side in one run: shipped (config/remote_sim.yaml) and hull (the
-// box as the convex hull of its mesh vertices, as before issue 20: physics.box_primitives false).
-// Counters: real_time_factor, robot_contacts (manifold points on robot links: the jam), grasped
-// (hands holding the box), slips.
+// Timed there. Variants, side by side in one run: shipped (config/remote_sim.yaml), hull (the
+// box as the convex hull of its mesh vertices: physics.box_primitives false) and iterations20
+// (physics.solver_iterations 20 instead of 50: the jam never reaches the residual threshold, the
+// iterations run to the cap). Counters: those
+// of TimedSteps, robot_contacts (manifold points on robot links: the jam), grasped (hands holding
+// the box), slips.
 void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], double grip, double seconds) {
   const remote::RemoteRobotModel& m = sim.config().robot;
   const Eigen::Isometry3d X_WB = PlanarPose(sim.base().x, sim.base().y, sim.base().psi);
@@ -272,9 +297,9 @@ void DriveHands(remote::RemoteSim& sim, const Eigen::Vector3d target_B[2], doubl
   }
 }
 
-void RemoteSimJammed(benchmark::State& state, bool box_primitives) {
+void RemoteSimJammed(benchmark::State& state, void (*variant)(remote::RemoteSimConfig*)) {
   remote::RemoteSimConfig cfg = remote::LoadRemoteSimConfig(ConfigPath("remote_sim.yaml"));
-  cfg.box_primitives = box_primitives;
+  variant(&cfg);
   remote::RemoteSim sim(cfg);
   const Eigen::Isometry3d X_WB = PlanarPose(sim.base().x, sim.base().y, sim.base().psi);
   Eigen::Vector3d p_B[2];
@@ -290,18 +315,21 @@ void RemoteSimJammed(benchmark::State& state, bool box_primitives) {
   for (Eigen::Vector3d& p : p_B) p.y() += 0.05;
   DriveHands(sim, p_B, 1.0, 1.0);
   const int box = sim.FindObject("box");
-  const auto start = std::chrono::steady_clock::now();
-  for (auto _ : state) sim.Step();
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double simulated_s = static_cast<double>(state.iterations()) * cfg.time_step_s;
-  state.counters["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+  TimedSteps(state, sim);
   state.counters["grasped"] =
       (sim.arm(remote::Side::kLeft).grasped == box) + (sim.arm(remote::Side::kRight).grasped == box);
   state.counters["slips"] = static_cast<double>(sim.slip_events());
   state.counters["robot_contacts"] = sim.robot_contact_points();
 }
-BENCHMARK_CAPTURE(RemoteSimJammed, shipped, true)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/shipped");
-BENCHMARK_CAPTURE(RemoteSimJammed, hull, false)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/hull");
+void Shipped(remote::RemoteSimConfig*) {}
+void Hull(remote::RemoteSimConfig* c) { c->box_primitives = false; }
+void Iterations20(remote::RemoteSimConfig* c) { c->solver_iterations = 20; }
+BENCHMARK_CAPTURE(RemoteSimJammed, shipped, Shipped)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/shipped");
+BENCHMARK_CAPTURE(RemoteSimJammed, hull, Hull)->Unit(benchmark::kMicrosecond)->Name("RemoteSimJammed/hull");
+BENCHMARK_CAPTURE(RemoteSimJammed, iterations20, Iterations20)
+    ->Unit(benchmark::kMicrosecond)
+    ->Name("RemoteSimJammed/iterations20");
+
 
 }  // namespace
 }  // namespace tp

@@ -10,8 +10,12 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <spdlog/spdlog.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <random>
 
 #include "common/geometry/geometry.hpp"
@@ -77,6 +81,76 @@ std::unique_ptr<btConvexShape> BoxPrimitive(const Mesh& mesh, const Eigen::Isome
   return shape;
 }
 
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The multibody solver, counting what it solves: iterations (over all islands of a step), the
+// last iteration's residual and the rows of the joint constraints, contacts and friction.
+class CountingSolver : public btMultiBodyConstraintSolver {
+ public:
+  void Reset(RemoteSim::StepStats* stats) {
+    stats_ = stats;
+    stats_->solver_iterations = stats_->joint_rows = stats_->contact_rows = stats_->friction_rows = 0;
+  }
+
+ protected:
+  btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int num_bodies,
+                                btPersistentManifold** manifolds, int num_manifolds,
+                                btTypedConstraint** constraints, int num_constraints,
+                                const btContactSolverInfo& info, btIDebugDraw* draw) override {
+    const btScalar r = btMultiBodyConstraintSolver::solveSingleIteration(
+        iteration, bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, draw);
+    if (!stats_) return r;
+    if (iteration == 0) {
+      stats_->joint_rows += m_multiBodyNonContactConstraints.size();
+      stats_->contact_rows += m_multiBodyNormalContactConstraints.size() + m_tmpSolverContactConstraintPool.size();
+      stats_->friction_rows +=
+          m_multiBodyFrictionContactConstraints.size() + m_tmpSolverContactFrictionConstraintPool.size();
+    }
+    ++stats_->solver_iterations;
+    stats_->residual = r;
+    return r;
+  }
+
+ private:
+  RemoteSim::StepStats* stats_ = nullptr;
+};
+
+// Sums of StepStats over profile_log_s of simulated time, logged at its end.
+struct StepProfile {
+  int steps = 0;
+  double cpu_s = 0, cpu_max_s = 0;
+  int64_t iterations = 0;
+  int max_iterations = 0, max_rows = 0, max_points = 0;
+  double wall_start_s = -1;
+
+  void Add(const RemoteSim::StepStats& s) {
+    ++steps;
+    cpu_s += s.cpu_s;
+    cpu_max_s = std::max(cpu_max_s, s.cpu_s);
+    iterations += s.solver_iterations;
+    max_iterations = std::max(max_iterations, s.solver_iterations);
+    max_rows = std::max(max_rows, s.joint_rows + s.contact_rows + s.friction_rows);
+    max_points = std::max(max_points, s.contact_points);
+  }
+  // Logs one line for the steps since the last and starts over.
+  void Log(double t, double dt) {
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    const double elapsed_s = wall_start_s < 0 ? 0.0 : wall_s - wall_start_s;
+    spdlog::info("tp-remote-sim: physics t={:.0f}s {} steps: cpu {:.0f} us/step (max {:.0f}), {:.2f} of "
+                 "the simulated time, wall {:.2f}x real time, iterations {:.1f}/step (max {}), rows "
+                 "max {}, contact points max {}",
+                 t, steps, 1e6 * cpu_s / std::max(steps, 1), 1e6 * cpu_max_s, cpu_s / (steps * dt),
+                 elapsed_s > 0 ? steps * dt / elapsed_s : 0.0,
+                 static_cast<double>(iterations) / std::max(steps, 1), max_iterations, max_rows, max_points);
+    *this = StepProfile{};
+    wall_start_s = wall_s;
+  }
+};
+
 }  // namespace
 
 RemoteSimConfig LoadRemoteSimConfig(const std::string& path) {
@@ -102,6 +176,7 @@ RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
   c.dynamic_margin_m = physics.Get("dynamic_margin_m", c.dynamic_margin_m, Range{0.0, 0.05});
   c.static_margin_m = physics.Get("static_margin_m", c.static_margin_m, Range{0.0, 0.05});
   c.box_primitives = physics.Get<bool>("box_primitives", c.box_primitives);
+  c.profile_log_s = physics.Get("profile_log_s", c.profile_log_s, Range{0.0, 3600.0});
 
   const ConfigNode base = root.Child("base");
   const std::vector<double> pose = base.GetList("initial_pose", {0, 0, 0}, 3, Range{-1000, 1000});
@@ -173,7 +248,7 @@ struct RemoteSim::Impl {
   btDefaultCollisionConfiguration collision_config;
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
-  btMultiBodyConstraintSolver solver;
+  CountingSolver solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btTriangleMesh>> triangle_meshes;
@@ -197,6 +272,8 @@ struct RemoteSim::Impl {
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
   int64_t grasp_events = 0, slip_events = 0;
+  RemoteSim::StepStats step_stats;
+  StepProfile profile;
 };
 
 RemoteSim::Impl::Impl(const RemoteSimConfig& config) : cfg(config), rng(config.seed) {
@@ -213,6 +290,7 @@ RemoteSim::Impl::Impl(const RemoteSimConfig& config) : cfg(config), rng(config.s
   world->getSolverInfo().m_numIterations = cfg.solver_iterations;
   world->getSolverInfo().m_leastSquaresResidualThreshold = cfg.solver_residual_threshold;
   motor_kp = cfg.time_step_s / cfg.motor_time_constant_s;
+  solver.Reset(&step_stats);
   BuildEnvironment();
   BuildRobot();
   UpdateState();
@@ -611,6 +689,8 @@ void RemoteSim::StopBase() { impl_->base_stop = true; }
 
 void RemoteSim::Step() {
   Impl& s = *impl_;
+  const double cpu_start_s = ThreadCpuSeconds();
+  s.solver.Reset(&s.step_stats);
   const double dt = s.cfg.time_step_s;
   const RemoteRobotModel& m = s.cfg.robot;
   BaseState& b = s.base_state;
@@ -643,7 +723,17 @@ void RemoteSim::Step() {
   s.t += dt;
   s.Sense();
   s.UpdateState();
+  s.step_stats.cpu_s = ThreadCpuSeconds() - cpu_start_s;
+  s.step_stats.contact_points = 0;
+  for (int i = 0; i < s.dispatcher.getNumManifolds(); ++i)
+    s.step_stats.contact_points += s.dispatcher.getManifoldByIndexInternal(i)->getNumContacts();
+  if (s.cfg.profile_log_s > 0) {
+    s.profile.Add(s.step_stats);
+    if (s.profile.steps * dt >= s.cfg.profile_log_s - 1e-9) s.profile.Log(s.t, dt);
+  }
 }
+
+const RemoteSim::StepStats& RemoteSim::last_step() const { return impl_->step_stats; }
 
 double RemoteSim::time() const { return impl_->t; }
 double RemoteSim::period_s() const { return impl_->cfg.time_step_s; }

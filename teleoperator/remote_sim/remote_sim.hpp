@@ -58,6 +58,9 @@ struct RemoteSimConfig {
   // Dynamic objects whose mesh is a box (every vertex a corner of its bounding box) collide as
   // Bullet's box primitive instead of a convex hull of the vertices (false: always the hull).
   bool box_primitives = true;
+  // Every this many seconds of simulated time tp-remote-sim logs what its steps cost (thread CPU
+  // per step, solver iterations and rows, contact points; RemoteSim::StepStats); 0: never.
+  double profile_log_s = 0.0;
   // robot
   double initial_x = 0, initial_y = 0, initial_psi = 0;  // X_W'B at start [m, m, rad]
   double motor_time_constant_s = 0.01;  // arm joint servo: position error decays with this
@@ -115,6 +118,18 @@ class RemoteSim : public RemoteRobot {
   // Contact points between the robot's links (hands included) and anything, this step (for
   // benchmarks and diagnostics; walks the contact manifolds).
   int robot_contact_points() const;
+
+  // What the last Step() cost and solved (diagnostics and benchmarks).
+  struct StepStats {
+    double cpu_s = 0;              // CPU time of this thread in Step() (not wall time)
+    int solver_iterations = 0;     // sequential-impulse iterations, summed over the islands
+    double residual = 0;           // squared residual of the last iteration
+    int joint_rows = 0;            // constraint rows of the joint motors and limits
+    int contact_rows = 0;          // normal contact rows
+    int friction_rows = 0;         // friction rows
+    int contact_points = 0;        // points in all contact manifolds
+  };
+  const StepStats& last_step() const;
 
  private:
   struct Impl;

@@ -10,7 +10,7 @@ PROGRAM = None
 EXPECTED = {"HapticArmCycle", "Vishard7InverseKinematics", "Vishard7DampedLeastSquares",
             "PlatformCycle/manipulability",
             "PlatformCycle/arm_workspace", "RemoteArmInverseKinematics", "RemoteSimStep",
-            "RemoteSimJammed/shipped", "RemoteSimJammed/hull",
+            "RemoteSimJammed/shipped", "RemoteSimJammed/hull", "RemoteSimJammed/iterations20",
             "PassivityCycle"}
 
 
