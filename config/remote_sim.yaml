@@ -6,7 +6,9 @@ backend: bullet                     # the robot: bullet (this physics) or kinema
 physics:
   time_step_s: 0.001                # one step per cycle (1 kHz)
   solver_iterations: 50             # sequential-impulse iterations per step
-  solver_residual_threshold: 1.0e-10  # ... at most: it stops early once converged this far (0: never)
+  solver_residual_threshold: 1.0e-10  # ... at most: it stops early once converged this far (0: never);
+                                    # free steps stop after ~13, but holding the box it is never
+                                    # reached and every step runs all 50 (BENCHMARKS.md, RemoteSimJammed)
   max_catch_up_steps: 2             # steps per cycle at most when behind real time (a late wake-up
                                     # is caught up over the next cycles, not in one long cycle)
   gravity_mps2: 9.81
