@@ -167,10 +167,6 @@ void EstopGuard::TryRelease(double now_s) {
   spdlog::info("{}: {}", process_, reason_);
 }
 
-int8_t EstopGuard::StopState() const {
-  return latched_ ? heartbeat_t::ESTOPPED : heartbeat_t::HOLD;
-}
-
 void EstopGuard::Trigger(const std::string& reason) {
   Latch(process_ + ": " + reason);
   estop_t m;
@@ -189,6 +185,11 @@ void EstopGuard::RequireEnable(const std::string& reason) {
   enabled_ = false;
   reason_.assign(reason, 0, kMaxReason - 1);
   spdlog::warn("{}: holding until an enable: {}", process_, reason);
+}
+
+bool FollowEstop(const EstopGuard& guard, const std::string& reason, Lifecycle* life) {
+  FollowEstop(guard.latched(), guard.enabled(), reason, life);
+  return guard.enabled();
 }
 
 }  // namespace tp

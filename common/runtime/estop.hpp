@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/messages.hpp"
 #include "tp/estop_t.hpp"
 
@@ -54,8 +55,6 @@ class EstopGuard {
   bool engaged() const { return latched_ && !start_wait_; }
   bool enabled() const { return enabled_; }    // released and enabled since: the process may move
   bool stopped() const { return !enabled_; }
-  // heartbeat_t::ESTOPPED when latched, heartbeat_t::HOLD when released and waiting for an enable.
-  int8_t StopState() const;
   // Why the process is stopped; "" when enabled.
   const std::string& reason() const { return reason_; }
   // Engages here at once and tells every process (an ENGAGE event).
@@ -101,5 +100,9 @@ class EstopGuard {
   std::string reason_;
   EstopCounters counters_;
 };
+
+// FollowEstop (lifecycle.hpp) with the guard's state. Returns guard.enabled(): then the node's own
+// causes decide.
+bool FollowEstop(const EstopGuard& guard, const std::string& reason, Lifecycle* life);
 
 }  // namespace tp

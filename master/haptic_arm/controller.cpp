@@ -79,6 +79,7 @@ HapticArmController::HapticArmController(const HapticArmConfig& config)
       platform_watch_(config.timeouts.platform_s, "PLATFORM_STATE"),
       feedback_watch_(config.timeouts.feedback_s, "REMOTE_WRENCH") {
   tare_done_ = !config.sensor.tare_on_start;
+  life_.Configure(kStatusWaiting);
 }
 
 double HapticArmController::StepLength(double dt_s) const {
@@ -110,21 +111,32 @@ void HapticArmController::UpdatePlatform(const ControllerInput& in, int32_t* fla
 
 void HapticArmController::Update(const ControllerInput& in, ControllerOutput* out) {
   int32_t flags = 0;
-  const Vishard7Model& m = config_.model;
-  const double dt = StepLength(in.dt_s);
   UpdatePlatform(in, &flags);
-  const Eigen::Isometry3d X_WN = X_WP_ * X_PN_;
+  const SensorHealth sensor = ReadSensor(in, &flags);
+  ReadFeedback(in, &flags);
+  ObservePassivity(in);
+  const ArmMode previous = mode_;
+  SelectMode(in, sensor, &flags);
+  Command(in, previous, &flags, out);
+  UpdateLifecycle(in, sensor);
+  out->mode = mode_;
+  out->heartbeat_state = life_.heartbeat_state();
+  out->status = &life_.reason();
+  FillState(in, flags, out);
+}
 
-  // Sensor stream.
-  const bool sensor_fresh = in.sensor != nullptr && sensor_watch_.Update(in.now_s, in.sensor_age_s);
+HapticArmController::SensorHealth HapticArmController::ReadSensor(const ControllerInput& in, int32_t* flags) {
+  SensorHealth h;
+  h.fresh = in.sensor != nullptr && sensor_watch_.Update(in.now_s, in.sensor_age_s);
   if (in.sensor == nullptr) sensor_watch_.Update(in.now_s, INFINITY);
-  if (!sensor_fresh) flags |= F::FLAG_SENSOR_STALE;
-  const bool fault = sensor_fresh && in.sensor->fault != 0;
-  const bool saturated = sensor_fresh && in.sensor->ft_saturated;
-  if (fault) flags |= F::FLAG_DEVICE_FAULT;
-  if (saturated) flags |= F::FLAG_SENSOR_SATURATED;
-  measured_ = sensor_fresh;
+  if (!h.fresh) *flags |= F::FLAG_SENSOR_STALE;
+  h.fault = h.fresh && in.sensor->fault != 0;
+  h.saturated = h.fresh && in.sensor->ft_saturated;
+  if (h.fault) *flags |= F::FLAG_DEVICE_FAULT;
+  if (h.saturated) *flags |= F::FLAG_SENSOR_SATURATED;
+  measured_ = h.fresh;
   if (measured_) {
+    const Vishard7Model& m = config_.model;
     q_meas_ = Vec7(in.sensor->q);
     X_NE_meas_ = ForwardKinematics(m, q_meas_);
     CompensateSensorWrench(config_.sensor, offset_f_, offset_tau_, X_NE_meas_.linear(),
@@ -135,28 +147,30 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
     f_op_E_.setZero();
     tau_op_E_.setZero();
   }
+  return h;
+}
 
+void HapticArmController::ReadFeedback(const ControllerInput& in, int32_t* flags) {
   // Remote feedback: dropped when stale or marked invalid.
-  const bool fb_fresh = in.feedback != nullptr && feedback_watch_.Update(in.now_s, in.feedback_age_s);
+  const bool fresh = in.feedback != nullptr && feedback_watch_.Update(in.now_s, in.feedback_age_s);
   if (in.feedback == nullptr) feedback_watch_.Update(in.now_s, INFINITY);
-  if (fb_fresh && in.feedback->valid) {
+  if (fresh && in.feedback->valid) {
     f_env_W_ = -Vec3(in.feedback->force);     // the environment's reaction on the remote hand
     tau_env_W_ = -Vec3(in.feedback->torque);
   } else {
     f_env_W_.setZero();
     tau_env_W_.setZero();
-    flags |= F::FLAG_FEEDBACK_STALE;
+    *flags |= F::FLAG_FEEDBACK_STALE;
   }
+}
 
-  ObservePassivity(in);
-
-  // Mode.
+void HapticArmController::SelectMode(const ControllerInput& in, const SensorHealth& sensor, int32_t* flags) {
   const ArmMode previous = mode_;
   if (in.estop) {
     mode_ = ArmMode::kEstop;
-    flags |= F::FLAG_ESTOP;
-  } else if (!sensor_fresh || fault || saturated || in.loop_fault) {
-    mode_ = previous == ArmMode::kStarting && !sensor_fresh ? ArmMode::kStarting : ArmMode::kHolding;
+    *flags |= F::FLAG_ESTOP;
+  } else if (!sensor.fresh || sensor.fault || sensor.saturated || in.loop_fault) {
+    mode_ = previous == ArmMode::kStarting && !sensor.fresh ? ArmMode::kStarting : ArmMode::kHolding;
   } else if (!tare_done_) {
     if (previous != ArmMode::kTare) {
       tare_time_s_ = 0;
@@ -165,24 +179,32 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
       tare_sum_tau_.setZero();
     }
     mode_ = ArmMode::kTare;
-    // Average raw - weight; the handle must be free during the tare.
-    const Eigen::Vector3d weight_E = X_NE_meas_.linear().transpose() *
-        Eigen::Vector3d(0, 0, -config_.sensor.gravity_m_s2 * config_.sensor.handle_mass_kg);
-    tare_sum_f_ += Vec3(in.sensor->ft_force) - weight_E;
-    tare_sum_tau_ += Vec3(in.sensor->ft_torque) - config_.sensor.handle_com_E_m.cross(weight_E);
-    ++tare_count_;
-    tare_time_s_ += dt;
-    if (tare_time_s_ >= config_.sensor.tare_duration_s) {
-      offset_f_ = tare_sum_f_ / tare_count_;
-      offset_tau_ = tare_sum_tau_ / tare_count_;
-      tare_done_ = true;
-    }
+    Tare(in);
   } else {
     mode_ = ArmMode::kRunning;
   }
+}
 
+void HapticArmController::Tare(const ControllerInput& in) {
+  // Average raw - weight; the handle must be free during the tare.
+  const Eigen::Vector3d weight_E = X_NE_meas_.linear().transpose() *
+      Eigen::Vector3d(0, 0, -config_.sensor.gravity_m_s2 * config_.sensor.handle_mass_kg);
+  tare_sum_f_ += Vec3(in.sensor->ft_force) - weight_E;
+  tare_sum_tau_ += Vec3(in.sensor->ft_torque) - config_.sensor.handle_com_E_m.cross(weight_E);
+  ++tare_count_;
+  tare_time_s_ += StepLength(in.dt_s);
+  if (tare_time_s_ >= config_.sensor.tare_duration_s) {
+    offset_f_ = tare_sum_f_ / tare_count_;
+    offset_tau_ = tare_sum_tau_ / tare_count_;
+    tare_done_ = true;
+  }
+}
+
+void HapticArmController::Command(const ControllerInput& in, ArmMode previous, int32_t* flags,
+                                  ControllerOutput* out) {
   Vector7d q_cmd = q_cmd_, qd_cmd = Vector7d::Zero();
   if (mode_ == ArmMode::kRunning) {
+    const Eigen::Isometry3d X_WN = X_WP_ * X_PN_;
     if (previous != ArmMode::kRunning) {
       // (Re)start from where the handle is: no jump.
       admittance_.Reset(X_WN * X_NE_meas_.translation(), X_WN.linear() * X_NE_meas_.linear());
@@ -193,10 +215,10 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
       admittance_.SetVelocity(X_WN.linear() * v_ref_N_, admittance_.w_E());
       reanchor_ = false;
     }
-    RunAdmittance(in, &flags, &q_cmd, &qd_cmd);
+    RunAdmittance(in, flags, &q_cmd, &qd_cmd);
     out->command.enable = true;
   } else {
-    flags |= F::FLAG_HOLDING;
+    *flags |= F::FLAG_HOLDING;
     // Hold: the device keeps its position (brakes/position loop); our reference follows the
     // measurement so that a restart continues from there.
     if (measured_) q_cmd_ = q_meas_;
@@ -207,112 +229,117 @@ void HapticArmController::Update(const ControllerInput& in, ControllerOutput* ou
     out->command.q_ref[i] = q_cmd[i];
     out->command.qd_ref[i] = qd_cmd[i];
   }
+}
 
-  out->mode = mode_;
-  switch (mode_) {
-    case ArmMode::kStarting:
-      out->heartbeat_state = heartbeat_t::STARTING;
-      out->status = &kStatusWaiting;
-      break;
-    case ArmMode::kTare:
-      out->heartbeat_state = heartbeat_t::STARTING;
-      out->status = &kStatusTare;
-      break;
-    case ArmMode::kRunning:
-      out->heartbeat_state = heartbeat_t::RUNNING;
-      out->status = &kStatusRunning;
-      break;
-    case ArmMode::kHolding:
-      out->heartbeat_state = fault || in.loop_fault ? heartbeat_t::FAULT : heartbeat_t::SAFE_STOP;
-      out->status = fault ? &kStatusFault
-                    : saturated ? &kStatusSaturated
-                    : in.loop_fault ? &kStatusLoopFault
-                                    : &kStatusStale;
-      break;
-    case ArmMode::kEstop:
-      out->heartbeat_state = heartbeat_t::ESTOPPED;
-      out->status = &kStatusEstop;
-      break;
+void HapticArmController::UpdateLifecycle(const ControllerInput& in, const SensorHealth& sensor) {
+  const bool fault = sensor.fault || in.loop_fault;
+  if (!fault) life_.Reset(kStatusRunning);  // a device fault that cleared (also under an e-stop)
+  FollowEstop(in.estop && !in.estop_released, !in.estop, in.estop_reason ? *in.estop_reason : kStatusEstop,
+              &life_);
+  if (in.estop) return;
+  if (fault && mode_ == ArmMode::kHolding) {
+    life_.Fault(sensor.fault ? kStatusFault : sensor.saturated ? kStatusSaturated : kStatusLoopFault);
+    return;
   }
-  FillState(in, flags, out);
+  switch (mode_) {
+    case ArmMode::kStarting: life_.Deactivate(kStatusWaiting); break;
+    case ArmMode::kTare: life_.Deactivate(kStatusTare); break;
+    case ArmMode::kRunning: life_.Activate(kStatusRunning); break;
+    case ArmMode::kHolding: life_.SafeStop(sensor.saturated ? kStatusSaturated : kStatusStale); break;
+    case ArmMode::kEstop: break;  // only with in.estop
+  }
+}
+
+HapticArmController::BaseMotion HapticArmController::Base() const {
+  BaseMotion b;
+  b.X_WN = X_WP_ * X_PN_;
+  b.R_WN = b.X_WN.linear();
+  b.R_NW = b.R_WN.transpose();
+  b.X_NW = b.X_WN.inverse(Eigen::Isometry);
+  b.p_WP = X_WP_.translation();
+  b.v_WP_W = v_WP_W_;
+  b.w_WP_W = Eigen::Vector3d(0, 0, psi_dot_);
+  return b;
 }
 
 void HapticArmController::RunAdmittance(const ControllerInput& in, int32_t* flags,
                                         Vector7d* q_cmd_out, Vector7d* qd_cmd_out) {
-  const Vishard7Model& m = config_.model;
   const double dt = StepLength(in.dt_s);
-  const Eigen::Isometry3d X_WN = X_WP_ * X_PN_;
-  const Eigen::Matrix3d R_WN = X_WN.linear(), R_NW = R_WN.transpose();
-  const Eigen::Isometry3d X_NW = X_WN.inverse(Eigen::Isometry);
-  const Eigen::Vector3d p_WP = X_WP_.translation();
-  const Eigen::Vector3d w_WP_W(0, 0, psi_dot_);
+  const BaseMotion base = Base();
+  LimitEnvironmentWrench(flags);
+  ApplyPassivity(flags);
+  StepAdmittance(base, dt, flags);
+  Eigen::Vector3d p_N;
+  Eigen::Matrix3d R_N;
+  const IkResult ik = SolveReference(base, flags, &p_N, &R_N);
+  Eigen::Vector3d v_N, w_N_E;
+  const Vector7d qd = SolveVelocity(base, ik, p_N, flags, &v_N, &w_N_E);
+  *q_cmd_out = RateLimit(ik.q, dt, flags);
+  *qd_cmd_out = qd.cwiseMax(-config_.model.qd_max).cwiseMin(config_.model.qd_max);
+  q_cmd_ = *q_cmd_out;
+  p_ref_N_ = p_N;
+  R_ref_N_ = R_N;
+  v_ref_N_ = v_N;
+}
 
-  // Velocity in W of the point of the (moving) base frame N that is at p_W.
-  auto base_point_velocity = [&](const Eigen::Vector3d& p_W) {
-    return Eigen::Vector3d(v_WP_W_ + w_WP_W.cross(p_W - p_WP));
-  };
-
+void HapticArmController::LimitEnvironmentWrench(int32_t* flags) {
   // Environment wrench, limited to what the device can render (Table 2 peak values).
+  const Vishard7Model& m = config_.model;
   Eigen::Vector3d tau_env_E = admittance_.R_WE().transpose() * tau_env_W_;
   bool force_limited = LimitHorizontalVertical(&f_env_W_, m.force_horizontal_max, m.force_vertical_max);
   force_limited |= LimitAxes(&tau_env_E, Eigen::Vector3d(m.torque_roll_max, m.torque_pitch_yaw_max,
                                                          m.torque_pitch_yaw_max));
   tau_env_W_ = admittance_.R_WE() * tau_env_E;
   if (force_limited) *flags |= F::FLAG_FORCE_LIMIT;
-  ApplyPassivity(flags);
+}
 
+void HapticArmController::StepAdmittance(const BaseMotion& base, double dt, int32_t* flags) {
   // Walls from the reference of the last cycle, seen from the base now.
-  {
-    const Eigen::Vector3d p_N = X_NW * admittance_.p_W();
-    const Eigen::Matrix3d R_N = R_NW * admittance_.R_WE();
-    const Eigen::Vector3d v_N = R_NW * (admittance_.v_W() - base_point_velocity(admittance_.p_W()));
-    const Eigen::Vector3d w_N_E = admittance_.w_E() - admittance_.R_WE().transpose() * w_WP_W;
-    const Eigen::Vector3d euler = EulerYzxFromRotation(R_N, q_cmd_[4], q_cmd_[6]);
-    const WallWrench wall = ComputeWalls(m, config_.walls, p_N, v_N, euler, w_N_E);
-    if (wall.workspace) *flags |= F::FLAG_WORKSPACE_WALL;
-    if (wall.joint) *flags |= F::FLAG_JOINT_LIMIT;
-    const Eigen::Matrix3d R_WE_meas = R_WN * X_NE_meas_.linear();
-    const Eigen::Vector3d f_W = R_WE_meas * f_op_E_ + f_env_W_ + R_WN * wall.f_N;
-    const Eigen::Vector3d tau_E =
-        admittance_.R_WE().transpose() * (R_WE_meas * tau_op_E_ + tau_env_W_) + wall.tau_E;
-    const uint32_t af = admittance_.Step(dt, f_W, tau_E);
-    // One flag for both limiters (the state message has no separate acceleration bit).
-    if (af & (kAdmVelocityLimit | kAdmAccelerationLimit)) *flags |= F::FLAG_VELOCITY_LIMIT;
-  }
+  const Vishard7Model& m = config_.model;
+  const Eigen::Vector3d p_N = base.X_NW * admittance_.p_W();
+  const Eigen::Matrix3d R_N = base.R_NW * admittance_.R_WE();
+  const Eigen::Vector3d v_N = base.R_NW * (admittance_.v_W() - base.PointVelocity(admittance_.p_W()));
+  const Eigen::Vector3d w_N_E = admittance_.w_E() - admittance_.R_WE().transpose() * base.w_WP_W;
+  const Eigen::Vector3d euler = EulerYzxFromRotation(R_N, q_cmd_[4], q_cmd_[6]);
+  const WallWrench wall = ComputeWalls(m, config_.walls, p_N, v_N, euler, w_N_E);
+  if (wall.workspace) *flags |= F::FLAG_WORKSPACE_WALL;
+  if (wall.joint) *flags |= F::FLAG_JOINT_LIMIT;
+  const Eigen::Matrix3d R_WE_meas = base.R_WN * X_NE_meas_.linear();
+  const Eigen::Vector3d f_W = R_WE_meas * f_op_E_ + f_env_W_ + base.R_WN * wall.f_N;
+  const Eigen::Vector3d tau_E =
+      admittance_.R_WE().transpose() * (R_WE_meas * tau_op_E_ + tau_env_W_) + wall.tau_E;
+  const uint32_t af = admittance_.Step(dt, f_W, tau_E);
+  // One flag for both limiters (the state message has no separate acceleration bit).
+  if (af & (kAdmVelocityLimit | kAdmAccelerationLimit)) *flags |= F::FLAG_VELOCITY_LIMIT;
+}
 
+IkResult HapticArmController::SolveReference(const BaseMotion& base, int32_t* flags, Eigen::Vector3d* p_N,
+                                             Eigen::Matrix3d* R_N) {
   // Reference in N and the inverse function.
-  Eigen::Vector3d p_N = X_NW * admittance_.p_W();
-  Eigen::Matrix3d R_N = R_NW * admittance_.R_WE();
-  const IkResult ik = InverseKinematics(m, p_N, R_N, q_cmd_);
+  *p_N = base.X_NW * admittance_.p_W();
+  *R_N = base.R_NW * admittance_.R_WE();
+  const IkResult ik = InverseKinematics(config_.model, *p_N, *R_N, q_cmd_);
   if (ik.flags & kIkClamped) *flags |= F::FLAG_IK_CLAMPED;
   if (ik.flags & kIkSingular) *flags |= F::FLAG_SINGULAR;
   if (ik.flags & kIkJointLimit) *flags |= F::FLAG_JOINT_LIMIT;
   if (ik.flags & kIkWorkspace) *flags |= F::FLAG_WORKSPACE_WALL;
   if (ik.flags & kIkClamped) {
     // Project the reference onto the admissible pose the arm can take.
-    p_N = ik.p_NE_N;
-    R_N = ik.R_NE;
-    admittance_.SetPose(X_WN * p_N, R_WN * R_N);
+    *p_N = ik.p_NE_N;
+    *R_N = ik.R_NE;
+    admittance_.SetPose(base.X_WN * *p_N, base.R_WN * *R_N);
   }
+  return ik;
+}
 
+Vector7d HapticArmController::SolveVelocity(const BaseMotion& base, const IkResult& ik,
+                                            const Eigen::Vector3d& p_N, int32_t* flags,
+                                            Eigen::Vector3d* v_N_out, Eigen::Vector3d* w_N_E_out) {
   // Relative velocities, with the components that push further out of a clamped bound removed.
-  Eigen::Vector3d v_N = R_NW * (admittance_.v_W() - base_point_velocity(admittance_.p_W()));
-  Eigen::Vector3d w_N_E = admittance_.w_E() - admittance_.R_WE().transpose() * w_WP_W;
-  if (ik.flags & kIkClamped) {
-    const double phi = std::atan2(p_N.y(), p_N.x());
-    const Eigen::Vector3d dirs[3] = {Eigen::Vector3d::UnitZ(),
-                                     Eigen::Vector3d(std::cos(phi), std::sin(phi), 0),
-                                     Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0)};
-    for (int i = 0; i < 3; ++i) {
-      const double c = v_N.dot(dirs[i]);
-      if (ik.active[i] != 0 && c * ik.active[i] > 0) v_N -= c * dirs[i];
-    }
-    Eigen::Vector3d rates = EulerRateMatrix(ik.euler[1], ik.euler[2]) * w_N_E;
-    for (int i = 0; i < 3; ++i) {
-      if (ik.active[3 + i] != 0 && rates[i] * ik.active[3 + i] > 0) rates[i] = 0;
-    }
-    w_N_E = BodyRateMatrix(ik.euler[1], ik.euler[2]) * rates;
-  }
+  const Vishard7Model& m = config_.model;
+  Eigen::Vector3d v_N = base.R_NW * (admittance_.v_W() - base.PointVelocity(admittance_.p_W()));
+  Eigen::Vector3d w_N_E = admittance_.w_E() - admittance_.R_WE().transpose() * base.w_WP_W;
+  if (ik.flags & kIkClamped) RemoveClampedVelocity(ik, p_N, &v_N, &w_N_E);
 
   // Velocity-level inverse function; scale translation and rotation so the joints stay within
   // their speed limits (the SCARA can be slower than the Cartesian limit away from r_opt).
@@ -333,11 +360,34 @@ void HapticArmController::RunAdmittance(const ControllerInput& in, int32_t* flag
     qd.head<4>() *= s_t;
     qd.tail<3>() *= s_r;
   }
-  admittance_.SetVelocity(R_WN * v_N + base_point_velocity(admittance_.p_W()),
-                          w_N_E + admittance_.R_WE().transpose() * w_WP_W);
+  admittance_.SetVelocity(base.R_WN * v_N + base.PointVelocity(admittance_.p_W()),
+                          w_N_E + admittance_.R_WE().transpose() * base.w_WP_W);
+  *v_N_out = v_N;
+  *w_N_E_out = w_N_E;
+  return qd;
+}
 
+void HapticArmController::RemoveClampedVelocity(const IkResult& ik, const Eigen::Vector3d& p_N,
+                                                Eigen::Vector3d* v_N, Eigen::Vector3d* w_N_E) {
+  const double phi = std::atan2(p_N.y(), p_N.x());
+  const Eigen::Vector3d dirs[3] = {Eigen::Vector3d::UnitZ(),
+                                   Eigen::Vector3d(std::cos(phi), std::sin(phi), 0),
+                                   Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0)};
+  for (int i = 0; i < 3; ++i) {
+    const double c = v_N->dot(dirs[i]);
+    if (ik.active[i] != 0 && c * ik.active[i] > 0) *v_N -= c * dirs[i];
+  }
+  Eigen::Vector3d rates = EulerRateMatrix(ik.euler[1], ik.euler[2]) * *w_N_E;
+  for (int i = 0; i < 3; ++i) {
+    if (ik.active[3 + i] != 0 && rates[i] * ik.active[3 + i] > 0) rates[i] = 0;
+  }
+  *w_N_E = BodyRateMatrix(ik.euler[1], ik.euler[2]) * rates;
+}
+
+Vector7d HapticArmController::RateLimit(const Vector7d& q_target, double dt, int32_t* flags) const {
   // Never a jump: q_ref moves at most margin * qd_max * dt per cycle.
-  Vector7d q_cmd = ik.q;
+  const Vishard7Model& m = config_.model;
+  Vector7d q_cmd = q_target;
   const Vector7d step = config_.rate_limit_margin * m.qd_max * std::max(dt, 1e-6);
   for (int i = 0; i < 7; ++i) {
     const double lo = q_cmd_[i] - step[i], hi = q_cmd_[i] + step[i];
@@ -346,13 +396,7 @@ void HapticArmController::RunAdmittance(const ControllerInput& in, int32_t* flag
       *flags |= F::FLAG_VELOCITY_LIMIT;
     }
   }
-  q_cmd = q_cmd.cwiseMax(m.q_min).cwiseMin(m.q_max);
-  q_cmd_ = q_cmd;
-  *q_cmd_out = q_cmd;
-  *qd_cmd_out = qd.cwiseMax(-m.qd_max).cwiseMin(m.qd_max);
-  p_ref_N_ = p_N;
-  R_ref_N_ = R_N;
-  v_ref_N_ = v_N;
+  return q_cmd.cwiseMax(m.q_min).cwiseMin(m.q_max);
 }
 
 void HapticArmController::ObservePassivity(const ControllerInput& in) {

@@ -27,6 +27,7 @@
 #include "master/haptic_arm/admittance.hpp"
 #include "master/haptic_arm/haptic_arm_config.hpp"
 #include "master/haptic_arm/walls.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/node.hpp"
 #include "common/tdpa/tdpa.hpp"
 #include "tp/haptic_command_t.hpp"
@@ -47,7 +48,9 @@ struct ControllerInput {
   double platform_age_s = INFINITY;
   const wrench_t* feedback = nullptr;        // REMOTE_<S>_WRENCH
   double feedback_age_s = INFINITY;
-  bool estop = false;                        // TP_ESTOP latched
+  bool estop = false;                        // TP_ESTOP stopped (latched, or waiting for an enable)
+  bool estop_released = false;               // with estop: released, waiting for an enable (HOLD)
+  const std::string* estop_reason = nullptr; // with estop: why (nullptr: "e-stop latched")
   bool loop_fault = false;                   // the control loop missed too many deadlines
 };
 
@@ -56,7 +59,7 @@ enum class ArmMode : int8_t {
   kTare,      // averaging the force/torque sensor offset (handle must be free)
   kRunning,   // admittance control
   kHolding,   // stale/invalid sensor, device fault, saturation or loop fault: hold
-  kEstop,     // e-stop latched: hold until reset
+  kEstop,     // e-stop latched or waiting for an enable: hold
 };
 
 struct ControllerOutput {
@@ -80,7 +83,12 @@ class HapticArmController {
  public:
   explicit HapticArmController(const HapticArmConfig& config);
 
-  // One control cycle. Never throws, never allocates.
+  // One control cycle. Never throws, never allocates. Its stages, in order: UpdatePlatform (the
+  // base pose), ReadSensor (the operator's wrench), ReadFeedback (the remote wrench),
+  // ObservePassivity, SelectMode (with the Tare), Command (RunAdmittance when running, else hold),
+  // UpdateLifecycle (the heartbeat state), FillState. RunAdmittance's: LimitEnvironmentWrench,
+  // ApplyPassivity, StepAdmittance (walls and the admittance), SolveReference (the inverse
+  // function), SolveVelocity, RateLimit.
   void Update(const ControllerInput& in, ControllerOutput* out);
 
   ArmMode mode() const { return mode_; }
@@ -98,8 +106,35 @@ class HapticArmController {
 
  private:
   double StepLength(double dt_s) const;
+  // The stages of Update, in order.
+  struct SensorHealth {
+    bool fresh = false, fault = false, saturated = false;
+  };
   void UpdatePlatform(const ControllerInput& in, int32_t* flags);
+  SensorHealth ReadSensor(const ControllerInput& in, int32_t* flags);
+  void ReadFeedback(const ControllerInput& in, int32_t* flags);
+  void SelectMode(const ControllerInput& in, const SensorHealth& sensor, int32_t* flags);
+  void Tare(const ControllerInput& in);
+  void Command(const ControllerInput& in, ArmMode previous, int32_t* flags, ControllerOutput* out);
+  void UpdateLifecycle(const ControllerInput& in, const SensorHealth& sensor);
   void RunAdmittance(const ControllerInput& in, int32_t* flags, Vector7d* q_cmd, Vector7d* qd_cmd);
+  // The stages of RunAdmittance, in order, and the arm base N they share.
+  struct BaseMotion {
+    Eigen::Isometry3d X_WN, X_NW;
+    Eigen::Matrix3d R_WN, R_NW;
+    Eigen::Vector3d p_WP, v_WP_W, w_WP_W;  // the platform's position and (planar) motion in W
+    // Velocity in W of the point of the (moving) base frame N that is at p_W.
+    Eigen::Vector3d PointVelocity(const Eigen::Vector3d& p_W) const { return v_WP_W + w_WP_W.cross(p_W - p_WP); }
+  };
+  BaseMotion Base() const;
+  void LimitEnvironmentWrench(int32_t* flags);
+  void StepAdmittance(const BaseMotion& base, double dt, int32_t* flags);
+  IkResult SolveReference(const BaseMotion& base, int32_t* flags, Eigen::Vector3d* p_N, Eigen::Matrix3d* R_N);
+  Vector7d SolveVelocity(const BaseMotion& base, const IkResult& ik, const Eigen::Vector3d& p_N, int32_t* flags,
+                         Eigen::Vector3d* v_N, Eigen::Vector3d* w_N_E);
+  static void RemoveClampedVelocity(const IkResult& ik, const Eigen::Vector3d& p_N, Eigen::Vector3d* v_N,
+                                    Eigen::Vector3d* w_N_E);
+  Vector7d RateLimit(const Vector7d& q_target, double dt, int32_t* flags) const;
   void ObservePassivity(const ControllerInput& in);
   void ApplyPassivity(int32_t* flags);
   void FillState(const ControllerInput& in, int32_t flags, ControllerOutput* out);
@@ -150,6 +185,7 @@ class HapticArmController {
       kStatusSaturated{"force/torque sensor saturated: holding"},
       kStatusLoopFault{"control loop overrun fault: holding"}, kStatusEstop{"e-stop latched"};
   StaleWatch sensor_watch_, platform_watch_, feedback_watch_;
+  Lifecycle life_;  // the heartbeat state and status
 };
 
 }  // namespace tp

@@ -58,6 +58,8 @@ bool HapticArmNode::Cycle(double now_s, double dt_s, const PeriodicLoop* loop) {
   }
   estop_.Update(now_s);
   in.estop = estop_.stopped();
+  in.estop_released = !estop_.latched();
+  in.estop_reason = &estop_.reason();
   in.loop_fault = loop_fault_;
   controller_.Update(in, &out_);
   device_fault_.store((out_.state.flags & haptic_state_t::FLAG_DEVICE_FAULT) != 0);
@@ -72,10 +74,7 @@ bool HapticArmNode::Cycle(double now_s, double dt_s, const PeriodicLoop* loop) {
       loop_fault_ = loop_fault_ || stats.overrun_fault;
     }
     const RxCounters rx = device_->counters() + platform_.counters() + feedback_.counters();
-    // The controller holds the same way for both; the guard tells e-stop and waiting apart.
-    const bool stop = out_.heartbeat_state == heartbeat_t::ESTOPPED;
-    heartbeat_.Update(now_s, stop ? estop_.StopState() : out_.heartbeat_state,
-                      stop ? estop_.reason() : *out_.status, stats, rx,
+    heartbeat_.Update(now_s, out_.heartbeat_state, *out_.status, stats, rx,
                       controller_.stale_events(), out_.state.flags);
   }
   return true;

@@ -79,6 +79,7 @@ MasterSim::MasterSim(Bus& bus, const MasterSimConfig& config, const Scenario& sc
       cmd_watch_{StaleWatch(config.command_timeout_s, "HAPTIC_LEFT_COMMAND"),
                  StaleWatch(config.command_timeout_s, "HAPTIC_RIGHT_COMMAND")},
       can_(MakeModuleCanBus(config.can_backend, config.can_interface, bus)) {
+  life_.Configure(status_);
   heartbeat_.Report({&cmd_watch_[0], &cmd_watch_[1]});
   for (int s = 0; s < 2; ++s) {
     arms_[s] = std::make_unique<ArmSim>(config.arm_sim, config.model[s], config.seed + 11 + s);
@@ -248,9 +249,9 @@ void MasterSim::Heartbeat(double now_s, const PeriodicLoop* loop, int64_t behind
       tracker_send_errors_ > 0 ? " tracker send errors" : "");
   status_.assign(buf, r.out);
   FillTruth(&truth_msg_);
-  const int8_t state = estop_.stopped() ? estop_.StopState() : heartbeat_t::RUNNING;
+  if (FollowEstop(estop_, status_, &life_)) life_.Activate(status_);
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};
-  heartbeat_.Update(now_s, state, status_, stats, rx_counters(),
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, rx_counters(),
                     cmd_watch_[0].stale_events() + cmd_watch_[1].stale_events(), truth_msg_.flags);
 }
 

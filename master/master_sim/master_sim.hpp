@@ -20,6 +20,7 @@
 #include "common/kinematics/vishard7.hpp"
 #include "common/runtime/bus.hpp"
 #include "common/runtime/channels.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
@@ -127,6 +128,7 @@ class MasterSim {
   master_sim_truth_t truth_msg_{};
   std::vector<char> datagram_;
   std::string status_;
+  Lifecycle life_;  // the heartbeat state; its reason is status_
 };
 
 }  // namespace tp

@@ -80,8 +80,8 @@ PlatformNode::PlatformNode(Bus& bus, CanBus& can, const PlatformNodeConfig& conf
       tracking_watch_(config.tracking_max_age_s, "TRACKING_PLATFORM"),
       wheel_watch_{StaleWatch(config.status_timeout_s, "CAN status FL"), StaleWatch(config.status_timeout_s, "CAN status FR"),
                    StaleWatch(config.status_timeout_s, "CAN status RL"), StaleWatch(config.status_timeout_s, "CAN status RR")},
-      status_(&kStatusWaitWheels),
       latched_status_(&kStatusWaitWheels) {
+  life_.Configure(kStatusWaitWheels);
   logged_bus_fault_ = &can.fault();
   heartbeat_.Report({&left_watch_, &right_watch_, &tracking_watch_, &wheel_watch_[0], &wheel_watch_[1],
                      &wheel_watch_[2], &wheel_watch_[3]});
@@ -393,37 +393,29 @@ void PlatformNode::FillTarget(const CycleOutput& out) {
 
 void PlatformNode::UpdateHeartbeatState(const WheelHealth& h, bool estop, bool handles_fresh,
                                         bool arm_holding, const LoopStats& stats) {
-  // The most severe condition wins.
-  if (stats.overrun_fault) {
-    hb_state_ = heartbeat_t::FAULT;
-    status_ = &kStatusOverrun;
-  } else if (estop_.latched()) {
-    hb_state_ = heartbeat_t::ESTOPPED;
-    status_ = &estop_.reason();
-  } else if (h.bus_down) {
-    hb_state_ = heartbeat_t::SAFE_STOP;
-    status_ = h.bus_fault;
+  // The most severe condition wins; the lifecycle refuses what an e-stop or a fault forbids.
+  if (stats.overrun_fault) {  // latched by the loop
+    life_.Fault(kStatusOverrun);
+    return;
+  }
+  FollowEstop(estop_, estop_.reason(), &life_);
+  if (estop_.latched()) return;
+  if (h.bus_down) {
+    life_.SafeStop(*h.bus_fault);
   } else if (wheel_latched_) {
-    hb_state_ = heartbeat_t::SAFE_STOP;
-    status_ = latched_status_;
+    life_.SafeStop(*latched_status_);
   } else if (estop) {
-    hb_state_ = heartbeat_t::HOLD;
-    status_ = &estop_.reason();
+    return;  // holding until an enable (FollowEstop)
   } else if (!wheels_ready_) {
-    hb_state_ = heartbeat_t::STARTING;
-    status_ = &kStatusWaitWheels;
+    life_.Deactivate(kStatusWaitWheels);
   } else if (!handles_ready_) {
-    hb_state_ = heartbeat_t::STARTING;
-    status_ = &kStatusWaitHandles;
+    life_.Deactivate(kStatusWaitHandles);
   } else if (!handles_fresh) {
-    hb_state_ = heartbeat_t::SAFE_STOP;
-    status_ = &kStatusHandlesStale;
+    life_.SafeStop(kStatusHandlesStale);
   } else if (arm_holding) {
-    hb_state_ = heartbeat_t::SAFE_STOP;
-    status_ = &kStatusArmHolding;
+    life_.SafeStop(kStatusArmHolding);
   } else {
-    hb_state_ = heartbeat_t::RUNNING;
-    status_ = &kStatusRunning;
+    life_.Activate(kStatusRunning);
   }
 }
 
@@ -433,7 +425,7 @@ void PlatformNode::Publish(double now_s, const LoopStats& stats) {
   int64_t stale_events = left_watch_.stale_events() + right_watch_.stale_events() +
                          tracking_watch_.stale_events();
   for (const StaleWatch& w : wheel_watch_) stale_events += w.stale_events();
-  heartbeat_.Update(now_s, hb_state_, *status_, stats, rx_counters(), stale_events, state_.flags);
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, rx_counters(), stale_events, state_.flags);
 }
 
 }  // namespace tp

@@ -13,6 +13,7 @@
 #include "common/platform/odometry.hpp"
 #include "common/platform/platform_cycle.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
@@ -46,8 +47,8 @@ class PlatformNode {
 
   const platform_state_t& state() const { return state_; }
   const platform_target_t& target() const { return target_; }
-  int8_t heartbeat_state() const { return hb_state_; }
-  const std::string& status() const { return *status_; }
+  int8_t heartbeat_state() const { return life_.heartbeat_state(); }
+  const std::string& status() const { return life_.reason(); }
   const wheelcan::ProtocolCounters& can_counters() const { return can_counters_; }
   bool wheel_stop_latched() const { return wheel_latched_; }
   bool mounting_from_arms() const { return mounting_from_arms_; }
@@ -141,8 +142,7 @@ class PlatformNode {
 
   platform_state_t state_{};
   platform_target_t target_{};
-  int8_t hb_state_ = heartbeat_t::STARTING;
-  const std::string* status_;
+  Lifecycle life_;  // the heartbeat state and status
   const std::string* latched_status_;  // why the wheel stop is latched
   const std::string* logged_bus_fault_ = nullptr;  // the CAN bus fault last logged
   std::array<std::string, kPlatformWheels> wheel_silent_status_, wheel_fault_status_;

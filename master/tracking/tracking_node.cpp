@@ -20,6 +20,7 @@ TrackingNode::TrackingNode(Bus& bus, const TrackingConfig& config, double start_
       heartbeat_(bus, "tp-tracking", kHeartbeatRateHz),
       buffer_(new char[kReceiveBuffer]) {
   status_.reserve(512);
+  life_.Configure(status_);
   receiver_.FillBodies(start_s, &bodies_msg_);  // sizes the body list once
 }
 
@@ -90,11 +91,15 @@ void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
   rx.accepted = c.datagrams;
   rx.rejected = c.RejectedTotal();
   rx.lost = c.lost_frames;
-  const int8_t state = estop_.engaged()                ? heartbeat_t::ESTOPPED
-                       : c.socket_errors > 0 && (flags & kTrackingFlagNoDatagrams) ? heartbeat_t::FAULT
-                                                                                : heartbeat_t::RUNNING;
+  if (estop_.engaged()) {
+    life_.Estop(status_);
+  } else if (c.socket_errors > 0 && (flags & kTrackingFlagNoDatagrams)) {
+    life_.Fault(status_);
+  } else {
+    RunWithoutMotion(/*ready=*/true, status_, &life_);  // tracking moves nothing
+  }
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};
-  heartbeat_.Update(now_s, state, status_, stats, rx, receiver_.stale_events(), flags);
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, rx, receiver_.stale_events(), flags);
 }
 
 }  // namespace tp

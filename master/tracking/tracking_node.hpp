@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
@@ -42,6 +43,7 @@ class TrackingNode {
   tracking_bodies_t bodies_msg_{};
   std::unique_ptr<char[]> buffer_;
   std::string status_;
+  Lifecycle life_;  // the heartbeat state; its reason is status_
   double next_heartbeat_s_ = 0;
 };
 

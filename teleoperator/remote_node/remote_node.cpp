@@ -51,6 +51,7 @@ RemoteNode::RemoteNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<
                  StaleWatch(config.arm_stale_s, "REMOTE_RIGHT_ARM_COMMAND")},
       base_watch_(config.base_stale_s, "REMOTE_BASE_COMMAND") {
   heartbeat_.Report({&arm_watch_[0], &arm_watch_[1], &base_watch_});
+  life_.Configure(status_ok_);
   publish_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (config.state_rate_hz * robot_->period_s()))));
   const auto& objects = robot_->objects();
   state_.num_objects = static_cast<int32_t>(objects.size());
@@ -121,15 +122,16 @@ void RemoteNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
     }
   }
 
-  const int8_t hb_state = estop ? estop_.StopState()
-                          : (any_stale || base_stale) ? heartbeat_t::SAFE_STOP
-                                                      : heartbeat_t::RUNNING;
-  const std::string& status = estop        ? estop_.reason()
-                              : any_stale  ? status_arm_stale_
-                              : base_stale ? status_base_stale_
-                              : any_disabled ? status_disabled_
-                                             : status_ok_;
-  heartbeat_.Update(now_s, hb_state, status, loop_stats, rx(),
+  if (FollowEstop(estop_, estop_.reason(), &life_)) {
+    if (any_stale) {
+      life_.SafeStop(status_arm_stale_);
+    } else if (base_stale) {
+      life_.SafeStop(status_base_stale_);
+    } else {
+      life_.Activate(any_disabled ? status_disabled_ : status_ok_);
+    }
+  }
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), loop_stats, rx(),
                     arm_watch_[0].stale_events() + arm_watch_[1].stale_events() + base_watch_.stale_events(),
                     flags);
 }

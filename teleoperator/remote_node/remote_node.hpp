@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "teleoperator/remote_sim/remote_sim.hpp"
@@ -77,6 +78,7 @@ class RemoteNode {
                     status_arm_stale_ = "arm commands stale: arms stopped and holding",
                     status_base_stale_ = "base commands stale: base stopped and holding",
                     status_disabled_ = "commands disabled: holding";
+  Lifecycle life_;  // the heartbeat state and status
 };
 
 }  // namespace tp::remote

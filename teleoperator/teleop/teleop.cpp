@@ -229,6 +229,7 @@ TeleopArmNode::TeleopArmNode(Bus& bus, const TeleopArmConfig& config, remote::Si
       status_too_old_(fmt::format("handle state older than {:g} s (handle_max_age_s): remote arm holding",
                                   config.handle_max_age_s)) {
   heartbeat_.Report({&handle_watch_, &remote_watch_});
+  life_.Configure(status_);
 }
 
 void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
@@ -242,11 +243,16 @@ void TeleopArmNode::Step(double now_s, double dt_s, const LoopStats& stats, int6
   }
   PublishCommand(in, now_s);
   FeedBack(in, dt_s, now_s);
-  const int8_t state = in.estop      ? estop_.StopState()
-                       : in.follow   ? heartbeat_t::RUNNING
-                       : in.have_remote ? heartbeat_t::SAFE_STOP
-                                        : heartbeat_t::STARTING;
-  heartbeat_.Update(now_s, state, status_, stats,
+  if (FollowEstop(estop_, status_, &life_)) {
+    if (in.follow) {
+      life_.Activate(status_);
+    } else if (in.have_remote) {
+      life_.SafeStop(status_);
+    } else {
+      life_.Deactivate(status_);
+    }
+  }
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats,
                     handle_sub_.counters() + other_handle_sub_.counters() + remote_sub_.counters(),
                     handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
 }
@@ -488,6 +494,7 @@ TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopCo
       platform_watch_(config.platform_stale_s, "PLATFORM_STATE"),
       remote_watch_(config.remote_stale_s, "REMOTE_STATE") {
   heartbeat_.Report({&platform_watch_, &remote_watch_});
+  life_.Configure(status_);
 }
 
 void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
@@ -540,10 +547,14 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int
     cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
   }
   cmd_pub_.Publish(cmd_);
-  const int8_t state = estop ? estop_.StopState()
-                       : follow ? heartbeat_t::RUNNING
-                                : heartbeat_t::SAFE_STOP;
-  heartbeat_.Update(now_s, state, status_, stats,
+  if (FollowEstop(estop_, status_, &life_)) {
+    if (follow) {
+      life_.Activate(status_);
+    } else {
+      life_.SafeStop(status_);
+    }
+  }
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats,
                     platform_sub_.counters() + remote_sub_.counters(),
                     platform_watch_.stale_events() + remote_watch_.stale_events(), flags_);
 }

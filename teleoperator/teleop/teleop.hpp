@@ -38,6 +38,7 @@
 
 #include "common/config/config.hpp"
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
@@ -252,6 +253,7 @@ class TeleopArmNode {
   double sent_handle_t_ = NAN, sent_remote_t_ = NAN, sent_cmd_s_ = -INFINITY, sent_wrench_s_ = -INFINITY;
   int32_t flags_ = 0;
   std::string status_;
+  Lifecycle life_;  // the heartbeat state; its reason is status_
 };
 
 enum TeleopBaseFlag : int32_t {
@@ -289,6 +291,7 @@ class TeleopBaseNode {
   remote::PlanarVelocity v_{};
   int32_t flags_ = 0;
   std::string status_;
+  Lifecycle life_;  // the heartbeat state; its reason is status_
 };
 
 }  // namespace tp::teleop

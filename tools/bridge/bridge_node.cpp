@@ -59,6 +59,7 @@ BridgeNode::BridgeNode(const BridgeConfig& config, Bus& bus, EstopConfig estop)
       estop_(bus, config.name, std::move(estop)),
       heartbeat_(bus, config.name, config.heartbeat_rate_hz),
       stats_pub_(bus, kStatsChannel) {
+  life_.Configure(status_);
   const std::string regex = bridge_.LocalSubscription();
   if (!regex.empty()) {
     subscription_ = bus_.Subscribe(regex, [this](const std::string& channel, const void* d, int n,
@@ -240,7 +241,6 @@ int32_t BridgeNode::Flags(const BridgeCounters& c) const {
 void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
   estop_.Update(now_s);
   const BridgeCounters c = bridge_.counters();
-  int8_t state = heartbeat_t::RUNNING;
   if (now_s >= next_report_s_) {
     next_report_s_ = now_s + 1.0 / config_.heartbeat_rate_hz;
     bridge_stats_t s = Stats();
@@ -258,11 +258,11 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     if (!secure_) status_ = "INSECURE link (--insecure: nothing authenticated)" + (status_.empty() ? "" : "; " + status_);
   }
   if (estop_.engaged()) {
-    state = heartbeat_t::ESTOPPED;
-  } else if (!c.peer_seen) {
-    state = heartbeat_t::STARTING;
-  } else if (!c.link_up) {
-    state = heartbeat_t::FAULT;
+    life_.Estop(status_);
+  } else if (c.peer_seen && !c.link_up) {
+    life_.Fault(status_);
+  } else {
+    RunWithoutMotion(/*ready=*/c.peer_seen, status_, &life_);  // the bridge moves nothing
   }
   RxCounters rx;
   rx.accepted = c.rx_messages;
@@ -270,7 +270,7 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
   rx.rejected += SecureCounters().dropped();
   rx.lost = c.rx_lost;
   rx.reordered = c.rx_reordered;
-  heartbeat_.Update(now_s, state, status_, loop_stats, rx, c.link_down_events, Flags(c));
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), loop_stats, rx, c.link_down_events, Flags(c));
 }
 
 }  // namespace tp::bridge

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/node.hpp"
 #include "tools/bridge/bridge.hpp"
 #include "tools/bridge/link_emulator.hpp"
@@ -59,6 +60,7 @@ class BridgeNode {
   int subscription_ = -1;
   std::atomic<bool> stop_{false};
   std::string status_;
+  Lifecycle life_;  // the heartbeat state; its reason is status_
   double next_report_s_ = 0;
 };
 

@@ -13,6 +13,7 @@ Station::Station(Bus& bus, StationOptions options)
       pub_(bus, channels::kEstop),
       heartbeat_(bus, "tp-estop-" + options_.name),
       start_enable_pending_(!options_.enable_when_holding.empty()) {
+  life_.Configure(kReleased);
   state_.instance = NowUtime();
   state_.source = options_.name;
   state_.kind = estop_t::STATE;
@@ -94,8 +95,12 @@ void Station::Update(double now_s) {
     next_publish_s_ = now_s + options_.period_s;
     pub_.Publish(state_);
   }
-  heartbeat_.Update(now_s, state_.engaged ? heartbeat_t::ESTOPPED : heartbeat_t::RUNNING,
-                    state_.engaged ? state_.reason : "", LoopStats{}, events_.counters(), 0, 0);
+  if (state_.engaged) {
+    life_.Estop(state_.reason);
+  } else {
+    RunWithoutMotion(/*ready=*/true, kReleased, &life_);  // a station moves nothing
+  }
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), LoopStats{}, events_.counters(), 0, 0);
 }
 
 }  // namespace tp::estop

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/runtime/bus.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "tp/estop_t.hpp"
@@ -44,6 +45,8 @@ class Station {
   QueueSubscriber<heartbeat_t> heartbeats_;
   Publisher<estop_t> pub_;
   HeartbeatPublisher heartbeat_;
+  Lifecycle life_;  // the heartbeat state
+  const std::string kReleased;  // its status when released
   estop_t state_{};
   std::map<std::string, int8_t> states_;  // the last heartbeat state of each awaited process
   bool start_enable_pending_;

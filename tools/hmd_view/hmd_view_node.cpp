@@ -9,7 +9,10 @@ HmdViewNode::HmdViewNode(Bus& bus, HeadView& view)
       heartbeat_(bus, "tp-hmd-view"),
       head_watch_(view.config().head_stale_s, "TRACKING_BODIES"),
       remote_watch_(view.config().remote_stale_s, "REMOTE_STATE") {
+  static const std::string kViewing;
   heartbeat_.Report({&head_watch_, &remote_watch_});
+  life_.Configure(kViewing);
+  life_.Activate(kViewing);
 }
 
 const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
@@ -34,7 +37,7 @@ const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
     DrawNote(&image_, note);
   }
   ++frames_;
-  heartbeat_.Update(now_s, heartbeat_t::RUNNING, note, stats, bodies_.counters() + remote_.counters(),
+  heartbeat_.Update(now_s, life_.heartbeat_state(), note, stats, bodies_.counters() + remote_.counters(),
                     head_watch_.stale_events() + remote_watch_.stale_events(), 0);
   return image_;
 }

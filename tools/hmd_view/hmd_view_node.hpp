@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/messages.hpp"
 #include "common/runtime/node.hpp"
 #include "tools/hmd_view/head_view.hpp"
@@ -28,6 +29,7 @@ class HmdViewNode {
   Subscriber<tracking_bodies_t> bodies_;
   Subscriber<remote_state_t> remote_;
   HeartbeatPublisher heartbeat_;
+  Lifecycle life_;  // the heartbeat state (the view is stopped by nothing; its note is the status)
   StaleWatch head_watch_, remote_watch_;
   Sample<tracking_bodies_t> bodies_sample_;
   Sample<remote_state_t> remote_sample_;

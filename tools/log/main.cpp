@@ -23,6 +23,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
+#include "common/runtime/lifecycle.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/node.hpp"
 #include "tools/log/export.hpp"
@@ -114,6 +115,10 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
     if (!rec.Write(channel, data, size, utime)) write_failed = true;
   });
   tp::HeartbeatPublisher heartbeat(*bus, "tp-log-record");
+  const std::string recording = "";
+  tp::Lifecycle life;  // a recorder is stopped by nothing: configured, then active
+  life.Configure(recording);
+  life.Activate(recording);
   const bool tty = isatty(STDERR_FILENO);
   std::fprintf(stderr, "tp-log: recording %s on %s (channels \"%s\"), Ctrl-C stops\n", folder.c_str(),
                bus->url().c_str(), o.channels.c_str());
@@ -126,7 +131,7 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
     tp::RxCounters rx;
     rx.accepted = rec.events();
     rx.rejected = rec.write_errors();
-    heartbeat.Update(now, tp::heartbeat_t::RUNNING, "", tp::LoopStats{}, rx, 0, 0);
+    heartbeat.Update(now, life.heartbeat_state(), life.reason(), tp::LoopStats{}, rx, 0, 0);
     if (now >= next_status) {
       next_status = now + (tty ? 1.0 : 10.0);
       std::fprintf(stderr, tty ? "\r%s: %lld events, %zu channels, %s, %.0f s   " : "%s: %lld events, %zu channels, %s, %.0f s\n",

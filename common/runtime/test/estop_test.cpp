@@ -44,20 +44,26 @@ struct Rig {
 
 TEST(EstopGuard, StartsStoppedAndAReleaseAloneMovesNothing) {
   Rig rig;
+  Lifecycle life;  // a moving process' lifecycle following the guard
+  life.Configure(rig.guard.reason());
   rig.Run(1.0, nullptr);
   EXPECT_TRUE(rig.guard.latched());
-  EXPECT_EQ(rig.guard.StopState(), +heartbeat_t::ESTOPPED);
+  EXPECT_FALSE(FollowEstop(rig.guard, rig.guard.reason(), &life));
+  EXPECT_EQ(life.heartbeat_state(), +heartbeat_t::ESTOPPED);
   EstopStation station("operator", /*released=*/true);
   rig.Run(0.1, &station);
   EXPECT_FALSE(rig.guard.latched()) << "the first released state after the start releases";
   EXPECT_FALSE(rig.guard.enabled()) << "a release does not move anything";
-  EXPECT_EQ(rig.guard.StopState(), +heartbeat_t::HOLD);
+  EXPECT_FALSE(FollowEstop(rig.guard, rig.guard.reason(), &life));
+  EXPECT_EQ(life.heartbeat_state(), +heartbeat_t::HOLD);
   rig.Run(2.0, &station);
   EXPECT_FALSE(rig.guard.enabled()) << "the enable count it found at the start is not an enable";
   station.Enable();
   rig.Run(0.02, &station);
   EXPECT_TRUE(rig.guard.enabled());
   EXPECT_EQ(rig.guard.reason(), "");
+  EXPECT_TRUE(FollowEstop(rig.guard, rig.guard.reason(), &life));
+  EXPECT_EQ(life.state(), NodeState::kInactive) << "enabled: the node's own causes decide";
 }
 
 TEST(EstopGuard, SilenceEngagesAndOnlyANewReleaseAndEnableMoveAgain) {

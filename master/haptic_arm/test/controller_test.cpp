@@ -283,6 +283,27 @@ TEST(HapticArmController, PushingThroughTheBaseAxisAndIntoTheWristSingularityGiv
   EXPECT_LE(rig.max_step.maxCoeff(), rig.cfg.rate_limit_margin + 1e-9);
 }
 
+TEST(HapticArmController, AFaultClearedUnderAnEstopHoldsUntilAnEnable) {
+  Rig rig;
+  rig.StartRunning();
+  rig.sim.SetFault(1);
+  rig.Run(0.01);
+  EXPECT_EQ(rig.out.heartbeat_state, int8_t{heartbeat_t::FAULT});
+  rig.estop = true;
+  rig.Run(0.05);
+  EXPECT_EQ(rig.out.heartbeat_state, int8_t{heartbeat_t::ESTOPPED}) << "the e-stop shows over the fault";
+  rig.sim.SetFault(0);
+  rig.estop_released = true;
+  rig.Run(0.05);
+  EXPECT_EQ(rig.out.heartbeat_state, int8_t{heartbeat_t::HOLD}) << *rig.out.status;
+  EXPECT_FALSE(rig.out.command.enable) << "a release alone moves nothing";
+  rig.estop = false;
+  rig.estop_released = false;
+  rig.Run(0.05);
+  EXPECT_EQ(rig.out.heartbeat_state, int8_t{heartbeat_t::RUNNING}) << *rig.out.status;
+  EXPECT_TRUE(rig.out.command.enable);
+}
+
 TEST(HapticArmController, DeviceFaultAndSensorSaturationHold) {
   Rig rig;
   rig.StartRunning();

@@ -63,6 +63,7 @@ struct Rig {
       in->feedback_age_s = feedback_age;
     }
     in->estop = estop;
+    in->estop_released = estop_released;
     q_before = Eigen::Map<const Vector7d>(out.command.q_ref);
   }
   void Finish() {
@@ -121,6 +122,7 @@ struct Rig {
   bool feedback_on = false, feedback_sent = false;
   double feedback_age = 0;
   bool estop = false;
+  bool estop_released = false;  // with estop: released, waiting for an enable
   Eigen::Vector3d f_hand_W = Eigen::Vector3d::Zero(), tau_hand_W = Eigen::Vector3d::Zero();
   ControllerOutput out;
   int32_t seen_flags = 0;

@@ -68,15 +68,21 @@ TEST(EstopStation, TheStacksStartEnablesOnceEveryAwaitedProcessHolds) {
   o.enable_when_holding = {"tp-test", "tp-other"};
   Rig rig(o);
   HeartbeatPublisher mine(rig.bus, "tp-test", 100), other(rig.bus, "tp-other", 100);
+  const std::string none;
+  Lifecycle life;  // tp-test's, as a process that moves keeps it
+  life.Configure(none);
+  auto beat = [&] {
+    if (FollowEstop(rig.guard, none, &life)) life.Activate(none);
+    mine.Update(rig.now, life.heartbeat_state(), "", LoopStats{}, RxCounters{}, 0, 0);
+  };
   for (int i = 0; i < 100; ++i) {
     rig.Run(0.005);
-    mine.Update(rig.now, rig.guard.StopState(), "", LoopStats{}, RxCounters{}, 0, 0);
+    beat();
   }
   EXPECT_EQ(rig.station.state().enable_count, 0) << "tp-other was never heard";
   for (int i = 0; i < 100; ++i) {
     rig.Run(0.005);
-    mine.Update(rig.now, rig.guard.enabled() ? heartbeat_t::RUNNING : rig.guard.StopState(), "",
-                LoopStats{}, RxCounters{}, 0, 0);
+    beat();
     other.Update(rig.now, heartbeat_t::HOLD, "", LoopStats{}, RxCounters{}, 0, 0);
   }
   EXPECT_EQ(rig.station.state().enable_count, 1);
