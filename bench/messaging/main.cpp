@@ -10,11 +10,8 @@
 // after recv() for UDP). Both read the same clock, so arrival - send is the one-way latency
 // without clock synchronisation. At the end the receiver ships its log to the sender through a
 // pipe, which matches it by seq.
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -36,6 +33,7 @@
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
 #include "common/runtime/messages.hpp"
+#include "common/runtime/udp.hpp"
 
 namespace {
 
@@ -103,18 +101,19 @@ bool ReadAll(int fd, void* data, size_t n) {
   return true;
 }
 
-int UdpSocket() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) throw std::runtime_error(std::string("socket() failed: ") + strerror(errno));
-  return fd;
-}
+// The raw UDP variant: one socket of the sender process and the receiver's port on 127.0.0.1.
+struct UdpPath {
+  tp::UdpSocket socket;
+  tp::UdpEndpoint to;
+};
 
-sockaddr_in Loopback(int port) {
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  return a;
+tp::UdpOptions LoopbackOptions(int port, bool bind) {
+  tp::UdpOptions o;
+  o.bind = bind;
+  o.bind_address = "127.0.0.1";
+  o.port = port;
+  o.bind_hint = "pick another with --udp-port";
+  return o;
 }
 
 // ---------------------------------------------------------------- receiver process
@@ -178,12 +177,12 @@ struct SenderStream {
 template <class Msg>
 class TypedSender final : public SenderStream {
  public:
-  TypedSender(tp::Bus& tp_bus, lcm::LCM& lcm, int udp_fd, int32_t message_index)
+  TypedSender(tp::Bus& tp_bus, lcm::LCM& lcm, UdpPath& udp, int32_t message_index)
       : pub_(tp_bus, TpChannel<Msg>()),
         lcm_(lcm),
         lcm_channel_(LcmChannel<Msg>()),
         msg_(tp::bench::Realistic<Msg>()),
-        udp_fd_(udp_fd) {
+        udp_(udp) {
     udp_payload_.resize(std::max(kUdpHeader, msg_.getEncodedSize()));
     msg_.encode(udp_payload_.data(), 0, msg_.getEncodedSize());
     memcpy(udp_payload_.data() + 8, &message_index, sizeof(message_index));
@@ -199,8 +198,7 @@ class TypedSender final : public SenderStream {
         return lcm_.publish(lcm_channel_, &msg_) == 0;
       default:
         memcpy(udp_payload_.data(), &seq, sizeof(seq));
-        return send(udp_fd_, udp_payload_.data(), udp_payload_.size(), 0) ==
-               static_cast<ssize_t>(udp_payload_.size());
+        return udp_.socket.SendTo(udp_.to, udp_payload_.data(), udp_payload_.size());
     }
   }
 
@@ -209,7 +207,7 @@ class TypedSender final : public SenderStream {
   lcm::LCM& lcm_;
   std::string lcm_channel_;
   Msg msg_;
-  int udp_fd_;
+  UdpPath& udp_;
   std::vector<uint8_t> udp_payload_;
 };
 
@@ -219,7 +217,7 @@ struct Kind {
   int payload_bytes = 0;
   std::function<std::unique_ptr<ReceiverStream>(tp::Bus&, lcm::LCM&, ArrivalLog&, int, int)>
       make_receiver;
-  std::function<std::unique_ptr<SenderStream>(tp::Bus&, lcm::LCM&, int, int)> make_sender;
+  std::function<std::unique_ptr<SenderStream>(tp::Bus&, lcm::LCM&, UdpPath&, int)> make_sender;
 };
 
 std::vector<Kind> AllKinds() {
@@ -233,8 +231,8 @@ std::vector<Kind> AllKinds() {
       return std::unique_ptr<ReceiverStream>(
           std::make_unique<TypedReceiver<Msg>>(b, l, log, tp_stream, lcm_stream));
     };
-    k.make_sender = [](tp::Bus& b, lcm::LCM& l, int fd, int index) {
-      return std::unique_ptr<SenderStream>(std::make_unique<TypedSender<Msg>>(b, l, fd, index));
+    k.make_sender = [](tp::Bus& b, lcm::LCM& l, UdpPath& udp, int index) {
+      return std::unique_ptr<SenderStream>(std::make_unique<TypedSender<Msg>>(b, l, udp, index));
     };
     kinds.push_back(std::move(k));
   });
@@ -259,12 +257,7 @@ int RunReceiver(const Options& o, const Plan& plan, int rt_priority, int cmd_fd,
   auto tp_bus = tp::MakeLcmBus(TpUrl(o), /*self_test=*/true);
   lcm::LCM lcm(LcmUrl(o));
   if (!lcm.good()) throw std::runtime_error("raw LCM cannot open " + LcmUrl(o));
-  const int udp_fd = UdpSocket();
-  const sockaddr_in addr = Loopback(o.udp_port);
-  if (bind(udp_fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
-    throw std::runtime_error("cannot bind UDP 127.0.0.1:" + std::to_string(o.udp_port) + ": " +
-                             strerror(errno) + " (pick another with --udp-port)");
-  }
+  tp::UdpSocket udp(LoopbackOptions(o.udp_port, true));
   std::vector<std::unique_ptr<ReceiverStream>> streams;
   for (int m = 0; m < static_cast<int>(plan.kinds.size()); ++m) {
     streams.push_back(
@@ -277,10 +270,9 @@ int RunReceiver(const Options& o, const Plan& plan, int rt_priority, int cmd_fd,
   });
   std::thread udp_thread([&] {
     std::vector<uint8_t> buf(65536);
-    pollfd pfd{udp_fd, POLLIN, 0};
     while (!stop.load()) {
-      if (poll(&pfd, 1, 50) <= 0) continue;
-      const ssize_t n = recv(udp_fd, buf.data(), buf.size(), 0);
+      if (!udp.Wait(0.05)) continue;
+      const long n = udp.Receive(buf.data(), buf.size());
       const double t = tp::MonotonicSeconds();
       if (n < kUdpHeader) continue;
       int64_t seq;
@@ -300,7 +292,6 @@ int RunReceiver(const Options& o, const Plan& plan, int rt_priority, int cmd_fd,
   tp_thread.Stop();
   lcm_thread.join();
   udp_thread.join();
-  close(udp_fd);
   const int64_t header[2] = {static_cast<int64_t>(log.size()), log.overflow()};
   WriteAll(data_fd, header, sizeof(header));
   WriteAll(data_fd, log.data(), log.size() * sizeof(Arrival));
@@ -340,14 +331,10 @@ SenderResult RunSender(const Options& o, const Plan& plan, int rt_priority) {
   auto tp_bus = tp::MakeLcmBus(TpUrl(o), /*self_test=*/false);  // publish only, like raw LCM
   lcm::LCM lcm(LcmUrl(o));
   if (!lcm.good()) throw std::runtime_error("raw LCM cannot open " + LcmUrl(o));
-  const int udp_fd = UdpSocket();
-  const sockaddr_in addr = Loopback(o.udp_port);
-  if (connect(udp_fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
-    throw std::runtime_error(std::string("UDP connect failed: ") + strerror(errno));
-  }
+  UdpPath udp{tp::UdpSocket(LoopbackOptions(0, false)), {0x7f000001, static_cast<uint16_t>(o.udp_port)}};
   std::vector<std::unique_ptr<SenderStream>> senders;
   for (int m = 0; m < static_cast<int>(plan.kinds.size()); ++m) {
-    senders.push_back(plan.kinds[m].make_sender(*tp_bus, lcm, udp_fd, m));
+    senders.push_back(plan.kinds[m].make_sender(*tp_bus, lcm, udp, m));
   }
   r.send_t.resize(plan.num_streams());
   r.send_errors.assign(plan.num_streams(), 0);
@@ -373,7 +360,6 @@ SenderResult RunSender(const Options& o, const Plan& plan, int rt_priority) {
     }
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // in-flight messages
-  close(udp_fd);
   return r;
 }
 

@@ -96,7 +96,6 @@ class EstopGuard {
   bool latched_ = true;
   bool start_wait_ = true;  // latched since the start, nothing engaged yet
   bool enabled_ = false;
-  bool refused_logged_ = false;
   std::string reason_;
   EstopCounters counters_;
 };

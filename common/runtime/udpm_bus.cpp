@@ -5,8 +5,8 @@
 #include <errno.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <spdlog/spdlog.h>
 #include <stdexcept>
@@ -32,9 +32,7 @@ UdpmBus::UdpmBus(std::string url, const std::string& lcm_url, const std::string&
   Open(group);
 }
 
-UdpmBus::~UdpmBus() {
-  if (fd_ >= 0) ::close(fd_);
-}
+UdpmBus::~UdpmBus() = default;
 
 bool UdpmBus::Publish(const std::string& channel, const void* data, int size) {
   return lcm_.publish(channel, data, static_cast<unsigned>(size)) == 0;
@@ -65,18 +63,13 @@ int UdpmBus::Drain() {
   std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
   int messages = 0;
   for (int k = 0; k < kMaxDrain; ++k) {
-    sockaddr_in from{};
-    socklen_t from_len = sizeof(from);
-    const ssize_t n = ::recvfrom(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT,
-                                 reinterpret_cast<sockaddr*>(&from), &from_len);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-      if (errno == EINTR) continue;
-      return messages > 0 ? messages : -1;
-    }
+    UdpEndpoint from;
+    const long n = socket_->Receive(buffer_.data(), buffer_.size(), &from);
+    if (n == UdpSocket::kNothing) break;
+    if (n == UdpSocket::kError) return messages > 0 ? messages : -1;
     ++read_;
-    messages += Datagram(buffer_.data(), static_cast<size_t>(n), from.sin_addr.s_addr, from.sin_port,
-                         MonotonicSeconds());
+    const size_t size = std::min(static_cast<size_t>(n), buffer_.size());
+    messages += Datagram(buffer_.data(), size, from.address, from.port, MonotonicSeconds());
   }
   return messages;
 }
@@ -95,33 +88,22 @@ void UdpmBus::Open(const std::string& group_text) {
   if (inet_pton(AF_INET, group_text.c_str(), &group) != 1) {
     throw std::invalid_argument("LCM URL " + url_ + ": '" + group_text + "' is not an IPv4 multicast address");
   }
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw std::runtime_error(LcmFixHint("cannot open a UDP socket for " + url_));
-  fd_ = fd;
-  UpdateFilter();
-  const int one = 1;
-  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-  setsockopt(fd, SOL_SOCKET, SO_REUSEPORT, &one, sizeof(one));
+  UdpOptions o;
+  o.port = port_;
+  o.multicast_group = group_text;
+  o.reuse_port = true;
   // Room for a stall of the reading thread: about 0.5 s of a 1 kHz stream of 1 kB messages (or
-  // 80 ms of the whole loopback stack for a reader of everything). The kernel caps it at
-  // net.core.rmem_max.
-  const int rcvbuf = 1 << 20;
-  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr = group;
-  addr.sin_port = htons(static_cast<uint16_t>(port_));
-  const int zero = 0;
-  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof(zero));
-  ip_mreq mreq{};
-  mreq.imr_multiaddr = group;
-  mreq.imr_interface.s_addr = htonl(INADDR_ANY);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0 ||
-      setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof(mreq)) != 0) {
-    const std::string why = strerror(errno);
-    ::close(fd);
+  // 80 ms of the whole loopback stack for a reader of everything).
+  o.receive_buffer = 1 << 20;
+  o.before_bind = [this](int fd) {
+    fd_ = fd;
+    UpdateFilter();
+  };
+  try {
+    socket_.emplace(o);
+  } catch (const std::runtime_error& e) {
     fd_ = -1;
-    throw std::runtime_error(LcmFixHint("cannot listen on " + url_ + " (" + why + ")"));
+    throw std::runtime_error(LcmFixHint("cannot listen on " + url_ + " (" + e.what() + ")"));
   }
 }
 
@@ -154,8 +136,7 @@ void UdpmBus::UpdateFilter() {
 }
 
 void UdpmBus::DiscardQueued() {
-  while (::recv(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT) >= 0) {
-  }
+  socket_->Discard();
   fragments_.clear();
 }
 

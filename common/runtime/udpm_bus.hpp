@@ -18,6 +18,7 @@
 // long ones, reassembled per sender); publishing goes through LCM unchanged.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <regex>
 #include <string>
@@ -27,6 +28,7 @@
 
 #include "common/runtime/lcm_bus.hpp"
 #include "common/runtime/lcm_datagram.hpp"
+#include "common/runtime/udp.hpp"
 
 namespace tp {
 
@@ -76,7 +78,8 @@ class UdpmBus final : public BusPart {
   std::string url_;
   int port_;
   lcm::LCM lcm_;  // publishing only: its receive side is never opened
-  int fd_ = -1;
+  std::optional<UdpSocket> socket_;
+  int fd_ = -1;  // socket_'s, also while it is being opened
   mutable std::recursive_mutex dispatch_mutex_;  // held while handlers run and while subs_ changes
   std::map<int, Sub> subs_;
   int next_id_ = 1;

@@ -43,10 +43,14 @@ int main(int argc, char** argv) {
     if (seed) config.seed = *seed;
 
     auto bus = tp::MakeLcmBus(options.lcm_url);
-    tp::UdpSender dtrack(config.tracker.host, config.tracker.port, config.tracker.multicast_ttl);
+    tp::UdpOptions udp;
+    udp.bind = false;
+    udp.multicast_ttl = config.tracker.multicast_ttl;
+    tp::UdpSocket dtrack(udp);
+    const tp::UdpEndpoint tracker = tp::ResolveUdp(config.tracker.host, config.tracker.port, "tracker.host");
     const double midnight = std::fmod(static_cast<double>(tp::NowUtime()) * 1e-6, 86400.0);
     tp::MasterSim sim(*bus, config, scenario, midnight,
-                      [&dtrack](const char* d, size_t n) { return dtrack.Send(d, n); }, options.estop);
+                      [&](const char* d, size_t n) { return dtrack.SendTo(tracker, d, n); }, options.estop);
     spdlog::info("tp-master-sim: scenario '{}' ({:.2f} m walked path, style {}), DTrack to {}:{}, "
                  "{} Hz on {}",
                  scenario.name, sim.operator_model().plan().length(), config.style,

@@ -26,8 +26,13 @@ int main(int argc, char** argv) {
     if (udp_port) config.port = *udp_port;
 
     auto bus = tp::MakeLcmBus(options.lcm_url);
-    tp::UdpReceiver socket(config.bind_address, config.port, config.multicast_group,
-                           config.multicast_interface);
+    tp::UdpOptions udp;
+    udp.bind_address = config.bind_address;
+    udp.port = config.port;
+    udp.multicast_group = config.multicast_group;
+    udp.multicast_interface = config.multicast_interface;
+    udp.bind_hint = "is another tp-tracking running? choose another udp.port";
+    tp::UdpSocket socket(udp);
     tp::TrackingNode node(*bus, config, tp::MonotonicSeconds(), options.estop);
     spdlog::info("tp-tracking: DTrack on {}:{}{}, {} bodies, output {} Hz on {}",
                  config.multicast_group.empty() ? config.bind_address : config.multicast_group,

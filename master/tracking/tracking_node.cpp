@@ -24,12 +24,12 @@ TrackingNode::TrackingNode(Bus& bus, const TrackingConfig& config, double start_
   receiver_.FillBodies(start_s, &bodies_msg_);  // sizes the body list once
 }
 
-int TrackingNode::Drain(UdpReceiver& socket, double now_s, int max_datagrams) {
+int TrackingNode::Drain(UdpSocket& socket, double now_s, int max_datagrams) {
   int n = 0;
   while (n < max_datagrams) {
     const long size = socket.Receive(buffer_.get(), kReceiveBuffer);
-    if (size == 0) break;
-    if (size < 0) {
+    if (size == UdpSocket::kNothing) break;
+    if (size == UdpSocket::kError) {
       receiver_.CountSocketError();
       break;
     }

@@ -19,7 +19,7 @@ class TrackingNode {
   TrackingNode(Bus& bus, const TrackingConfig& config, double start_s, EstopConfig estop = {});
 
   // Reads every pending datagram (at most max_datagrams) from `socket`. Returns how many.
-  int Drain(UdpReceiver& socket, double now_s, int max_datagrams = 256);
+  int Drain(UdpSocket& socket, double now_s, int max_datagrams = 256);
   // Hands one received datagram over; `full_size` is the length the socket reported, which may
   // exceed `size` (the bytes in data) for a datagram longer than the receive buffer.
   void OnReceived(const char* data, size_t size, long full_size, double now_s);

@@ -29,6 +29,7 @@
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
+#include "common/runtime/udp.hpp"
 #include "tools/bridge/datagram.hpp"
 #include "tools/bridge/secure_link.hpp"
 #include "tp/estop_t.hpp"
@@ -205,22 +206,18 @@ int Attack(const std::string& capture, const std::string& target, const std::str
   link.Send(PlainBridgeDatagram("TP_ESTOP", EstopRelease(), (1u << 20) + 1));
   std::printf("plain 2\n");
   // Straight at LCM: its port and every lane's, by unicast to the robot's host and to the group.
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  const int ttl = 1;
-  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof(ttl));
+  tp::UdpOptions send_only;
+  send_only.bind = false;
+  tp::UdpSocket lcm_socket(send_only);
   int lcm_sent = 0;
   for (const char* group_or_host : {lcm_host.c_str(), "239.255.76.67"}) {
     for (int k = 0; k <= lanes; ++k) {
-      sockaddr_in to{};
-      to.sin_family = AF_INET;
-      to.sin_port = htons(static_cast<uint16_t>(lcm_port + 1000 * k));
-      inet_pton(AF_INET, group_or_host, &to.sin_addr);
+      const tp::UdpEndpoint to = tp::ResolveUdp(group_or_host, lcm_port + 1000 * k, "LCM host");
       for (const Bytes& d : {LcmDatagram("HAPTIC_LEFT_STATE", HandTarget()), LcmDatagram("TP_ESTOP", EstopRelease())}) {
-        if (sendto(fd, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to)) > 0) ++lcm_sent;
+        if (lcm_socket.SendTo(to, d.data(), d.size())) ++lcm_sent;
       }
     }
   }
-  close(fd);
   std::printf("lcm %d\n", lcm_sent);
   return 0;
 }

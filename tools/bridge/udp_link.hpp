@@ -1,10 +1,10 @@
 #pragma once
 // The UDP unicast socket between two bridges (IPv4). Sends to the peer and receives from it on one
 // socket, so the peer sees datagrams come from the port it sends to.
-#include <netinet/in.h>
-
 #include <cstdint>
 #include <string>
+
+#include "common/runtime/udp.hpp"
 
 namespace tp::bridge {
 
@@ -15,9 +15,6 @@ class UdpLink {
   // std::runtime_error naming the address and the fix when either fails.
   UdpLink(const std::string& listen_address, int listen_port, const std::string& peer_host,
           int peer_port);
-  ~UdpLink();
-  UdpLink(const UdpLink&) = delete;
-  UdpLink& operator=(const UdpLink&) = delete;
 
   // Sends one datagram to the peer; false if the socket refused it.
   bool Send(const uint8_t* data, int size);
@@ -26,14 +23,15 @@ class UdpLink {
   // when it was truncated), kNothing when none waits, kError on a socket error. *from_peer tells
   // whether it came from the peer's address and port.
   int Receive(uint8_t* buf, int capacity, bool* from_peer);
-  int local_port() const { return local_port_; }
+  int local_port() const { return socket_.port(); }
   const std::string& listen_address() const { return listen_address_; }
 
  private:
-  int fd_ = -1;
-  sockaddr_in peer_{};
-  int local_port_ = 0;
+  static UdpOptions Options(const std::string& listen_address, int listen_port);
+
+  UdpEndpoint peer_;
   std::string listen_address_;
+  UdpSocket socket_;
 };
 
 }  // namespace tp::bridge

@@ -31,5 +31,12 @@ inline Json PerArm(double left, double right) {
   j["right"] = NumberOrNull(right);
   return j;
 }
+// ... of counts: integers.
+inline Json PerArm(int left, int right) {
+  Json j = Json::object();
+  j["left"] = left;
+  j["right"] = right;
+  return j;
+}
 
 }  // namespace tp::report

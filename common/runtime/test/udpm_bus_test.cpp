@@ -1,12 +1,9 @@
 // The kernel channel filter (channel_filter.hpp) on real UDP multicast sockets, and the udpm bus
 // that receives through it (udpm_bus.hpp). Ports 7701-7708, ttl 0.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -60,26 +57,12 @@ using testutil::RawSender;
 // what recv() returns.
 class FilteredSocket {
  public:
-  FilteredSocket(int port, const std::vector<sock_filter>& program) : fd_(socket(AF_INET, SOCK_DGRAM, 0)) {
-    EXPECT_TRUE(AttachFilter(fd_, program)) << strerror(errno);
-    const int one = 1;
-    setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<uint16_t>(port));
-    inet_pton(AF_INET, kGroup, &addr.sin_addr);
-    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0) << strerror(errno);
-    ip_mreq mreq{};
-    mreq.imr_multiaddr = addr.sin_addr;
-    EXPECT_EQ(setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof(mreq)), 0);
-    timeval tv{5, 0};  // a datagram that should arrive and does not fails the test, never hangs it
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  }
-  ~FilteredSocket() { close(fd_); }
-  // The next datagram the filter admitted (empty after 5 s without one).
+  FilteredSocket(int port, const std::vector<sock_filter>& program) : socket_(Options(port, program)) {}
+  // The next datagram the filter admitted (empty after 5 s without one: a datagram that should
+  // arrive and does not fails the test, never hangs it).
   std::vector<uint8_t> Next() const {
     std::vector<uint8_t> d(70000);
-    const ssize_t n = recv(fd_, d.data(), d.size(), 0);
+    const long n = socket_.Wait(5.0) ? socket_.Receive(d.data(), d.size()) : 0;
     d.resize(n > 0 ? static_cast<size_t>(n) : 0);
     return d;
   }
@@ -87,14 +70,22 @@ class FilteredSocket {
   std::vector<std::vector<uint8_t>> Rest() const {
     std::vector<std::vector<uint8_t>> out;
     std::vector<uint8_t> d(70000);
-    ssize_t n;
-    while ((n = recv(fd_, d.data(), d.size(), MSG_DONTWAIT)) > 0) out.emplace_back(d.begin(), d.begin() + n);
+    long n;
+    while ((n = socket_.Receive(d.data(), d.size())) >= 0) out.emplace_back(d.begin(), d.begin() + n);
     return out;
   }
-  int fd() const { return fd_; }
+  int fd() const { return socket_.fd(); }
 
  private:
-  int fd_;
+  static UdpOptions Options(int port, const std::vector<sock_filter>& program) {
+    UdpOptions o;
+    o.port = port;
+    o.multicast_group = kGroup;
+    o.reuse_port = true;
+    o.before_bind = [program](int fd) { EXPECT_TRUE(AttachFilter(fd, program)) << strerror(errno); };
+    return o;
+  }
+  mutable UdpSocket socket_;
 };
 
 // Sends each of `rejected`, then `marker`, and checks the socket gets the marker first and

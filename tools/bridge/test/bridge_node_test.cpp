@@ -2,10 +2,7 @@
 // forwarding with emulated delay and loss, heartbeat and statistics, hostile datagrams.
 #include "tools/bridge/bridge_node.hpp"
 
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -16,6 +13,7 @@
 #include <thread>
 
 #include "common/runtime/clock.hpp"
+#include "common/runtime/udp.hpp"
 #include "tp/wrench_t.hpp"
 
 namespace tp::bridge {
@@ -46,6 +44,16 @@ bool WaitFor(const std::function<bool()>& cond, double timeout_s = 10.0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return cond();
+}
+
+UdpEndpoint Loopback(int port) { return {0x7f000001, static_cast<uint16_t>(port)}; }
+
+// A plain socket of the test on 127.0.0.1:port (0: a free port).
+UdpSocket LoopbackSocket(int port) {
+  UdpOptions o;
+  o.bind_address = "127.0.0.1";
+  o.port = port;
+  return UdpSocket(o);
 }
 
 BridgeConfig Config(const std::string& yaml) {
@@ -178,24 +186,10 @@ security: {insecure: true}
                   net);
   Running running(node);
 
-  auto make_socket = [](int port) {
-    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0) << "port " << port;
-    return fd;
-  };
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(kPortLone);
-  inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
-  auto send = [&](int fd, const uint8_t* d, int n) {
-    sendto(fd, d, n, 0, reinterpret_cast<sockaddr*>(&to), sizeof(to));
-  };
-  const int peer_fd = make_socket(kPortFake);
-  const int other_fd = make_socket(0);
+  const UdpEndpoint to = Loopback(kPortLone);
+  auto send = [&](UdpSocket& socket, const uint8_t* d, int n) { socket.SendTo(to, d, static_cast<size_t>(n)); };
+  UdpSocket peer_fd = LoopbackSocket(kPortFake);
+  UdpSocket other_fd = LoopbackSocket(0);
 
   ASSERT_TRUE(WaitFor([&] {
     auto h = hb.Get("lone");
@@ -230,8 +224,6 @@ security: {insecure: true}
   EXPECT_FALSE(s.secure);
   EXPECT_TRUE(s.flags & bridge_stats_t::FLAG_INSECURE);
   ASSERT_TRUE(WaitFor([&] { auto h = hb.Get("lone"); return h && h->status.find("INSECURE") != std::string::npos; }));
-  close(peer_fd);
-  close(other_fd);
 }
 
 TEST(BridgeNodeTest, RefusesToStartWithoutKeysUnlessInsecure) {
@@ -260,36 +252,19 @@ TEST(BridgeNodeTest, AManInTheMiddleGetsNothingPastTheAuthenticatedLink) {
   net_b.Subscribe("CMD", [&](const std::string&, const void*, int, double) { ++republished; });
   BridgeNode a(ca, net_a), b(cb, net_b);
 
-  const int tap = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
-  sockaddr_in at{};
-  at.sin_family = AF_INET;
-  at.sin_port = htons(kTap);
-  inet_pton(AF_INET, "127.0.0.1", &at.sin_addr);
-  ASSERT_EQ(bind(tap, reinterpret_cast<sockaddr*>(&at), sizeof(at)), 0);
-  auto to = [](int port) {
-    sockaddr_in d{};
-    d.sin_family = AF_INET;
-    d.sin_port = htons(static_cast<uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &d.sin_addr);
-    return d;
-  };
-  const sockaddr_in to_a = to(kPortMitmA), to_b = to(kPortMitmB);
+  UdpSocket tap = LoopbackSocket(kTap);
+  const UdpEndpoint to_a = Loopback(kPortMitmA), to_b = Loopback(kPortMitmB);
   std::mutex m;
   std::vector<std::vector<uint8_t>> from_a;  // what the tap saw A send
   std::atomic<bool> relay{true};
   std::thread tap_thread([&] {
     std::vector<uint8_t> buf(70000);
     while (relay.load()) {
-      sockaddr_in from{};
-      socklen_t len = sizeof(from);
-      const ssize_t n = recvfrom(tap, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &len);
-      if (n <= 0) {
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
-        continue;
-      }
-      const bool is_a = ntohs(from.sin_port) == kPortMitmA;
-      const sockaddr_in& dst = is_a ? to_b : to_a;
-      sendto(tap, buf.data(), static_cast<size_t>(n), 0, reinterpret_cast<const sockaddr*>(&dst), sizeof(dst));
+      UdpEndpoint from;
+      const long n = tap.Wait(0.05) ? tap.Receive(buf.data(), buf.size(), &from) : UdpSocket::kNothing;
+      if (n <= 0) continue;
+      const bool is_a = from.port == kPortMitmA;
+      tap.SendTo(is_a ? to_b : to_a, buf.data(), static_cast<size_t>(n));
       if (is_a) {
         std::lock_guard<std::mutex> lock(m);
         from_a.emplace_back(buf.begin(), buf.begin() + n);
@@ -318,9 +293,9 @@ TEST(BridgeNodeTest, AManInTheMiddleGetsNothingPastTheAuthenticatedLink) {
     }
     int64_t altered = 0;
     for (auto d : captured) {
-      sendto(tap, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+      tap.SendTo(to_b, d.data(), d.size());
       d[d.size() / 2] ^= 0x10;
-      sendto(tap, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+      tap.SendTo(to_b, d.data(), d.size());
       ++altered;
     }
     uint8_t plain[128];
@@ -329,7 +304,7 @@ TEST(BridgeNodeTest, AManInTheMiddleGetsNothingPastTheAuthenticatedLink) {
     h.link_seq = 1u << 30;
     const uint8_t payload[5] = {1, 2, 3, 4, 5};
     const int pn = EncodeDatagram(h, "CMD", payload, 5, plain, sizeof(plain));
-    sendto(tap, plain, static_cast<size_t>(pn), 0, reinterpret_cast<const sockaddr*>(&to_b), sizeof(to_b));
+    tap.SendTo(to_b, plain, static_cast<size_t>(pn));
     ASSERT_TRUE(WaitFor([&] {
       const bridge_stats_t s = b.Stats();
       return s.rx_replayed + s.rx_auth_failed + s.rx_unknown_key >= 2 * static_cast<int64_t>(captured.size()) + 1;
@@ -354,7 +329,6 @@ TEST(BridgeNodeTest, AManInTheMiddleGetsNothingPastTheAuthenticatedLink) {
   }
   relay = false;
   tap_thread.join();
-  close(tap);
 }
 
 }  // namespace
