@@ -48,16 +48,16 @@ int UdpmBus::Subscribe(const std::string& regex, RawHandler handler) {
   if (subs_.empty()) DiscardQueued();  // what queued while nobody listened is stale
   const int id = next_id_++;
   subs_.emplace(id, std::move(sub));
-  UpdateFilter();
+  UpdateFilter(socket_->fd());
   return id;
 }
 
 void UdpmBus::Unsubscribe(int id) {
   std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
-  if (subs_.erase(id) > 0) UpdateFilter();  // the socket stays open (it may be being polled)
+  if (subs_.erase(id) > 0) UpdateFilter(socket_->fd());  // the socket stays open (it may be being polled)
 }
 
-int UdpmBus::Fileno() { return fd_; }
+int UdpmBus::Fileno() { return socket_->fd(); }
 
 int UdpmBus::Drain() {
   std::lock_guard<std::recursive_mutex> dispatch(dispatch_mutex_);
@@ -95,14 +95,10 @@ void UdpmBus::Open(const std::string& group_text) {
   // Room for a stall of the reading thread: about 0.5 s of a 1 kHz stream of 1 kB messages (or
   // 80 ms of the whole loopback stack for a reader of everything).
   o.receive_buffer = 1 << 20;
-  o.before_bind = [this](int fd) {
-    fd_ = fd;
-    UpdateFilter();
-  };
+  o.before_bind = [this](int fd) { UpdateFilter(fd); };
   try {
     socket_.emplace(o);
   } catch (const std::runtime_error& e) {
-    fd_ = -1;
     throw std::runtime_error(LcmFixHint("cannot listen on " + url_ + " (" + e.what() + ")"));
   }
 }
@@ -110,7 +106,7 @@ void UdpmBus::Open(const std::string& group_text) {
 // The filter for the subscriptions now: the names of the literal ones, or everything when one is
 // a pattern. Should the kernel refuse the program (or it be too long), the socket goes without a
 // filter: every datagram is then read and matched here, slower but never missing a message.
-void UdpmBus::UpdateFilter() {
+void UdpmBus::UpdateFilter(int fd) {
   std::vector<std::string> names;
   bool all = false;
   for (const auto& [id, sub] : subs_) {
@@ -122,7 +118,7 @@ void UdpmBus::UpdateFilter() {
   }
   bool ok = false;
   try {
-    ok = AttachFilter(fd_, all ? AcceptAllProgram() : ChannelFilterProgram(names));
+    ok = AttachFilter(fd, all ? AcceptAllProgram() : ChannelFilterProgram(names));
   } catch (const std::length_error& e) {
     spdlog::warn("{}: {}; receiving every channel instead", url_, e.what());
   }
@@ -132,7 +128,7 @@ void UdpmBus::UpdateFilter() {
     spdlog::warn("{}: the kernel refused the channel filter ({}); every datagram on the port is "
                  "read and matched in the process", url_, strerror(errno));
   }
-  setsockopt(fd_, SOL_SOCKET, SO_DETACH_FILTER, nullptr, 0);
+  setsockopt(fd, SOL_SOCKET, SO_DETACH_FILTER, nullptr, 0);
 }
 
 void UdpmBus::DiscardQueued() {

@@ -69,7 +69,7 @@ class UdpmBus final : public BusPart {
   static constexpr size_t kMaxSenders = 16;
 
   void Open(const std::string& group);
-  void UpdateFilter();
+  void UpdateFilter(int fd);  // on the socket being opened, then on socket_
   void DiscardQueued();
   int Datagram(const uint8_t* p, size_t n, uint32_t from_addr, uint16_t from_port, double t);
   int Deliver(const std::string& channel, const void* data, int size, double t);
@@ -79,7 +79,6 @@ class UdpmBus final : public BusPart {
   int port_;
   lcm::LCM lcm_;  // publishing only: its receive side is never opened
   std::optional<UdpSocket> socket_;
-  int fd_ = -1;  // socket_'s, also while it is being opened
   mutable std::recursive_mutex dispatch_mutex_;  // held while handlers run and while subs_ changes
   std::map<int, Sub> subs_;
   int next_id_ = 1;
