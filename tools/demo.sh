@@ -10,16 +10,19 @@ STRATEGY="manipulability"
 OUT=""
 VIEW=""
 VIDEO=1
+STACK_VARS=()
 usage() {
   cat <<USAGE
 usage: tools/tp demo [--scenario NAME|FILE] [--strategy manipulability|arm_workspace|both] [--out DIR]
-                     [--view [topdown|hmd]] [--no-video]
+                     [--view [topdown|hmd]] [--no-video] [--var KEY=VALUE ...]
   --scenario   a scenario in config/scenarios/ (default paper_path) or a file
   --strategy   platform position strategy; 'both' runs the scenario once with each and compares them
   --out        output folder (default out/demo-<date>-<time>)
   --view       open a live window (needs a display): the top-down view of the room (default), or
                hmd: what the operator sees in the head-mounted display (tp-hmd-view)
   --no-video   do not render head_view.mp4 after the run
+  --var        set a variable of config/stacks/loopback.yaml for this run (repeatable), e.g.
+               --var REMOTE_RT_PRIORITY=50
 USAGE
 }
 while [ $# -gt 0 ]; do
@@ -33,6 +36,9 @@ while [ $# -gt 0 ]; do
         *) VIEW=topdown; shift ;;
       esac ;;
     --no-video) VIDEO=0; shift ;;
+    --var)
+      [[ "${2:-}" == ?*=* ]] || { echo "tp demo: --var needs KEY=VALUE (got '${2:-}')" >&2; exit 2; }
+      STACK_VARS+=(--var "$2"); shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) usage; echo "tp demo: unknown argument '$1'" >&2; exit 2 ;;
   esac
@@ -80,7 +86,7 @@ for strategy in "${STRATEGIES[@]}"; do
   sleep 0.5
   set +e
   tp-launch "$ROOT/config/stacks/loopback.yaml" --var SCENARIO="$SCENARIO_FILE" \
-    --var STRATEGY="$strategy" >"$OUT/$strategy-stack.log" 2>&1
+    --var STRATEGY="$strategy" "${STACK_VARS[@]}" >"$OUT/$strategy-stack.log" 2>&1
   rc=$?
   set -e
   sleep 0.3

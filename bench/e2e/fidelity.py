@@ -12,7 +12,11 @@ stack log; a run whose two counts disagree is flagged. The table and every figur
 OUT/fidelity.json and OUT/fidelity.md.
 
   tools/tp fidelity [--runs 5] [--presets unexperienced,experienced] [--strategy manipulability]
-                    [--scenario paper_path] [--out out/fidelity-DATE]
+                    [--scenario paper_path] [--compare KEY=VALUE] [--out out/fidelity-DATE]
+
+--compare runs every (preset, run) twice, once as shipped and once with the loopback stack's
+variable KEY set to VALUE (tools/tp demo --var), back to back, so a change is measured side by
+side under the same load; the table gets a variant column and the medians of both variants.
 
 The demo's multicast port is fixed (TP_LCM_URL): run it alone on the machine or in a network
 namespace of its own. Exit status 0 when every run finished, whatever the figures.
@@ -47,7 +51,7 @@ def pair(j, key):
     return v.get("left"), v.get("right")
 
 
-def row_of(report, stack_log, preset, index):
+def row_of(report, stack_log, preset, index, variant):
     """One table row from a run's report.json and stack log."""
     run = report["runs"][0]
     grasp, wait, rtf = run.get("grasp") or {}, run.get("waiting") or {}, run.get("real_time_factor") or {}
@@ -55,7 +59,7 @@ def row_of(report, stack_log, preset, index):
     with open(stack_log, errors="replace") as f:
         logged = sum(1 for line in f if "slipped out of the" in line)
     return {
-        "preset": preset, "run": index,
+        "preset": preset, "run": index, "variant": variant,
         "distance_m": run.get("distance_m"), "duration_s": run.get("duration_s"),
         "walk_excess": wait.get("walk_excess_fraction"),
         "hand_rms_m": list(pair(run, "remote_hand_error_rms_m")),
@@ -74,7 +78,7 @@ def fmt(x, d=3):
 
 
 def table(rows):
-    head = ("| preset | run | distance [m] | time [s] | walk over own | hand rms L / R [cm] | "
+    head = ("| preset | run | variant | distance [m] | time [s] | walk over own | hand rms L / R [cm] | "
             "hand max L / R [cm] | slips (log / sim) | drops | squeeze max [N] | worst RTF | longest stop [s] |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
@@ -82,7 +86,7 @@ def table(rows):
         excess = "-" if r["walk_excess"] is None else f"{100 * r['walk_excess']:+.1f} %"
         flag = "" if r["slips"] == r["slips_logged"] else " (differ)"
         lines.append(
-            f"| {r['preset']} | {r['run']} | {fmt(r['distance_m'], 2)} | {fmt(r['duration_s'], 1)} | {excess} | "
+            f"| {r['preset']} | {r['run']} | {r['variant']} | {fmt(r['distance_m'], 2)} | {fmt(r['duration_s'], 1)} | {excess} | "
             f"{cm(r['hand_rms_m'][0])} / {cm(r['hand_rms_m'][1])} | {cm(r['hand_max_m'][0])} / {cm(r['hand_max_m'][1])} | "
             f"{r['slips']} / {r['slips_logged']}{flag} | {r['drops']} | {fmt(r['squeeze_max_n'], 0)} | "
             f"{fmt(r['rtf_worst'], 2)} | {fmt(r['stop_s'], 2)} |")
@@ -93,7 +97,7 @@ def verdict(rows):
     """Which runs miss which target of issue 20 (one line per miss)."""
     misses = []
     for r in rows:
-        name = f"{r['preset']} run {r['run']}"
+        name = f"{r['preset']} run {r['run']} ({r['variant']})"
         for arm, v in zip("LR", r["hand_rms_m"]):
             if v is None or v > TARGETS["hand_rms_m"]:
                 misses.append(f"{name}: hand {arm} rms {fmt(v, 4)} m > {TARGETS['hand_rms_m']} m")
@@ -111,16 +115,58 @@ def verdict(rows):
     return misses
 
 
+def median(values):
+    v = sorted(x for x in values if x is not None)
+    if not v:
+        return None
+    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+
+
+def medians(rows):
+    """Per preset and variant: the medians of the figures that a side-by-side comparison is about."""
+    head = ("| preset | variant | runs | hand rms L / R [cm] | hand max L / R [cm] | slips | worst RTF | "
+            "longest stop [s] | walk over own |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for preset in dict.fromkeys(r["preset"] for r in rows):
+        for variant in dict.fromkeys(r["variant"] for r in rows):
+            rs = [r for r in rows if r["preset"] == preset and r["variant"] == variant]
+            cm = lambda v: "-" if v is None else f"{100 * v:.1f}"
+            arm = lambda key, i: median(r[key][i] for r in rs)
+            excess = median(r["walk_excess"] for r in rs)
+            lines.append(
+                f"| {preset} | {variant} | {len(rs)} | {cm(arm('hand_rms_m', 0))} / {cm(arm('hand_rms_m', 1))} | "
+                f"{cm(arm('hand_max_m', 0))} / {cm(arm('hand_max_m', 1))} | {sum(r['slips'] for r in rs)} | "
+                f"{fmt(median(r['rtf_worst'] for r in rs), 2)} | {fmt(median(r['stop_s'] for r in rs), 2)} | "
+                f"{'-' if excess is None else f'{100 * excess:+.1f} %'} |")
+    return "\n".join(lines)
+
+
+def run_demo(root, args, scenario, run_dir, var):
+    cmd = [os.path.join(root, "tools", "demo.sh"), "--scenario", scenario, "--strategy", args.strategy,
+           "--out", run_dir, "--no-video"] + (["--var", var] if var else [])
+    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if done.returncode != 0:
+        print(f"fidelity: the demo failed (exit {done.returncode}):\n{done.stderr[-2000:]}", file=sys.stderr)
+        return None
+    with open(os.path.join(run_dir, args.strategy, "report.json")) as f:
+        return json.load(f)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=5, help="runs per preset (default 5)")
     ap.add_argument("--presets", default="unexperienced,experienced")
     ap.add_argument("--strategy", default="manipulability", choices=["manipulability", "arm_workspace"])
     ap.add_argument("--scenario", default="paper_path", help="a name in config/scenarios/ or a file")
+    ap.add_argument("--compare", default=None, metavar="KEY=VALUE",
+                    help="also run each one with this loopback stack variable, side by side")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     if args.runs < 1:
         ap.error("--runs must be at least 1")
+    if args.compare is not None and not re.fullmatch(r"[A-Z_][A-Z0-9_]*=.+", args.compare):
+        ap.error(f"--compare needs KEY=VALUE with an upper-case stack variable (got '{args.compare}')")
+    variants = [("shipped", None)] + ([(args.compare, args.compare)] if args.compare else [])
     root = os.environ.get("TP_ROOT") or os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     out = args.out or os.path.join(root, "out", "fidelity-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
     os.makedirs(out, exist_ok=True)
@@ -129,27 +175,26 @@ def main():
     rows = []
     for index in range(1, args.runs + 1):
         for preset in presets:  # alternating, so a slow spell of the machine hits both
-            run_dir = os.path.join(out, f"{preset}-{index}")
-            print(f"fidelity: {preset} run {index} -> {run_dir}", flush=True)
-            cmd = [os.path.join(root, "tools", "demo.sh"), "--scenario", scenarios[preset], "--strategy",
-                   args.strategy, "--out", run_dir, "--no-video"]
-            done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-            if done.returncode != 0:
-                print(f"fidelity: the demo failed (exit {done.returncode}):\n{done.stderr[-2000:]}", file=sys.stderr)
-                return 1
-            with open(os.path.join(run_dir, args.strategy, "report.json")) as f:
-                report = json.load(f)
-            rows.append(row_of(report, os.path.join(run_dir, f"{args.strategy}-stack.log"), preset, index))
-            print(table(rows[-1:]).splitlines()[-1], flush=True)
+            for name, var in (variants if index % 2 else variants[::-1]):  # neither always first
+                run_dir = os.path.join(out, f"{preset}-{index}" + ("" if var is None else "-compare"))
+                print(f"fidelity: {preset} run {index} ({name}) -> {run_dir}", flush=True)
+                report = run_demo(root, args, scenarios[preset], run_dir, var)
+                if report is None:
+                    return 1
+                stack_log = os.path.join(run_dir, f"{args.strategy}-stack.log")
+                rows.append(row_of(report, stack_log, preset, index, name))
+                print(table(rows[-1:]).splitlines()[-1], flush=True)
     text = table(rows)
     misses = verdict(rows)
+    if args.compare:
+        text += "\n\nMedians:\n\n" + medians(rows)
     summary = text + "\n\n" + ("Every target of issue 20 met." if not misses else
                                "Targets missed:\n" + "\n".join("- " + m for m in misses)) + "\n"
     print("\n" + summary)
     with open(os.path.join(out, "fidelity.md"), "w") as f:
         f.write(summary)
     with open(os.path.join(out, "fidelity.json"), "w") as f:
-        json.dump({"strategy": args.strategy, "scenario": args.scenario, "runs": rows, "misses": misses}, f, indent=2)
+        json.dump({"strategy": args.strategy, "scenario": args.scenario, "compare": args.compare, "runs": rows, "misses": misses}, f, indent=2)
     print(f"fidelity: table in {out}/fidelity.md, figures in {out}/fidelity.json")
     return 0
 

@@ -16,6 +16,9 @@ vars:
   # SCHED_FIFO priority of every control loop and its bus thread (0: normal scheduling). On the real
   # system, on a PREEMPT_RT kernel: e.g. 80 (needs root, CAP_SYS_NICE or `ulimit -r`).
   RT_PRIORITY: "0"
+  # The same for the remote physics alone (tp-remote-sim, which needs about half a core while the
+  # box is held): with a priority it takes that half core before the other loops on a busy machine.
+  REMOTE_RT_PRIORITY: "${RT_PRIORITY}"
   # Phase of the 1 kHz clocks on this host (--phase-us, README "Clocking"): the operator's sensor
   # samples at whole milliseconds of the monotonic clock, the remote physics steps this many us
   # later, after the arm commands of that sample have come and early enough for the contact wrench
@@ -38,7 +41,7 @@ processes:
   # --- teleoperator site: the remote robot first, so it is ready when commands arrive
   - name: remote-sim
     group: teleoperator
-    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --phase-us, "${REMOTE_PHASE_US}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${RT_PRIORITY}"]
+    command: [tp-remote-sim, --config, "${CONFIG}/remote_sim.yaml", --phase-us, "${REMOTE_PHASE_US}", --max-overruns, "${MAX_OVERRUNS}", --rt-priority, "${REMOTE_RT_PRIORITY}"]
     start_delay_s: 0.5
   - name: teleop-base
     group: teleoperator
