@@ -23,7 +23,7 @@ physics:
 base:
   # X_W'B at start: x [m], y [m], psi [deg]. Where tp-master-sim puts the platform for
   # config/scenarios/paper_path.yaml (facing the operator at S, south), with the box between the hands.
-  initial_pose: [-1.75, -0.86, -90]
+  initial_pose: [-1.75, -1.19, -90]
 arms:
   motor_time_constant_s: 0.01       # joint servo: position error decays with this time constant
 grasp:

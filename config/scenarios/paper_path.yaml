@@ -8,14 +8,17 @@
 # the room.
 name: paper_path
 description: "Fig. 13: straight, arcs, zig-zag, circle facing E"
-start: {xy: [-1.75, -1.8], heading_deg: 90}     # S, facing north
+start: {xy: [-1.75, -2.13], heading_deg: 90}    # S, facing north
 points:
   # End point, centre of the circle: where the segments below put it. The zig-zag advances
-  # 6 x 0.5 m x cos 55 deg = 1.72073 m, so the centre is at y = 1.25 - 1.72073 - 0.5 + 1.0.
+  # 6 x 0.5 m x cos 55 deg = 1.72073 m, so the centre is at y = 0.92 - 1.72073 - 0.5 + 1.0.
   # (With 45 deg legs it advanced 2.12 m: the platform, 0.9 m ahead of the operator facing south
   # on the following arc, came to 0.2 m of the south wall, and the remote base, 0.6 m square,
-  # was pinned against it in every run.)
-  E: [0.7, 0.02927069094686]
+  # was pinned against it in every run. With S at y = -1.8 the platform, 0.9 m ahead of the
+  # operator on the first arc, took its 0.6 m footprint 0.16 m past the north pilasters: the remote
+  # base was pinned against the north wall for 2 s and the hands lagged the handles by up to 25 cm.
+  # Now S is at y = -2.13, and in the demo's runs the footprint keeps 0.17 m from every wall.)
+  E: [0.7, -0.30072930905314]
 segments:
   - {type: line, length_m: 2.6}                 # straight walking
   - {type: arc, radius_m: 0.9, angle_deg: -90}  # wide right turn, now facing east

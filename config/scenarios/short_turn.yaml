@@ -2,7 +2,7 @@
 # the object faces the circle's centre.
 name: short_turn
 description: "straight, right arc, sideways quarter circle"
-start: {xy: [-1.75, -1.8], heading_deg: 90}   # S of paper_path: the box is on the table in front
+start: {xy: [-1.75, -2.13], heading_deg: 90}   # S of paper_path: the box is on the table in front
 segments:
   - {type: line, length_m: 0.6}
   - {type: arc, radius_m: 0.6, angle_deg: -90}   # right, towards the room centre

@@ -18,18 +18,18 @@ objects:
   - name: table                    # at the start S, south of the robot's start pose
     mesh: meshes/table.obj
     type: static
-    xyz: [-1.75, -1.575, 0.0]
+    xyz: [-1.75, -1.905, 0.0]
     friction: 0.6
   - name: box                      # on the table between the robot's hands at start (2 mm gaps)
     mesh: meshes/box.obj
     type: dynamic
     mass_kg: 3.0
-    xyz: [-1.75, -1.46, 0.9005]    # 0.5 mm above the table top
+    xyz: [-1.75, -1.79, 0.9005]    # 0.5 mm above the table top
     friction: 0.6
   - name: pillar                   # an obstacle in the south-east corner, off the path
     mesh: meshes/pillar.obj
     type: static
-    xyz: [2.0, -2.0, 0.0]
+    xyz: [2.1, -2.1, 0.0]
     friction: 0.5
   - name: crate                    # a loose crate in the north-east corner
     mesh: meshes/crate.obj

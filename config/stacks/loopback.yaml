@@ -16,9 +16,12 @@ vars:
   # SCHED_FIFO priority of every control loop and its bus thread (0: normal scheduling). On the real
   # system, on a PREEMPT_RT kernel: e.g. 80 (needs root, CAP_SYS_NICE or `ulimit -r`).
   RT_PRIORITY: "0"
-  # The same for the remote physics alone (tp-remote-sim, which needs about half a core while the
-  # box is held): with a priority it takes that half core before the other loops on a busy machine.
-  REMOTE_RT_PRIORITY: "${RT_PRIORITY}"
+  # The same for the remote physics alone (tp-remote-sim needs about half a core while the box is
+  # held). With normal scheduling it fell behind real time in some seconds of every demo run on 2
+  # vCPUs (worst one-second real-time factor, median of 5 runs: 0.64 unexperienced, 0.76
+  # experienced); with 50 it takes its half core before the other loops (0.95, 0.92), the hand
+  # error no worse (docs/demo_history.md, issue 20). Without the permission it runs normally.
+  REMOTE_RT_PRIORITY: "50"
   # Phase of the 1 kHz clocks on this host (--phase-us, README "Clocking"): the operator's sensor
   # samples at whole milliseconds of the monotonic clock, the remote physics steps this many us
   # later, after the arm commands of that sample have come and early enough for the contact wrench

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -167,6 +169,51 @@ TEST(MasterSim, EstopMakesTheOperatorStandStill) {
   EXPECT_LT(s_stopped - s, 0.15);  // braking only
   rig.Run(1.0);
   EXPECT_DOUBLE_EQ(rig.sim.operator_model().walker().s(), s_stopped);
+}
+
+// The paper's path laid out in the 5 m room (config/scenes/room5x5.yaml: inner wall faces at
+// +-2.5 m, pilasters 5 cm deep): with the platform where tp-master-sim puts it at S (the handles
+// under the hands) and kept at that pose relative to the walking torso, the remote base's
+// footprint (config/remote_robot.yaml base.length_m x width_m), which mirrors the platform,
+// keeps clear of every wall along the whole walk of both presets. The real platform deviates from
+// this nominal pose (it lags and weaves), hence the margin.
+TEST(MasterSim, ThePaperPathKeepsTheRobotInsideTheRoom) {
+  constexpr double kWallClearLine = 2.45;  // pilasters' faces [m]
+  constexpr double kMargin = 0.1;          // [m]
+  const ConfigNode base = ConfigNode::LoadFile(Root() + "/config/remote_robot.yaml").Child("base");
+  const double half_l = 0.5 * base.Require<double>("length_m");
+  const double half_w = 0.5 * base.Require<double>("width_m");
+  const Scenario sc = Load("paper_path");
+  for (const std::string style : {"unexperienced", "experienced"}) {
+    MemoryBus bus;
+    const MasterSimConfig config =
+        LoadMasterSimConfig(ConfigNode::LoadFile(Root() + "/config/master_sim.yaml"), sc, style);
+    MasterSim sim(bus, config, sc, 1000.0, [](const char*, size_t) { return true; });
+    const Walker& start = sim.operator_model().walker();
+    const Eigen::Rotation2Dd R_WO(start.yaw());
+    const Eigen::Vector2d p_OP_O = R_WO.inverse() * (Eigen::Vector2d(sim.platform().x(), sim.platform().y()) - start.p());
+    const double psi_OP = WrapAngle(sim.platform().psi() - start.yaw());
+    Walker walker(sim.operator_model().plan());
+    double clearance = 1e9, at_s = 0;
+    while (!walker.done()) {
+      walker.Step(0.01, 1.0);
+      const Eigen::Vector2d p_WP = walker.p() + Eigen::Rotation2Dd(walker.yaw()) * p_OP_O;
+      const Eigen::Rotation2Dd R_WP(walker.yaw() + psi_OP);
+      for (const double sx : {-1.0, 1.0}) {
+        for (const double sy : {-1.0, 1.0}) {
+          const Eigen::Vector2d corner = p_WP + R_WP * Eigen::Vector2d(sx * half_l, sy * half_w);
+          const double c = kWallClearLine - corner.cwiseAbs().maxCoeff();
+          if (c < clearance) {
+            clearance = c;
+            at_s = walker.s();
+          }
+        }
+      }
+    }
+    std::cout << "[ measured ] " << style << ": the base keeps " << clearance << " m from the walls (closest "
+              << at_s << " m along the path)\n";
+    EXPECT_GT(clearance, kMargin) << style << ", at " << at_s << " m along the path";
+  }
 }
 
 }  // namespace
