@@ -10,6 +10,81 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+// `joints.q1` .. `joints.q7`: limits, speeds and accelerations (q1 in metres of travel, converted
+// to motor radians with eq. (4)); throws unless each range is non-empty and the elbow (q3) and
+// wrist (q6) stay off their singularities.
+void ReadJoints(const ConfigNode& node, Vishard7Model* m) {
+  const double k = m->MetresPerRadian();
+  const ConfigNode j1 = node.Child("joints").Child("q1");
+  m->q_min[0] = j1.Get("min_m", -m->l1 / 2, {-5.0, 5.0}) / k;
+  m->q_max[0] = j1.Get("max_m", m->l1 / 2, {-5.0, 5.0}) / k;
+  m->qd_max[0] = j1.Get("v_max_m_s", m->qd_max[0] * k, {1e-3, 10.0}) / k;
+  m->qdd_max[0] = j1.Get("a_max_m_s2", m->qdd_max[0] * k, {1e-3, 1000.0}) / k;
+  for (int i = 1; i < 7; ++i) {
+    const std::string name = "q" + std::to_string(i + 1);
+    const ConfigNode j = node.Child("joints").Child(name);
+    m->q_min[i] = j.Get("min_deg", m->q_min[i] / kDeg, {-720.0, 720.0}) * kDeg;
+    m->q_max[i] = j.Get("max_deg", m->q_max[i] / kDeg, {-720.0, 720.0}) * kDeg;
+    m->qd_max[i] = j.Get("v_max_rad_s", m->qd_max[i], {1e-3, 100.0});
+    m->qdd_max[i] = j.Get("a_max_rad_s2", m->qdd_max[i], {1e-3, 1e4});
+  }
+  for (int i = 0; i < 7; ++i) {
+    if (!(m->q_min[i] < m->q_max[i])) {
+      node.Fail("joints.q" + std::to_string(i + 1),
+                "min must be smaller than max; fix the joint limits");
+    }
+  }
+  if (m->q_min[2] <= -M_PI || m->q_max[2] >= 0) {
+    node.Fail("joints.q3", "q3 limits must lie strictly inside (-180, 0) deg (working elbow, "
+                           "away from the folded and stretched singularities)");
+  }
+  if (m->q_min[5] <= 0 || m->q_max[5] >= M_PI) {
+    node.Fail("joints.q6", "q6 limits must lie strictly inside (0, 180) deg (beta = 90 - q6 "
+                           "must stay away from the wrist singularity cos(beta) = 0)");
+  }
+}
+
+// `workspace`; throws unless the admissible set is non-empty at every radius it allows.
+void ReadWorkspace(const ConfigNode& node, Vishard7Model* m) {
+  const ConfigNode ws = node.Child("workspace");
+  m->r_min = ws.Get("r_min_m", m->r_min, {0.0, 5.0});
+  m->r_max = ws.Get("r_max_m", m->r_max, {1e-3, 5.0});
+  m->x_min = ws.Get("x_min_m", m->x_min, {-5.0, 5.0});
+  const AdmissibleBounds radial = ComputeAdmissibleBounds(*m, m->r_min);
+  const double r_lo = radial.r_lo, r_hi = radial.r_hi;
+  if (!(r_lo < r_hi)) {
+    ws.Fail("r_max_m", "the radial workspace [r_min_m, r_max_m] does not overlap the radii the "
+                       "q3 limits allow; widen it");
+  }
+  if (!(m->x_min < r_lo)) ws.Fail("x_min_m", "must be smaller than the smallest admissible radius");
+  for (int i = 0; i <= 50; ++i) {
+    const double r = r_lo + (r_hi - r_lo) * i / 50.0;
+    const AdmissibleBounds b = ComputeAdmissibleBounds(*m, r);
+    if (!(b.phi_lo < b.phi_hi)) {
+      std::ostringstream os;
+      os << "at radius " << r << " m no polar angle satisfies the half plane and the q2/q4 "
+         << "limits together; widen joints.q2 / joints.q4 or shrink the workspace";
+      node.Fail("joints.q4", os.str());
+    }
+  }
+}
+
+// `peak`: the device's peak forces, speeds and accelerations in Cartesian space.
+void ReadPeak(const ConfigNode& pk, Vishard7Model* m) {
+  m->force_horizontal_max = pk.Get("force_horizontal_N", m->force_horizontal_max, {0.1, 5000.0});
+  m->force_vertical_max = pk.Get("force_vertical_N", m->force_vertical_max, {0.1, 5000.0});
+  m->torque_pitch_yaw_max = pk.Get("torque_pitch_yaw_Nm", m->torque_pitch_yaw_max, {0.01, 500.0});
+  m->torque_roll_max = pk.Get("torque_roll_Nm", m->torque_roll_max, {0.01, 500.0});
+  m->v_horizontal_max = pk.Get("v_horizontal_m_s", m->v_horizontal_max, {1e-3, 10.0});
+  m->v_vertical_max = pk.Get("v_vertical_m_s", m->v_vertical_max, {1e-3, 10.0});
+  m->w_pitch_yaw_max = pk.Get("w_pitch_yaw_rad_s", m->w_pitch_yaw_max, {1e-3, 100.0});
+  m->w_roll_max = pk.Get("w_roll_rad_s", m->w_roll_max, {1e-3, 100.0});
+  m->a_horizontal_max = pk.Get("a_horizontal_m_s2", m->a_horizontal_max, {1e-3, 1000.0});
+  m->a_vertical_max = pk.Get("a_vertical_m_s2", m->a_vertical_max, {1e-3, 1000.0});
+  m->wdot_pitch_yaw_max = pk.Get("wdot_pitch_yaw_rad_s2", m->wdot_pitch_yaw_max, {1e-3, 1e4});
+  m->wdot_roll_max = pk.Get("wdot_roll_rad_s2", m->wdot_roll_max, {1e-3, 1e4});
+}
+
 }  // namespace
 
 Vishard7Model LoadVishard7Model(const ConfigNode& node) {
@@ -25,72 +100,9 @@ Vishard7Model LoadVishard7Model(const ConfigNode& node) {
   m.l7 = node.Get("l7_m", m.l7, {0.0, 5.0});
   m.lead_m_per_rev = node.Get("lead_m_per_rev", m.lead_m_per_rev, {1e-4, 0.1});
   m.q4_0 = node.Get("q4_0_rad", m.q4_0, {-2 * M_PI, 2 * M_PI});
-  const double k = m.MetresPerRadian();
-
-  // Joint 1 in metres of travel; converted to motor radians with eq. (4).
-  const ConfigNode j1 = node.Child("joints").Child("q1");
-  m.q_min[0] = j1.Get("min_m", -m.l1 / 2, {-5.0, 5.0}) / k;
-  m.q_max[0] = j1.Get("max_m", m.l1 / 2, {-5.0, 5.0}) / k;
-  m.qd_max[0] = j1.Get("v_max_m_s", m.qd_max[0] * k, {1e-3, 10.0}) / k;
-  m.qdd_max[0] = j1.Get("a_max_m_s2", m.qdd_max[0] * k, {1e-3, 1000.0}) / k;
-  for (int i = 1; i < 7; ++i) {
-    const std::string name = "q" + std::to_string(i + 1);
-    const ConfigNode j = node.Child("joints").Child(name);
-    m.q_min[i] = j.Get("min_deg", m.q_min[i] / kDeg, {-720.0, 720.0}) * kDeg;
-    m.q_max[i] = j.Get("max_deg", m.q_max[i] / kDeg, {-720.0, 720.0}) * kDeg;
-    m.qd_max[i] = j.Get("v_max_rad_s", m.qd_max[i], {1e-3, 100.0});
-    m.qdd_max[i] = j.Get("a_max_rad_s2", m.qdd_max[i], {1e-3, 1e4});
-  }
-  for (int i = 0; i < 7; ++i) {
-    if (!(m.q_min[i] < m.q_max[i])) {
-      node.Fail("joints.q" + std::to_string(i + 1),
-                "min must be smaller than max; fix the joint limits");
-    }
-  }
-  if (m.q_min[2] <= -M_PI || m.q_max[2] >= 0) {
-    node.Fail("joints.q3", "q3 limits must lie strictly inside (-180, 0) deg (working elbow, "
-                           "away from the folded and stretched singularities)");
-  }
-  if (m.q_min[5] <= 0 || m.q_max[5] >= M_PI) {
-    node.Fail("joints.q6", "q6 limits must lie strictly inside (0, 180) deg (beta = 90 - q6 "
-                           "must stay away from the wrist singularity cos(beta) = 0)");
-  }
-
-  const ConfigNode ws = node.Child("workspace");
-  m.r_min = ws.Get("r_min_m", m.r_min, {0.0, 5.0});
-  m.r_max = ws.Get("r_max_m", m.r_max, {1e-3, 5.0});
-  m.x_min = ws.Get("x_min_m", m.x_min, {-5.0, 5.0});
-  const AdmissibleBounds radial = ComputeAdmissibleBounds(m, m.r_min);
-  const double r_lo = radial.r_lo, r_hi = radial.r_hi;
-  if (!(r_lo < r_hi)) {
-    ws.Fail("r_max_m", "the radial workspace [r_min_m, r_max_m] does not overlap the radii the "
-                       "q3 limits allow; widen it");
-  }
-  if (!(m.x_min < r_lo)) ws.Fail("x_min_m", "must be smaller than the smallest admissible radius");
-  for (int i = 0; i <= 50; ++i) {
-    const double r = r_lo + (r_hi - r_lo) * i / 50.0;
-    const AdmissibleBounds b = ComputeAdmissibleBounds(m, r);
-    if (!(b.phi_lo < b.phi_hi)) {
-      std::ostringstream os;
-      os << "at radius " << r << " m no polar angle satisfies the half plane and the q2/q4 "
-         << "limits together; widen joints.q2 / joints.q4 or shrink the workspace";
-      node.Fail("joints.q4", os.str());
-    }
-  }
-
-  const ConfigNode pk = node.Child("peak");
-  m.force_horizontal_max = pk.Get("force_horizontal_N", m.force_horizontal_max, {0.1, 5000.0});
-  m.force_vertical_max = pk.Get("force_vertical_N", m.force_vertical_max, {0.1, 5000.0});
-  m.torque_pitch_yaw_max = pk.Get("torque_pitch_yaw_Nm", m.torque_pitch_yaw_max, {0.01, 500.0});
-  m.torque_roll_max = pk.Get("torque_roll_Nm", m.torque_roll_max, {0.01, 500.0});
-  m.v_horizontal_max = pk.Get("v_horizontal_m_s", m.v_horizontal_max, {1e-3, 10.0});
-  m.v_vertical_max = pk.Get("v_vertical_m_s", m.v_vertical_max, {1e-3, 10.0});
-  m.w_pitch_yaw_max = pk.Get("w_pitch_yaw_rad_s", m.w_pitch_yaw_max, {1e-3, 100.0});
-  m.w_roll_max = pk.Get("w_roll_rad_s", m.w_roll_max, {1e-3, 100.0});
-  m.a_horizontal_max = pk.Get("a_horizontal_m_s2", m.a_horizontal_max, {1e-3, 1000.0});
-  m.a_vertical_max = pk.Get("a_vertical_m_s2", m.a_vertical_max, {1e-3, 1000.0});
-  m.wdot_pitch_yaw_max = pk.Get("wdot_pitch_yaw_rad_s2", m.wdot_pitch_yaw_max, {1e-3, 1e4});
-  m.wdot_roll_max = pk.Get("wdot_roll_rad_s2", m.wdot_roll_max, {1e-3, 1e4});
+  ReadJoints(node, &m);
+  ReadWorkspace(node, &m);
+  ReadPeak(node.Child("peak"), &m);
   return m;
 }
 

@@ -190,54 +190,68 @@ Eigen::Matrix3d BodyRateMatrix(double beta, double gamma) {
   return B;
 }
 
-IkResult InverseKinematics(const Vishard7Model& m, const Eigen::Vector3d& p_target,
-                           const Eigen::Matrix3d& R_target, const Vector7d& q_hint) {
-  IkResult out;
-  Eigen::Vector3d p = p_target;
-  Eigen::Matrix3d R = R_target;
-  if (!p.allFinite() || !R.allFinite() || !q_hint.allFinite()) {
-    // Not reachable for validated inputs; never propagate NaN: stay at the hint.
-    Vector7d q = q_hint.allFinite() ? q_hint : HomeConfiguration(m);
-    q = q.cwiseMax(m.q_min).cwiseMin(m.q_max);
-    const Eigen::Isometry3d X = ForwardKinematics(m, q);
-    p = X.translation();
-    R = X.linear();
-    out.flags |= kIkClamped | kIkSingular;
-  }
-  const Eigen::Isometry3d X_hint = ForwardKinematics(m, q_hint.allFinite() ? q_hint : Vector7d::Zero());
+namespace {
 
-  // Linear axis, eq. (4).
+// Stage 1 of the inverse function: a finite target. Not reachable for validated inputs; never
+// propagate NaN: the pose of the hint (or of home), clamped to the limits, flagged.
+void MakeTargetFinite(const Vishard7Model& m, const Vector7d& q_hint, Eigen::Vector3d* p,
+                      Eigen::Matrix3d* R, IkResult* out) {
+  if (p->allFinite() && R->allFinite() && q_hint.allFinite()) return;
+  Vector7d q = q_hint.allFinite() ? q_hint : HomeConfiguration(m);
+  q = q.cwiseMax(m.q_min).cwiseMin(m.q_max);
+  const Eigen::Isometry3d X = ForwardKinematics(m, q);
+  *p = X.translation();
+  *R = X.linear();
+  out->flags |= kIkClamped | kIkSingular;
+}
+
+// The position reached, in the coordinates the inverse function clamps, and the admissible set
+// at its radius (which also bounds the wrist).
+struct IkPosition {
+  double z = 0, r = 0, phi = 0;
+  AdmissibleBounds bounds;
+};
+
+// Stage 2: the linear axis, eq. (4), and the SCARA in polar coordinates (r, phi) around joint 2,
+// each clamped to the admissible set; sets q1..q4 (eq. (5), (6), decoupling) and the flags.
+IkPosition SolvePosition(const Vishard7Model& m, const Eigen::Vector3d& p,
+                         const Eigen::Vector3d& p_hint, IkResult* out) {
+  IkPosition x;
   const double k = m.MetresPerRadian();
-  double z = p.z();
-  double r = std::hypot(p.x(), p.y());
-  const AdmissibleBounds b0 = ComputeAdmissibleBounds(m, r);
-  if (ClampActive(&z, b0.z_lo, b0.z_hi, &out.active[0])) out.flags |= kIkClamped | kIkJointLimit;
+  x.z = p.z();
+  x.r = std::hypot(p.x(), p.y());
+  const AdmissibleBounds b0 = ComputeAdmissibleBounds(m, x.r);
+  if (ClampActive(&x.z, b0.z_lo, b0.z_hi, &out->active[0])) out->flags |= kIkClamped | kIkJointLimit;
 
-  // SCARA in polar coordinates (r, phi) around joint 2.
-  double phi;
-  if (r > 1e-9) {
-    phi = std::atan2(p.y(), p.x());
+  if (x.r > 1e-9) {
+    x.phi = std::atan2(p.y(), p.x());
   } else {  // x = y = 0: the direction is undefined; keep the hint's
-    phi = std::atan2(X_hint.translation().y(), X_hint.translation().x());
+    x.phi = std::atan2(p_hint.y(), p_hint.x());
   }
-  if (r < RadiusFromQ3(m, m.q_min[2]) || r > RadiusFromQ3(m, m.q_max[2])) out.flags |= kIkSingular;
-  if (ClampActive(&r, b0.r_lo, b0.r_hi, &out.active[1])) {
-    const bool joint = out.active[1] < 0 ? b0.r_lo_joint : b0.r_hi_joint;
-    out.flags |= kIkClamped | (joint ? kIkJointLimit : kIkWorkspace);
+  if (x.r < RadiusFromQ3(m, m.q_min[2]) || x.r > RadiusFromQ3(m, m.q_max[2])) out->flags |= kIkSingular;
+  if (ClampActive(&x.r, b0.r_lo, b0.r_hi, &out->active[1])) {
+    const bool joint = out->active[1] < 0 ? b0.r_lo_joint : b0.r_hi_joint;
+    out->flags |= kIkClamped | (joint ? kIkJointLimit : kIkWorkspace);
   }
-  const AdmissibleBounds b = ComputeAdmissibleBounds(m, r);
-  phi = Unwrap(phi, 0.5 * (b.phi_lo + b.phi_hi));
-  if (ClampActive(&phi, b.phi_lo, b.phi_hi, &out.active[2])) {
-    const bool joint = out.active[2] < 0 ? b.phi_lo_joint : b.phi_hi_joint;
-    out.flags |= kIkClamped | (joint ? kIkJointLimit : kIkWorkspace);
+  x.bounds = ComputeAdmissibleBounds(m, x.r);
+  const AdmissibleBounds& b = x.bounds;
+  x.phi = Unwrap(x.phi, 0.5 * (b.phi_lo + b.phi_hi));
+  if (ClampActive(&x.phi, b.phi_lo, b.phi_hi, &out->active[2])) {
+    const bool joint = out->active[2] < 0 ? b.phi_lo_joint : b.phi_hi_joint;
+    out->flags |= kIkClamped | (joint ? kIkJointLimit : kIkWorkspace);
   }
-  const double a = ElbowOffset(m, r);
-  out.q[0] = z / k;
-  out.q[1] = phi + a;                 // eq. (5)
-  out.q[2] = Q3FromRadius(m, r);      // eq. (6), modulo 2 pi
-  out.q[3] = m.q4_0 - (out.q[1] + out.q[2]);  // decoupling
+  const double a = ElbowOffset(m, x.r);
+  out->q[0] = x.z / k;
+  out->q[1] = x.phi + a;                 // eq. (5)
+  out->q[2] = Q3FromRadius(m, x.r);      // eq. (6), modulo 2 pi
+  out->q[3] = m.q4_0 - (out->q[1] + out->q[2]);  // decoupling
+  return x;
+}
 
-  // Wrist, eq. (8)-(10): q5 = alpha, q6 = pi/2 - beta, q7 = gamma.
+// Stage 3: the wrist, eq. (8)-(10): q5 = alpha, q6 = pi/2 - beta, q7 = gamma, clamped to the
+// bounds b; returns the Euler angles reached.
+Eigen::Vector3d SolveWrist(const AdmissibleBounds& b, const Eigen::Matrix3d& R,
+                           const Vector7d& q_hint, IkResult* out) {
   Eigen::Vector3d e = EulerYzxFromRotation(R, q_hint[4], q_hint[6]);
   if (e[1] < b.euler_lo[1] || e[1] > b.euler_hi[1]) {
     // Not reachable in orientation. Every rotation has a second yzx branch
@@ -252,18 +266,32 @@ IkResult InverseKinematics(const Vishard7Model& m, const Eigen::Vector3d& p_targ
     if (distance(other) < distance(e)) e = other;
   }
   for (int i = 0; i < 3; ++i) {
-    if (ClampActive(&e[i], b.euler_lo[i], b.euler_hi[i], &out.active[3 + i])) {
-      out.flags |= kIkClamped | kIkJointLimit | (i == 1 ? kIkSingular : 0u);
+    if (ClampActive(&e[i], b.euler_lo[i], b.euler_hi[i], &out->active[3 + i])) {
+      out->flags |= kIkClamped | kIkJointLimit | (i == 1 ? kIkSingular : 0u);
     }
   }
-  out.q[4] = e[0];
-  out.q[5] = M_PI / 2 - e[1];
-  out.q[6] = e[2];
+  out->q[4] = e[0];
+  out->q[5] = M_PI / 2 - e[1];
+  out->q[6] = e[2];
+  return e;
+}
+
+}  // namespace
+
+IkResult InverseKinematics(const Vishard7Model& m, const Eigen::Vector3d& p_target,
+                           const Eigen::Matrix3d& R_target, const Vector7d& q_hint) {
+  IkResult out;
+  Eigen::Vector3d p = p_target;
+  Eigen::Matrix3d R = R_target;
+  MakeTargetFinite(m, q_hint, &p, &R, &out);
+  const Eigen::Isometry3d X_hint = ForwardKinematics(m, q_hint.allFinite() ? q_hint : Vector7d::Zero());
+  const IkPosition x = SolvePosition(m, p, X_hint.translation(), &out);
+  const Eigen::Vector3d e = SolveWrist(x.bounds, R, q_hint, &out);
   // Numerical safety net (the construction keeps q inside the limits already).
   out.q = out.q.cwiseMax(m.q_min).cwiseMin(m.q_max);
 
   out.euler = e;
-  out.p_NE_N = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+  out.p_NE_N = Eigen::Vector3d(x.r * std::cos(x.phi), x.r * std::sin(x.phi), x.z);
   out.R_NE = RotationFromEulerYzx(e);
   return out;
 }

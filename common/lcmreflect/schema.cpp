@@ -183,6 +183,70 @@ std::string Qualify(const std::string& package, const std::string& name) {
   return package + "." + name;
 }
 
+// `const TYPE NAME = VALUE, ...;` after the keyword `const`; names go into `names` (unique).
+void ParseConstants(Lexer& lx, std::set<std::string>* names, StructDef* def) {
+  const Token type = lx.Next();
+  Primitive p;
+  if (!ParsePrimitive(type.text, &p) || p == Primitive::kString || p == Primitive::kBoolean)
+    lx.Fail(type.line, "constant type must be a number type, found '" + type.text + "'");
+  do {
+    const Token cname = lx.Next();
+    if (!IsIdentifier(cname.text)) lx.Fail(cname.line, "bad constant name '" + cname.text + "'");
+    if (!names->insert(cname.text).second) lx.Fail(cname.line, "duplicate name '" + cname.text + "'");
+    lx.Expect("=");
+    const Token value = lx.Next();
+    def->constants.push_back({cname.text, p, value.text});
+  } while (lx.Accept(","));
+  lx.Expect(";");
+}
+
+// The size of one array dimension after `[`: a number, or an earlier integer scalar member.
+Dim ParseDim(Lexer& lx, const StructDef& def) {
+  const Token size = lx.Next();
+  Dim d;
+  d.size_text = size.text;
+  if (std::isdigit(static_cast<unsigned char>(size.text[0]))) {
+    errno = 0;
+    char* end = nullptr;
+    const long long n = std::strtoll(size.text.c_str(), &end, 10);
+    if (*end != '\0' || errno != 0 || n < 0 || n > (1 << 24))
+      lx.Fail(size.line, "bad array size '" + size.text + "'");
+    d.size = n;
+  } else {
+    d.variable = true;
+    d.size_member = def.MemberIndex(size.text);
+    if (d.size_member < 0)
+      lx.Fail(size.line, "array size '" + size.text + "' is not an earlier member");
+    const Member& sm = def.members[d.size_member];
+    if (!IsInteger(sm.type) || !sm.dims.empty())
+      lx.Fail(size.line, "array size '" + size.text + "' must be an integer scalar member");
+  }
+  lx.Expect("]");
+  return d;
+}
+
+// `TYPE NAME[dims], ...;`; names go into `names` (unique).
+void ParseMembers(Lexer& lx, std::set<std::string>* names, StructDef* def) {
+  const Token type = lx.Next();
+  Member proto;
+  if (!ParsePrimitive(type.text, &proto.type)) {
+    if (!IsQualifiedName(type.text)) lx.Fail(type.line, "bad type name '" + type.text + "'");
+    proto.type = Primitive::kStruct;
+    proto.type_name = Qualify(def->package, type.text);
+  }
+  do {
+    const Token mname = lx.Next();
+    if (!IsIdentifier(mname.text)) lx.Fail(mname.line, "bad member name '" + mname.text + "'");
+    if (!names->insert(mname.text).second) lx.Fail(mname.line, "duplicate name '" + mname.text + "'");
+    Member m = proto;
+    m.name = mname.text;
+    m.comment = lx.CommentOn(mname.line);
+    while (lx.Accept("[")) m.dims.push_back(ParseDim(lx, *def));
+    def->members.push_back(std::move(m));
+  } while (lx.Accept(","));
+  lx.Expect(";");
+}
+
 void ParseStruct(Lexer& lx, const std::string& package, const std::string& origin,
                  std::vector<StructDef>* out) {
   StructDef def;
@@ -197,61 +261,10 @@ void ParseStruct(Lexer& lx, const std::string& package, const std::string& origi
   std::set<std::string> names;
   while (!lx.Accept("}")) {
     if (lx.Accept("const")) {
-      const Token type = lx.Next();
-      Primitive p;
-      if (!ParsePrimitive(type.text, &p) || p == Primitive::kString || p == Primitive::kBoolean)
-        lx.Fail(type.line, "constant type must be a number type, found '" + type.text + "'");
-      do {
-        const Token cname = lx.Next();
-        if (!IsIdentifier(cname.text)) lx.Fail(cname.line, "bad constant name '" + cname.text + "'");
-        if (!names.insert(cname.text).second) lx.Fail(cname.line, "duplicate name '" + cname.text + "'");
-        lx.Expect("=");
-        const Token value = lx.Next();
-        def.constants.push_back({cname.text, p, value.text});
-      } while (lx.Accept(","));
-      lx.Expect(";");
-      continue;
+      ParseConstants(lx, &names, &def);
+    } else {
+      ParseMembers(lx, &names, &def);
     }
-    const Token type = lx.Next();
-    Member proto;
-    if (!ParsePrimitive(type.text, &proto.type)) {
-      if (!IsQualifiedName(type.text)) lx.Fail(type.line, "bad type name '" + type.text + "'");
-      proto.type = Primitive::kStruct;
-      proto.type_name = Qualify(def.package, type.text);
-    }
-    do {
-      const Token mname = lx.Next();
-      if (!IsIdentifier(mname.text)) lx.Fail(mname.line, "bad member name '" + mname.text + "'");
-      if (!names.insert(mname.text).second) lx.Fail(mname.line, "duplicate name '" + mname.text + "'");
-      Member m = proto;
-      m.name = mname.text;
-      m.comment = lx.CommentOn(mname.line);
-      while (lx.Accept("[")) {
-        const Token size = lx.Next();
-        Dim d;
-        d.size_text = size.text;
-        if (std::isdigit(static_cast<unsigned char>(size.text[0]))) {
-          errno = 0;
-          char* end = nullptr;
-          const long long n = std::strtoll(size.text.c_str(), &end, 10);
-          if (*end != '\0' || errno != 0 || n < 0 || n > (1 << 24))
-            lx.Fail(size.line, "bad array size '" + size.text + "'");
-          d.size = n;
-        } else {
-          d.variable = true;
-          d.size_member = def.MemberIndex(size.text);
-          if (d.size_member < 0)
-            lx.Fail(size.line, "array size '" + size.text + "' is not an earlier member");
-          const Member& sm = def.members[d.size_member];
-          if (!IsInteger(sm.type) || !sm.dims.empty())
-            lx.Fail(size.line, "array size '" + size.text + "' must be an integer scalar member");
-        }
-        m.dims.push_back(d);
-        lx.Expect("]");
-      }
-      def.members.push_back(std::move(m));
-    } while (lx.Accept(","));
-    lx.Expect(";");
   }
   out->push_back(std::move(def));
 }

@@ -22,41 +22,7 @@ CycleOutput PlatformCycle::Update(const CycleInput& in) {
   out.strategy_used = c_.strategy;
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   if (in.handles_valid) {
-    out.p_PL_eff = in.p_PL;
-    out.p_PR_eff = in.p_PR;
-    if (c_.strategy == Strategy::kArmWorkspace) {
-      if (in.operator_valid) {  // Fig. 10b
-        out.p_PL_eff = EffectiveHandle(in.p_PL, in.p_PSl, in.forward, c_.arm_workspace, nullptr);
-        out.p_PR_eff = EffectiveHandle(in.p_PR, in.p_PSr, in.forward, c_.arm_workspace, nullptr);
-      } else {
-        out.target_flags |= platform_target_t::FLAG_NO_OPERATOR;
-        out.strategy_used = Strategy::kManipulability;
-      }
-    }
-    out.target = OptimalRelativePose(out.p_PL_eff, out.p_PR_eff, in.mounting, in.r_opt,
-                                     c_.optimisation);
-    out.target_valid = true;
-    out.target_flags |= out.target.flags;
-    bool deadband = false;
-    v = PoseToVelocity(Eigen::Vector3d(out.target.x, out.target.y, out.target.psi), c_.controller,
-                       &deadband);
-    // The optimal pose moves with the handles (the operator walking): a P-controller alone lags
-    // it by v / gain. Its velocity, from the handles' velocities over ground, is fed forward. In
-    // the arm-workspace strategy the effective handles move with the operator as the real ones do.
-    const Eigen::Vector3d rate =
-        in.handle_velocity_valid
-            ? OptimalPoseRate(out.p_PL_eff, out.p_PR_eff, in.v_PL, in.v_PR, in.mounting, in.r_opt,
-                              c_.optimisation)
-            : Eigen::Vector3d::Zero();
-    const double tau = c_.controller.feedforward_time_constant;
-    pose_rate_ += (tau > 0 ? std::min(1.0, in.dt / tau) : 1.0) * (rate - pose_rate_);
-    out.feedforward = c_.controller.feedforward * pose_rate_;
-    v += out.feedforward;
-    if (Eigen::Vector3d(v.x(), v.y(), v.z() / kappa_).norm() < c_.controller.min_speed) {
-      v.setZero();
-      deadband = true;
-    }
-    if (deadband) out.target_flags |= platform_target_t::FLAG_DEADBAND;
+    v = FollowHandles(in, &out);
   } else {
     pose_rate_.setZero();
   }
@@ -69,6 +35,48 @@ CycleOutput PlatformCycle::Update(const CycleInput& in) {
   out.wheels = steering_.Update(v, in.measured_angle, in.dt);
   v_prev_ = out.wheels.v_cmd;
   return out;
+}
+
+void PlatformCycle::EffectiveHandles(const CycleInput& in, CycleOutput* out) const {
+  out->p_PL_eff = in.p_PL;
+  out->p_PR_eff = in.p_PR;
+  if (c_.strategy != Strategy::kArmWorkspace) return;
+  if (in.operator_valid) {  // Fig. 10b
+    out->p_PL_eff = EffectiveHandle(in.p_PL, in.p_PSl, in.forward, c_.arm_workspace, nullptr);
+    out->p_PR_eff = EffectiveHandle(in.p_PR, in.p_PSr, in.forward, c_.arm_workspace, nullptr);
+  } else {
+    out->target_flags |= platform_target_t::FLAG_NO_OPERATOR;
+    out->strategy_used = Strategy::kManipulability;
+  }
+}
+
+Eigen::Vector3d PlatformCycle::FollowHandles(const CycleInput& in, CycleOutput* out) {
+  EffectiveHandles(in, out);
+  out->target = OptimalRelativePose(out->p_PL_eff, out->p_PR_eff, in.mounting, in.r_opt,
+                                    c_.optimisation);
+  out->target_valid = true;
+  out->target_flags |= out->target.flags;
+  bool deadband = false;
+  Eigen::Vector3d v = PoseToVelocity(Eigen::Vector3d(out->target.x, out->target.y, out->target.psi),
+                                     c_.controller, &deadband);
+  // The optimal pose moves with the handles (the operator walking): a P-controller alone lags
+  // it by v / gain. Its velocity, from the handles' velocities over ground, is fed forward. In
+  // the arm-workspace strategy the effective handles move with the operator as the real ones do.
+  const Eigen::Vector3d rate =
+      in.handle_velocity_valid
+          ? OptimalPoseRate(out->p_PL_eff, out->p_PR_eff, in.v_PL, in.v_PR, in.mounting, in.r_opt,
+                            c_.optimisation)
+          : Eigen::Vector3d::Zero();
+  const double tau = c_.controller.feedforward_time_constant;
+  pose_rate_ += (tau > 0 ? std::min(1.0, in.dt / tau) : 1.0) * (rate - pose_rate_);
+  out->feedforward = c_.controller.feedforward * pose_rate_;
+  v += out->feedforward;
+  if (Eigen::Vector3d(v.x(), v.y(), v.z() / kappa_).norm() < c_.controller.min_speed) {
+    v.setZero();
+    deadband = true;
+  }
+  if (deadband) out->target_flags |= platform_target_t::FLAG_DEADBAND;
+  return v;
 }
 
 }  // namespace tp

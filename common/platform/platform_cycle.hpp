@@ -66,6 +66,13 @@ class PlatformCycle {
   const Eigen::Vector3d& v_cmd() const { return v_prev_; }
 
  private:
+  // The handles the optimisation sees: the measured ones, or moved into the operator's inner arm
+  // workspace (arm-workspace strategy, Fig. 10b).
+  void EffectiveHandles(const CycleInput& in, CycleOutput* out) const;
+  // Effective handles -> optimal relative pose (eq. 17-22) -> P-controller with dead band and
+  // the pose's velocity fed forward: the desired platform velocity in P, before the limiters.
+  Eigen::Vector3d FollowHandles(const CycleInput& in, CycleOutput* out);
+
   PlatformCycleConfig c_;
   double kappa_;
   SteeringCoordinator steering_;

@@ -231,120 +231,143 @@ bool SteeringCoordinator::PathStaysWithin(const Eigen::Vector3d& to, double limi
 
 WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
                                          const WheelArray& measured_angle, double dt) {
-  WheelCommand out;
-  const Eigen::Vector3d s(v_des.x(), v_des.y(), v_des.z() / kappa_);
-  const double mag = s.norm();
-  Eigen::Vector3d ud = u_;
-  double omega_target = 0;
-  if (mag > 1e-9) {
-    ud = s / mag;
-    omega_target = mag;
-    if (ud.dot(u_) < 0) {  // drive the current configuration backwards instead of steering round
-      ud = -ud;
-      omega_target = -mag;
-    }
+  const bool resting = std::abs(omega_) < c_.rest_speed;
+  Demand demand = DesiredConfiguration(v_des);
+  ApplyUnwinding(resting, &demand);
+  const bool stepped = StepConfiguration(demand, resting, dt);
+  // No rate-limited step possible (a wheel next to the instantaneous centre): at rest the wheels
+  // turn on the spot to the desired configuration (the alignment gate below holds the speed).
+  if (!stepped && resting) u_ = demand.u;
+  WheelSet wheels;
+  Angles(u_, &wheels.angle, &wheels.sign, &wheels.valid, nullptr, &wheels.share);
+  if (c_.flip_share > 0) {
+    PlanTurnRounds(u_, wheels.share, measured_angle, dt, &wheels.angle, &wheels.sign);
   }
 
+  WheelCommand out;
+  double omega = demand.omega * std::max(0.0, u_.dot(demand.u));
+  if (!stepped && !resting) omega = BrakeToRest(omega, dt);
+  const double scale = AlignmentScale(wheels, measured_angle);
+  out.steering_wait = scale < 1 && omega != 0;
+  omega *= scale;
+  omega = DriveWheels(omega, wheels, measured_angle, &out);
+  angle_ = wheels.angle;
+  omega_ = omega;
+  return out;
+}
+
+SteeringCoordinator::Demand SteeringCoordinator::DesiredConfiguration(
+    const Eigen::Vector3d& v_des) const {
+  Demand d;
+  const Eigen::Vector3d s(v_des.x(), v_des.y(), v_des.z() / kappa_);
+  d.magnitude = s.norm();
+  d.u = u_;
+  if (d.magnitude > 1e-9) {
+    d.u = s / d.magnitude;
+    d.omega = d.magnitude;
+    if (d.u.dot(u_) < 0) {  // drive the current configuration backwards instead of steering round
+      d.u = -d.u;
+      d.omega = -d.magnitude;
+    }
+  }
+  return d;
+}
+
+void SteeringCoordinator::ApplyUnwinding(bool resting, Demand* d) {
   // Unwinding while slow: the way round that keeps every wheel within +-unwind_angle, if only
   // the backward one does; at rest, wound wheels are turned round on the spot (the narrower
   // range makes their other angle the only one; the rate-limited step fails and the rest branch
-  // below jumps, the alignment gate holding the platform until they are round).
+  // of Update() jumps, the alignment gate holding the platform until they are round).
   const bool unwinding = c_.unwind_angle > 0 && c_.unwind_angle < g_.steer_angle_max;
-  const bool resting = std::abs(omega_) < c_.rest_speed;
-  if (unwinding && mag > 1e-9 && std::abs(omega_) < c_.unwind_speed &&
-      !PathStaysWithin(ud, c_.unwind_angle) && PathStaysWithin(-ud, c_.unwind_angle)) {
-    ud = -ud;
-    omega_target = -omega_target;
+  if (unwinding && d->magnitude > 1e-9 && std::abs(omega_) < c_.unwind_speed &&
+      !PathStaysWithin(d->u, c_.unwind_angle) && PathStaysWithin(-d->u, c_.unwind_angle)) {
+    d->u = -d->u;
+    d->omega = -d->omega;
   }
   range_ = unwinding && resting ? c_.unwind_angle : g_.steer_angle_max;
+}
 
-  WheelArray angle{}, sign{};
-  std::array<bool, kPlatformWheels> valid{};
+bool SteeringCoordinator::StepConfiguration(const Demand& d, bool resting, double dt) {
   // At rest, too, the configuration moves towards the desired one at the steering rate the wheels
   // can follow, and the platform drives the projection meanwhile. Jumping to the desired
   // configuration and waiting for the wheels instead never moves when the demand keeps changing
   // direction (the loopback: the target swinging with the operator's torso kept the wheels
   // chasing for seconds while the operator waited for the handles).
-  rest_s_ = resting && mag <= 1e-9 ? rest_s_ + dt : 0.0;
-  bool stepped = false;
+  rest_s_ = resting && d.magnitude <= 1e-9 ? rest_s_ + dt : 0.0;
   if (resting && c_.park_after_s > 0 && rest_s_ >= c_.park_after_s) {
     u_ = Eigen::Vector3d(1, 0, 0);
-    stepped = true;
-  } else {
-    const GreatCircle arc = Towards(u_, ud);
-    if (arc.angle < 1e-9) {
-      u_ = ud;
-      stepped = true;
-    } else {
-      const Eigen::Vector3d& t = arc.t;
-      double step = std::min(arc.angle, c_.sphere_rate_max * dt);
-      const double limit = c_.rate_limit * dt;
-      for (int k = 0; k < 12 && !stepped; ++k, step *= 0.5) {
-        const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * t;
-        bool out_of_range = false;
-        const double change = Angles(cand, &angle, &sign, &valid, &out_of_range);
-        // A wheel at the end of its range: smaller steps would only creep up to it (the platform
-        // driving a configuration short of the one asked for, for as long as that is asked);
-        // instead no step, so the platform brakes to rest and the wheels turn round there.
-        if (out_of_range) break;
-        if (change <= limit) {
-          u_ = cand.normalized();
-          stepped = true;
-        }
-      }
+    return true;
+  }
+  const GreatCircle arc = Towards(u_, d.u);
+  if (arc.angle < 1e-9) {
+    u_ = d.u;
+    return true;
+  }
+  WheelArray angle{}, sign{};
+  std::array<bool, kPlatformWheels> valid{};
+  double step = std::min(arc.angle, c_.sphere_rate_max * dt);
+  const double limit = c_.rate_limit * dt;
+  for (int k = 0; k < 12; ++k, step *= 0.5) {
+    const Eigen::Vector3d cand = std::cos(step) * u_ + std::sin(step) * arc.t;
+    bool out_of_range = false;
+    const double change = Angles(cand, &angle, &sign, &valid, &out_of_range);
+    // A wheel at the end of its range: smaller steps would only creep up to it (the platform
+    // driving a configuration short of the one asked for, for as long as that is asked);
+    // instead no step, so the platform brakes to rest and the wheels turn round there.
+    if (out_of_range) return false;
+    if (change <= limit) {
+      u_ = cand.normalized();
+      return true;
     }
   }
-  // No rate-limited step possible (a wheel next to the instantaneous centre): at rest the wheels
-  // turn on the spot to the desired configuration (the alignment gate below holds the speed).
-  if (!stepped && resting) u_ = ud;
-  WheelArray share{};
-  Angles(u_, &angle, &sign, &valid, nullptr, &share);
-  if (c_.flip_share > 0) PlanTurnRounds(u_, share, measured_angle, dt, &angle, &sign);
+  return false;
+}
 
-  double omega = omega_target * std::max(0.0, u_.dot(ud));
-  if (!stepped && !resting) {
-    // Moving, and the way to the desired configuration passes a singular one: brake to rest (at
-    // the wheels' acceleration), where the wheels turn on the spot.
-    omega = std::copysign(std::min(std::abs(omega), std::max(0.0, std::abs(omega_) - g_.accel_max * dt)), omega);
-  }
-  // The alignment gate; a light wheel's error counts in proportion to its share above flip_share.
-  auto counted = [&](int i) {
-    return c_.flip_share > 0 ? std::clamp((share[i] - c_.flip_share) / c_.flip_share, 0.0, 1.0) : 1.0;
-  };
+double SteeringCoordinator::BrakeToRest(double omega, double dt) const {
+  // Moving, and the way to the desired configuration passes a singular one: brake to rest (at
+  // the wheels' acceleration), where the wheels turn on the spot.
+  return std::copysign(
+      std::min(std::abs(omega), std::max(0.0, std::abs(omega_) - g_.accel_max * dt)), omega);
+}
+
+double SteeringCoordinator::ErrorWeight(double share) const {
+  return c_.flip_share > 0 ? std::clamp((share - c_.flip_share) / c_.flip_share, 0.0, 1.0) : 1.0;
+}
+
+double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& measured_angle) const {
   double err = 0;
   for (int i = 0; i < kPlatformWheels; ++i) {
-    if (valid[i]) err = std::max(err, counted(i) * std::abs(measured_angle[i] - angle[i]));
+    if (!w.valid[i]) continue;
+    err = std::max(err, ErrorWeight(w.share[i]) * std::abs(measured_angle[i] - w.angle[i]));
   }
-  double scale = 1;
-  if (err >= c_.align_stop_error) {
-    scale = 0;
-  } else if (err > c_.align_full_error) {
-    scale = (c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error);
+  if (err >= c_.align_stop_error) return 0;
+  if (err > c_.align_full_error) {
+    return (c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error);
   }
-  out.steering_wait = scale < 1 && omega != 0;
-  omega *= scale;
+  return 1;
+}
 
+double SteeringCoordinator::DriveWheels(double omega, const WheelSet& w,
+                                        const WheelArray& measured_angle, WheelCommand* out) const {
   double factor_max = 0;
   WheelArray factor{};
   for (int i = 0; i < kPlatformWheels; ++i) {
-    factor[i] = valid[i] ? UnitWheelVelocity(u_, g_.p_PW[i], kappa_).norm() : 0.0;
+    factor[i] = w.valid[i] ? UnitWheelVelocity(u_, g_.p_PW[i], kappa_).norm() : 0.0;
     factor_max = std::max(factor_max, factor[i]);
   }
   if (std::abs(omega) * factor_max > g_.speed_max) {
     omega = std::copysign(g_.speed_max / factor_max, omega);
-    out.speed_limited = true;
+    out->speed_limited = true;
   }
   for (int i = 0; i < kPlatformWheels; ++i) {
-    out.angle[i] = angle[i];
-    out.speed[i] = omega * sign[i] * factor[i];
+    out->angle[i] = w.angle[i];
+    out->speed[i] = omega * w.sign[i] * factor[i];
     // A wheel whose error does not fully count drives the component of its velocity along the
     // heading it has (backwards while it is more than 90 deg from its command, turning round).
-    if (counted(i) < 1) out.speed[i] *= std::cos(measured_angle[i] - angle[i]);
+    if (ErrorWeight(w.share[i]) < 1) out->speed[i] *= std::cos(measured_angle[i] - w.angle[i]);
   }
-  out.v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
-  angle_ = angle;
-  omega_ = omega;
-  return out;
+  out->v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
+  return omega;
 }
 
 }  // namespace tp

@@ -148,6 +148,36 @@ class SteeringCoordinator {
   // whose great circle is not defined).
   bool PathStaysWithin(const Eigen::Vector3d& to, double limit) const;
 
+  // What one cycle asks for: the unit configuration to drive and the signed speed along it.
+  struct Demand {
+    Eigen::Vector3d u = Eigen::Vector3d::UnitX();  // desired configuration (unit vector)
+    double omega = 0;      // signed speed along u [m/s] (< 0: u driven backwards)
+    double magnitude = 0;  // |v_des| on the sphere [m/s] (<= 1e-9: nothing asked)
+  };
+  // The wheels of the commanded configuration, as Angles() computes them.
+  struct WheelSet {
+    WheelArray angle{}, sign{}, share{};
+    std::array<bool, kPlatformWheels> valid{};
+  };
+  // The stages of Update(), in order:
+  // the desired configuration, or its opposite driven backwards when that is nearer u_;
+  Demand DesiredConfiguration(const Eigen::Vector3d& v_des) const;
+  // unwinding (SteeringConfig::unwind_angle): the other way round when only that keeps the
+  // wheels within range while slow; sets the steering range of this cycle (range_);
+  void ApplyUnwinding(bool resting, Demand* demand);
+  // moves u_ towards the demand at the rate the wheels can follow (or parks it); false when no
+  // rate-limited step exists (a wheel next to the instantaneous centre or at its range's end);
+  bool StepConfiguration(const Demand& demand, bool resting, double dt);
+  // brakes |omega| to rest at the wheels' acceleration (moving while no step exists);
+  double BrakeToRest(double omega, double dt) const;
+  // the alignment gate: 1 while the measured angles follow, down to 0 at align_stop_error;
+  double AlignmentScale(const WheelSet& wheels, const WheelArray& measured_angle) const;
+  // limits omega so no wheel exceeds speed_max and writes the wheel setpoints; returns omega.
+  double DriveWheels(double omega, const WheelSet& wheels, const WheelArray& measured_angle,
+                     WheelCommand* out) const;
+  // How much a wheel's steering error counts in the gate, from its share (flip_share).
+  double ErrorWeight(double share) const;
+
   WheelGeometry g_;
   double kappa_;
   SteeringConfig c_;

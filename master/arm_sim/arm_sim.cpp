@@ -92,32 +92,43 @@ void ArmSim::Step(double dt, const Eigen::Vector3d& f_hand_N, const Eigen::Vecto
   if (dt > 0) {
     since_command_s_ += dt;
     if (since_command_s_ > config_.command_timeout_s && !holding_) Hold();
-    const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.0005)));
-    const double h = dt / n;
-    const double w = 2 * M_PI * config_.joint_bandwidth_hz;
-    const double kp = w * w, kd = 2 * config_.joint_damping_ratio * w;
-    for (int s = 0; s < n; ++s) {
-      for (int i = 0; i < 7; ++i) {
-        const double qdd = std::clamp(kp * (q_ref_[i] - q_[i]) + kd * (qd_ref_[i] - qd_[i]),
-                                      -model_.qdd_max[i], model_.qdd_max[i]);
-        qd_[i] = std::clamp(qd_[i] + qdd * h, -model_.qd_max[i], model_.qd_max[i]);
-        q_[i] += qd_[i] * h;
-        if (q_[i] < model_.q_min[i] || q_[i] > model_.q_max[i]) {  // mechanical stop
-          q_[i] = std::clamp(q_[i], model_.q_min[i], model_.q_max[i]);
-          qd_[i] = 0;
-        }
+    MoveJoints(dt);
+    ReadEncoders(dt);
+  }
+  MeasureWrench(f_hand_N, tau_hand_N);
+}
+
+void ArmSim::MoveJoints(double dt) {
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.0005)));
+  const double h = dt / n;
+  const double w = 2 * M_PI * config_.joint_bandwidth_hz;
+  const double kp = w * w, kd = 2 * config_.joint_damping_ratio * w;
+  for (int s = 0; s < n; ++s) {
+    for (int i = 0; i < 7; ++i) {
+      const double qdd = std::clamp(kp * (q_ref_[i] - q_[i]) + kd * (qd_ref_[i] - qd_[i]),
+                                    -model_.qdd_max[i], model_.qdd_max[i]);
+      qd_[i] = std::clamp(qd_[i] + qdd * h, -model_.qd_max[i], model_.qd_max[i]);
+      q_[i] += qd_[i] * h;
+      if (q_[i] < model_.q_min[i] || q_[i] > model_.q_max[i]) {  // mechanical stop
+        q_[i] = std::clamp(q_[i], model_.q_min[i], model_.q_max[i]);
+        qd_[i] = 0;
       }
     }
-    // Encoders and the differenced velocity.
-    const double alpha = -std::expm1(-2 * M_PI * config_.velocity_filter_hz * dt);
-    for (int i = 0; i < 7; ++i) {
-      const double per_rad = config_.encoder_counts_per_rev[i] * config_.gear_ratio[i] / (2 * M_PI);
-      counts_[i] = static_cast<int32_t>(std::lround(q_[i] * per_rad));
-      const double decoded = counts_[i] / per_rad;
-      qd_filtered_[i] += alpha * ((decoded - q_decoded_[i]) / dt - qd_filtered_[i]);
-      q_decoded_[i] = decoded;
-    }
   }
+}
+
+void ArmSim::ReadEncoders(double dt) {
+  const double alpha = -std::expm1(-2 * M_PI * config_.velocity_filter_hz * dt);
+  for (int i = 0; i < 7; ++i) {
+    const double per_rad = config_.encoder_counts_per_rev[i] * config_.gear_ratio[i] / (2 * M_PI);
+    counts_[i] = static_cast<int32_t>(std::lround(q_[i] * per_rad));
+    const double decoded = counts_[i] / per_rad;
+    qd_filtered_[i] += alpha * ((decoded - q_decoded_[i]) / dt - qd_filtered_[i]);
+    q_decoded_[i] = decoded;
+  }
+}
+
+void ArmSim::MeasureWrench(const Eigen::Vector3d& f_hand_N, const Eigen::Vector3d& tau_hand_N) {
   // Force/torque sensor in E: hand wrench + handle weight + offset + noise, saturated.
   const Eigen::Matrix3d R = R_NE();
   const Eigen::Vector3d weight_E =

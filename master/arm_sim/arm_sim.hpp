@@ -84,6 +84,10 @@ class ArmSim {
 
  private:
   void Hold();
+  // The stages of Step(), in order.
+  void MoveJoints(double dt);    // the joint servos in substeps of at most 0.5 ms, mechanical stops
+  void ReadEncoders(double dt);  // encoder counts and the filtered differenced velocity
+  void MeasureWrench(const Eigen::Vector3d& f_hand_N, const Eigen::Vector3d& tau_hand_N);  // F/T sensor
 
   ArmSimConfig config_;
   Vishard7Model model_;

@@ -69,9 +69,13 @@ void Admittance::SetVelocity(const Eigen::Vector3d& v_W, const Eigen::Vector3d& 
 
 uint32_t Admittance::Step(double dt, const Eigen::Vector3d& f_W, const Eigen::Vector3d& tau_E) {
   if (!(dt > 0)) return 0;
+  const uint32_t flags = StepTranslation(dt, f_W);
+  return flags | StepRotation(dt, tau_E);
+}
+
+uint32_t Admittance::StepTranslation(double dt, const Eigen::Vector3d& f_W) {
   uint32_t flags = 0;
   const AdmittanceConfig& c = config_;
-
   // Translation, eq. (1) with damping, exact per axis of W.
   const Eigen::Vector3d m(c.mass_horizontal_kg, c.mass_horizontal_kg, c.mass_vertical_kg);
   const Eigen::Vector3d d(c.damping_horizontal_Ns_m, c.damping_horizontal_Ns_m,
@@ -94,7 +98,12 @@ uint32_t Admittance::Step(double dt, const Eigen::Vector3d& f_W, const Eigen::Ve
   if (sa < 1.0 || sv < 1.0) dx = 0.5 * (v0 + v1) * dt;
   p_W_ += dx;
   v_W_ = v1;
+  return flags;
+}
 
+uint32_t Admittance::StepRotation(double dt, const Eigen::Vector3d& tau_E) {
+  uint32_t flags = 0;
+  const AdmittanceConfig& c = config_;
   // Rotation: Euler's equations in the principal axes of E. The gyroscopic term is frozen over
   // the step; the linear part is exact per axis.
   const Eigen::Vector3d& I = c.inertia_kgm2;

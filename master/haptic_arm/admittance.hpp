@@ -46,6 +46,11 @@ class Admittance {
   void SetVelocity(const Eigen::Vector3d& v_W, const Eigen::Vector3d& w_E);
 
  private:
+  // The two halves of Step(), each returning its kAdm* flags: p_W_, v_W_ under f_W (eq. (1)),
+  // and R_WE_, w_E_ under tau_E (Euler's equations).
+  uint32_t StepTranslation(double dt, const Eigen::Vector3d& f_W);
+  uint32_t StepRotation(double dt, const Eigen::Vector3d& tau_E);
+
   AdmittanceConfig config_;
   Eigen::Vector3d w_max_E_, wdot_max_E_;  // per-axis rotational limits in E (roll, pitch, yaw)
   double v_h_max_, v_v_max_, a_h_max_, a_v_max_;

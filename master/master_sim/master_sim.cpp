@@ -130,8 +130,13 @@ void MasterSim::Step(double dt) {
   t_ += dt;
   const double now = MonotonicSeconds();
   estop_.Update(now);
+  ReadInputs(now);
+  Move(dt);
+  PublishOutputs();
+}
 
-  // Inputs: the latest joint command of each arm, every CAN frame to the wheel modules.
+void MasterSim::ReadInputs(double now) {
+  // The latest joint command of each arm, every CAN frame to the wheel modules.
   Subscriber<haptic_command_t>* subs[2] = {&cmd_sub_left_, &cmd_sub_right_};
   for (int s = 0; s < 2; ++s) {
     Sample<haptic_command_t> cmd;
@@ -148,7 +153,9 @@ void MasterSim::Step(double dt) {
     n = can_->Receive(can_in_.data(), kCanBatch);
     for (int k = 0; k < n; ++k) platform_.OnFrame(can_in_[k]);
   }
+}
 
+void MasterSim::Move(double dt) {
   // The operator walks and pushes; the arms and the platform move.
   op_.Step(dt, handle_[0], handle_[1], estop_.stopped());
   const Eigen::Matrix3d R_WP = X_WP().linear();
@@ -161,9 +168,11 @@ void MasterSim::Step(double dt) {
   can_out_.clear();
   platform_.Step(dt, &can_out_);
   UpdateHandles(dt);
+}
 
-  // Outputs: sensors every step, CAN status frames as the modules send them, tracker frames at
-  // the tracker's rate, truth at its rate.
+void MasterSim::PublishOutputs() {
+  // Sensors every step, CAN status frames as the modules send them, tracker frames at the
+  // tracker's rate, truth at its rate.
   Publisher<haptic_sensor_t>* pubs[2] = {&sensor_pub_left_, &sensor_pub_right_};
   for (int s = 0; s < 2; ++s) {
     arms_[s]->FillSensor(&sensor_msg_);

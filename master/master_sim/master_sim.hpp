@@ -93,6 +93,10 @@ class MasterSim {
   RxCounters rx_counters() const;
 
  private:
+  // The stages of Step(), in order.
+  void ReadInputs(double now);  // arm commands, CAN frames to the wheel modules
+  void Move(double dt);         // operator, arms, platform, handle states
+  void PublishOutputs();        // sensors, CAN status, tracker datagrams, truth
   void UpdateHandles(double dt);
   void FillTruth(master_sim_truth_t* m) const;
 

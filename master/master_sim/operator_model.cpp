@@ -155,6 +155,13 @@ Eigen::Vector3d OperatorModel::v_WO() const {
 
 void OperatorModel::Step(double dt, const HandleState& left, const HandleState& right, bool stop) {
   if (!(dt > 0)) return;
+  AdvanceTime(dt);
+  Walk(dt, stop);
+  const double lift = UpdateGrip();
+  HoldHandles(left, right, lift);
+}
+
+void OperatorModel::AdvanceTime(double dt) {
   // Compensated (Kahan) sum: after n steps of dt the time is n * dt rounded once, not n rounding
   // errors (plain t_ += 0.001 is 0.5000000000000003 after 500 steps, so the grip would already
   // be opening at exactly grip_at_s, and the drift grows with the run).
@@ -162,6 +169,9 @@ void OperatorModel::Step(double dt, const HandleState& left, const HandleState& 
   const double t = t_ + y;
   t_err_ = (t - t_) - y;
   t_ = t;
+}
+
+void OperatorModel::Walk(double dt, bool stop) {
   const ScenarioTiming& tm = scenario_.timing;
   switch (phase_) {
     case Phase::kSettling:
@@ -183,7 +193,10 @@ void OperatorModel::Step(double dt, const HandleState& left, const HandleState& 
       walker_.Step(dt, 0.0, true);
       break;
   }
+}
 
+double OperatorModel::UpdateGrip() {
+  const ScenarioTiming& tm = scenario_.timing;
   // Grip trigger: closes at grip_at_s over grip_ramp_s, opens again at the end if asked to.
   const bool release = tm.release_at_end && phase_ == Phase::kDone;
   if (release) {
@@ -194,8 +207,10 @@ void OperatorModel::Step(double dt, const HandleState& left, const HandleState& 
 
   // Lift: once the grip is closed the hands rise by lift_m (smoothly, over lift_s).
   const double u = std::clamp((t_ - tm.grip_at_s - tm.grip_ramp_s) / tm.lift_s, 0.0, 1.0);
-  const double lift = release ? 0.0 : tm.lift_m * u * u * (3.0 - 2.0 * u);
+  return release ? 0.0 : tm.lift_m * u * u * (3.0 - 2.0 * u);
+}
 
+void OperatorModel::HoldHandles(const HandleState& left, const HandleState& right, double lift) {
   const Eigen::Isometry3d X = X_WO();
   const Eigen::Matrix3d& R_WO = X.linear();
   const HandleState* handles[2] = {&left, &right};

@@ -109,6 +109,13 @@ class OperatorModel {
   Eigen::Vector3d v_WO() const;
 
  private:
+  // The stages of Step(), in order.
+  void AdvanceTime(double dt);  // t_ by a compensated sum
+  void Walk(double dt, bool stop);  // the walker in the phase, the phase's transitions
+  double UpdateGrip();  // the grip trigger; returns the lift of the hands [m]
+  // The hands' targets and wrenches on the handles, and how fast the operator walks on.
+  void HoldHandles(const HandleState& left, const HandleState& right, double lift);
+
   OperatorConfig config_;
   Scenario scenario_;
   WalkPlan plan_;

@@ -28,6 +28,149 @@ void SetDirections(std::vector<WalkPoint>& points, double WalkPoint::*angle, dou
   }
 }
 
+
+// 1. The nominal path, circles scaled about their centres.
+std::vector<PathSample> ScaledNominalPath(const Scenario& scenario, const WalkStyle& style, double h) {
+  std::vector<PathSample> nominal = SamplePath(scenario, h);
+  for (PathSample& x : nominal) {
+    if (x.on_circle) x.p = x.circle_centre + style.circle_radius_scale * (x.p - x.circle_centre);
+  }
+  return nominal;
+}
+
+// 2. Uniform resampling by arc length; attributes from the nearer source sample, every pause
+//    kept on the resampled point nearest to it.
+std::vector<WalkPoint> ResampleUniformly(const std::vector<PathSample>& nominal, double h) {
+  std::vector<double> src_s(nominal.size(), 0.0);
+  for (size_t i = 1; i < nominal.size(); ++i) {
+    src_s[i] = src_s[i - 1] + (nominal[i].p - nominal[i - 1].p).norm();
+  }
+  const double total = src_s.back();
+  const int n = std::max(2, static_cast<int>(std::ceil(total / h)) + 1);
+  std::vector<WalkPoint> points(n);
+  size_t j = 0;
+  for (int i = 0; i < n; ++i) {
+    const double s = total * i / (n - 1);
+    while (j + 1 < nominal.size() - 1 && src_s[j + 1] <= s) ++j;
+    const size_t k = std::min(j + 1, nominal.size() - 1);
+    const double len = src_s[k] - src_s[j];
+    const double f = len > 1e-12 ? std::clamp((s - src_s[j]) / len, 0.0, 1.0) : 1.0;
+    WalkPoint& w = points[i];
+    w.p = nominal[j].p + f * (nominal[k].p - nominal[j].p);
+    const PathSample& a = f < 0.5 ? nominal[j] : nominal[k];
+    w.face = a.face;
+    w.face_point = a.face_point;
+  }
+  for (size_t i = 0; i < nominal.size(); ++i) {
+    if (nominal[i].pause_s <= 0) continue;
+    const int at = total > 0 ? static_cast<int>(std::lround(src_s[i] / total * (n - 1))) : 0;
+    points[std::clamp(at, 0, n - 1)].pause_s += nominal[i].pause_s;
+  }
+  return points;
+}
+
+// 3. Corner cutting: moving average over the window, shrunk symmetrically at S and E so both
+//    stay where they are.
+void CutCorners(const WalkStyle& style, double h, std::vector<WalkPoint>& points) {
+  if (!(style.corner_cut_m > h)) return;
+  const int n = static_cast<int>(points.size());
+  const int half = static_cast<int>(std::lround(style.corner_cut_m / (2 * h)));
+  std::vector<Eigen::Vector2d> sm(n);
+  for (int i = 0; i < n; ++i) {
+    const int k = std::min({half, i, n - 1 - i});
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (int m = i - k; m <= i + k; ++m) sum += points[m].p;
+    sm[i] = sum / (2 * k + 1);
+  }
+  for (int i = 0; i < n; ++i) points[i].p = sm[i];
+}
+
+// 4. Lateral deviations: a sine along the normal with a seeded phase, faded in and out.
+void Weave(const WalkStyle& style, uint32_t seed, std::vector<WalkPoint>& points) {
+  if (!(style.weave_amplitude_m > 0)) return;
+  const int n = static_cast<int>(points.size());
+  std::mt19937 rng(seed);
+  const double phase = std::uniform_real_distribution<double>(0.0, 2 * M_PI)(rng);
+  std::vector<Eigen::Vector2d> off(n);
+  // The fade-out runs on the arc length of the path being weaved, i.e. after the circles were
+  // scaled and the corners cut (the length before corner cutting would leave the last point a
+  // deviation, and the walk would not end at E).
+  double length = 0;
+  for (int i = 1; i < n; ++i) length += (points[i].p - points[i - 1].p).norm();
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) s += (points[i].p - points[i - 1].p).norm();
+    const Eigen::Vector2d d = points[std::min(i + 1, n - 1)].p - points[std::max(i - 1, 0)].p;
+    Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+    if (d.norm() > 1e-12) normal = Eigen::Vector2d(-d.y(), d.x()) / d.norm();
+    const double ramp = SmoothStep(s / kRampLength) * SmoothStep((length - s) / kRampLength);
+    off[i] = normal * (style.weave_amplitude_m * ramp *
+                       std::sin(2 * M_PI * s / style.weave_wavelength_m + phase));
+  }
+  for (int i = 0; i < n; ++i) points[i].p += off[i];
+}
+
+// Where the torso faces: along the path without the deviations (`facing` on entry), or towards
+// the face point; that averaged over facing_window_m, so the body neither turns with each zig-zag
+// leg nor snaps round where a face point begins or ends. The average is of the unwrapped angle:
+// an average of unit vectors passes through zero where the torso has to turn round (paper_path:
+// from facing south after the zig-zag to facing E north of it, 170 deg, where the circle begins)
+// and jumped there.
+void AverageFacing(const WalkStyle& style, double h, std::vector<WalkPoint>& points) {
+  const int n = static_cast<int>(points.size());
+  std::vector<double> yaw(n);
+  for (int i = 0; i < n; ++i) {
+    const WalkPoint& w = points[i];
+    const Eigen::Vector2d to = w.face_point - w.p;
+    const double raw = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.facing;
+    yaw[i] = i == 0 ? raw : yaw[i - 1] + WrapAngle(raw - yaw[i - 1]);
+  }
+  const int half = static_cast<int>(std::lround(style.facing_window_m / (2 * h)));
+  std::vector<double> sum(n + 1, 0.0);  // prefix sums
+  for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + yaw[i];
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(i - half, 0), b = std::min(i + half, n - 1);
+    points[i].facing = WrapAngle((sum[b + 1] - sum[a]) / (b - a + 1));
+  }
+}
+
+// The speed each point allows: the preferred speed, slower sideways, in curves and where the
+// torso turns; 0 at pauses.
+void LimitSpeedByShape(const WalkStyle& style, std::vector<WalkPoint>& points) {
+  const int n = static_cast<int>(points.size());
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(i - 1, 0), b = std::min(i + 1, n - 1);
+    const double ds = std::max(points[b].s - points[a].s, 1e-6);
+    const double curvature = std::abs(WrapAngle(points[b].heading - points[a].heading)) / ds;
+    const double turn = std::abs(WrapAngle(points[b].facing - points[a].facing)) / ds;  // per metre
+    // Walking sideways (or backwards) relative to where the torso faces is slower.
+    const double alpha = WrapAngle(points[i].facing - points[i].heading);
+    double side = 1.0 - (1.0 - style.sideways_speed_factor) * std::abs(std::sin(alpha));
+    if (std::cos(alpha) < 0) side = std::min(side, style.sideways_speed_factor);
+    double v = style.speed_mps * side;
+    if (curvature > 1e-9) v = std::min(v, std::sqrt(style.lateral_accel_max / curvature));
+    if (turn > 1e-9) v = std::min(v, style.turn_rate_max_radps / turn);
+    points[i].v_max = points[i].pause_s > 0 ? 0.0 : v;
+  }
+}
+
+// The speed profile from rest at S to rest at E within accel_max, forwards and backwards.
+void LimitAcceleration(const WalkStyle& style, std::vector<WalkPoint>& points) {
+  const int n = static_cast<int>(points.size());
+  points[0].v_max = 0;
+  points[n - 1].v_max = 0;
+  for (int i = 1; i < n; ++i) {
+    const double ds = points[i].s - points[i - 1].s;
+    points[i].v_max = std::min(points[i].v_max,
+                               std::sqrt(points[i - 1].v_max * points[i - 1].v_max + 2 * style.accel_max * ds));
+  }
+  for (int i = n - 2; i >= 0; --i) {
+    const double ds = points[i + 1].s - points[i].s;
+    points[i].v_max = std::min(points[i].v_max,
+                               std::sqrt(points[i + 1].v_max * points[i + 1].v_max + 2 * style.accel_max * ds));
+  }
+}
+
 }  // namespace
 
 WalkStyle WalkStylePreset(const std::string& name) {
@@ -67,125 +210,19 @@ WalkStyle LoadWalkStyle(const ConfigNode& n, const WalkStyle& b) {
 
 WalkPlan::WalkPlan(const Scenario& scenario, const WalkStyle& style, uint32_t seed, double h)
     : style_(style) {
-  // 1. The nominal path, circles scaled about their centres.
-  std::vector<PathSample> nominal = SamplePath(scenario, h);
-  for (PathSample& x : nominal) {
-    if (x.on_circle) x.p = x.circle_centre + style.circle_radius_scale * (x.p - x.circle_centre);
-  }
-  // 2. Uniform resampling by arc length; attributes from the nearer source sample, every pause
-  //    kept on the resampled point nearest to it.
-  std::vector<double> src_s(nominal.size(), 0.0);
-  for (size_t i = 1; i < nominal.size(); ++i) {
-    src_s[i] = src_s[i - 1] + (nominal[i].p - nominal[i - 1].p).norm();
-  }
-  const double total = src_s.back();
-  const int n = std::max(2, static_cast<int>(std::ceil(total / h)) + 1);
-  points_.resize(n);
-  size_t j = 0;
-  for (int i = 0; i < n; ++i) {
-    const double s = total * i / (n - 1);
-    while (j + 1 < nominal.size() - 1 && src_s[j + 1] <= s) ++j;
-    const size_t k = std::min(j + 1, nominal.size() - 1);
-    const double len = src_s[k] - src_s[j];
-    const double f = len > 1e-12 ? std::clamp((s - src_s[j]) / len, 0.0, 1.0) : 1.0;
-    WalkPoint& w = points_[i];
-    w.p = nominal[j].p + f * (nominal[k].p - nominal[j].p);
-    const PathSample& a = f < 0.5 ? nominal[j] : nominal[k];
-    w.face = a.face;
-    w.face_point = a.face_point;
-  }
-  for (size_t i = 0; i < nominal.size(); ++i) {
-    if (nominal[i].pause_s <= 0) continue;
-    const int at = total > 0 ? static_cast<int>(std::lround(src_s[i] / total * (n - 1))) : 0;
-    points_[std::clamp(at, 0, n - 1)].pause_s += nominal[i].pause_s;
-  }
-  // 3. Corner cutting: moving average over the window, shrunk symmetrically at S and E so both
-  //    stay where they are.
-  if (style.corner_cut_m > h) {
-    const int half = static_cast<int>(std::lround(style.corner_cut_m / (2 * h)));
-    std::vector<Eigen::Vector2d> sm(n);
-    for (int i = 0; i < n; ++i) {
-      const int k = std::min({half, i, n - 1 - i});
-      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-      for (int m = i - k; m <= i + k; ++m) sum += points_[m].p;
-      sm[i] = sum / (2 * k + 1);
-    }
-    for (int i = 0; i < n; ++i) points_[i].p = sm[i];
-  }
-  // 4. Lateral deviations: a sine along the normal with a seeded phase, faded in and out. The torso
-  // keeps facing along the path without them (`facing`).
+  points_ = ResampleUniformly(ScaledNominalPath(scenario, style, h), h);
+  CutCorners(style, h, points_);
+  // The torso keeps facing along the path without the lateral deviations (`facing`).
   SetDirections(points_, &WalkPoint::facing, scenario.start_heading);
-  if (style.weave_amplitude_m > 0) {
-    std::mt19937 rng(seed);
-    const double phase = std::uniform_real_distribution<double>(0.0, 2 * M_PI)(rng);
-    std::vector<Eigen::Vector2d> off(n);
-    // The fade-out runs on the arc length of the path being weaved, i.e. after the circles were
-    // scaled and the corners cut (`total` is the length before corner cutting; with it the last
-    // point would keep a deviation and the walk would not end at E).
-    double length = 0;
-    for (int i = 1; i < n; ++i) length += (points_[i].p - points_[i - 1].p).norm();
-    double s = 0;
-    for (int i = 0; i < n; ++i) {
-      if (i > 0) s += (points_[i].p - points_[i - 1].p).norm();
-      const Eigen::Vector2d d = points_[std::min(i + 1, n - 1)].p - points_[std::max(i - 1, 0)].p;
-      Eigen::Vector2d normal = Eigen::Vector2d::Zero();
-      if (d.norm() > 1e-12) normal = Eigen::Vector2d(-d.y(), d.x()) / d.norm();
-      const double ramp = SmoothStep(s / kRampLength) * SmoothStep((length - s) / kRampLength);
-      off[i] = normal * (style.weave_amplitude_m * ramp *
-                         std::sin(2 * M_PI * s / style.weave_wavelength_m + phase));
-    }
-    for (int i = 0; i < n; ++i) points_[i].p += off[i];
+  Weave(style, seed, points_);
+  // 5. Arc length, walking direction, where the torso faces, and the speed profile.
+  for (size_t i = 1; i < points_.size(); ++i) {
+    points_[i].s = points_[i - 1].s + (points_[i].p - points_[i - 1].p).norm();
   }
-  // 5. Arc length, walking direction, curvature and the speed profile.
-  for (int i = 1; i < n; ++i) points_[i].s = points_[i - 1].s + (points_[i].p - points_[i - 1].p).norm();
   SetDirections(points_, &WalkPoint::heading, scenario.start_heading);
-  // Where the torso faces: along the path without the deviations, or towards the face point; that
-  // averaged over facing_window_m, so the body neither turns with each zig-zag leg nor snaps round
-  // where a face point begins or ends. The average is of the unwrapped angle: an average of unit
-  // vectors passes through zero where the torso has to turn round (paper_path: from facing south
-  // after the zig-zag to facing E north of it, 170 deg, where the circle begins) and jumped there.
-  {
-    std::vector<double> yaw(n);
-    for (int i = 0; i < n; ++i) {
-      const WalkPoint& w = points_[i];
-      const Eigen::Vector2d to = w.face_point - w.p;
-      const double raw = w.face && to.norm() > 0.05 ? std::atan2(to.y(), to.x()) : w.facing;
-      yaw[i] = i == 0 ? raw : yaw[i - 1] + WrapAngle(raw - yaw[i - 1]);
-    }
-    const int half = static_cast<int>(std::lround(style.facing_window_m / (2 * h)));
-    std::vector<double> sum(n + 1, 0.0);  // prefix sums
-    for (int i = 0; i < n; ++i) sum[i + 1] = sum[i] + yaw[i];
-    for (int i = 0; i < n; ++i) {
-      const int a = std::max(i - half, 0), b = std::min(i + half, n - 1);
-      points_[i].facing = WrapAngle((sum[b + 1] - sum[a]) / (b - a + 1));
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    const int a = std::max(i - 1, 0), b = std::min(i + 1, n - 1);
-    const double ds = std::max(points_[b].s - points_[a].s, 1e-6);
-    const double curvature = std::abs(WrapAngle(points_[b].heading - points_[a].heading)) / ds;
-    const double turn = std::abs(WrapAngle(points_[b].facing - points_[a].facing)) / ds;  // per metre
-    // Walking sideways (or backwards) relative to where the torso faces is slower.
-    const double alpha = WrapAngle(points_[i].facing - points_[i].heading);
-    double side = 1.0 - (1.0 - style.sideways_speed_factor) * std::abs(std::sin(alpha));
-    if (std::cos(alpha) < 0) side = std::min(side, style.sideways_speed_factor);
-    double v = style.speed_mps * side;
-    if (curvature > 1e-9) v = std::min(v, std::sqrt(style.lateral_accel_max / curvature));
-    if (turn > 1e-9) v = std::min(v, style.turn_rate_max_radps / turn);
-    points_[i].v_max = points_[i].pause_s > 0 ? 0.0 : v;
-  }
-  points_[0].v_max = 0;
-  points_[n - 1].v_max = 0;
-  for (int i = 1; i < n; ++i) {
-    const double ds = points_[i].s - points_[i - 1].s;
-    points_[i].v_max = std::min(points_[i].v_max,
-                                std::sqrt(points_[i - 1].v_max * points_[i - 1].v_max + 2 * style.accel_max * ds));
-  }
-  for (int i = n - 2; i >= 0; --i) {
-    const double ds = points_[i + 1].s - points_[i].s;
-    points_[i].v_max = std::min(points_[i].v_max,
-                                std::sqrt(points_[i + 1].v_max * points_[i + 1].v_max + 2 * style.accel_max * ds));
-  }
+  AverageFacing(style, h, points_);
+  LimitSpeedByShape(style, points_);
+  LimitAcceleration(style, points_);
 }
 
 double WalkPlan::NominalDuration() const {

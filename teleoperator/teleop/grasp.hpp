@@ -85,6 +85,11 @@ class GraspForceControl {
   void Reset();
 
  private:
+  // The phase transitions of one cycle (kOff, kHolding, kReleasing; see above).
+  void UpdatePhase(const GraspInput& in);
+  // The internal force target: the operator's squeeze while holding (clamped), else 0.
+  void SetTarget(const GraspInput& in, const Eigen::Vector3d& u);
+
   GraspForceConfig c_;
   double sign_;  // +1 left, -1 right
   Eigen::Vector3d offset_ = Eigen::Vector3d::Zero();

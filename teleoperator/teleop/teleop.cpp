@@ -498,57 +498,20 @@ TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopCo
 }
 
 void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int64_t now_utime) {
-  const bool have_platform = platform_sub_.Get(&platform_);
-  const bool have_remote = remote_sub_.Get(&remote_);
-  const bool platform_fresh =
-      platform_watch_.Update(now_s, have_platform ? platform_.Age(now_s) : INFINITY);
-  const bool remote_fresh = remote_watch_.Update(now_s, have_remote ? remote_.Age(now_s) : INFINITY);
-  estop_.Update(now_s);
-  const bool estop = estop_.stopped();
-  clock_.Update(now_s, now_utime);
-  const bool too_old = have_platform && clock_.Age(platform_.msg.utime) > c_.platform_max_age_s;
-  flags_ = 0;
-  if (!platform_fresh) flags_ |= kBasePlatformStale;
-  if (too_old) flags_ |= kBasePlatformTooOld;
-  if (!remote_fresh) flags_ |= kBaseRemoteStale;
-  if (estop) flags_ |= kBaseEstop;
-  const bool follow = platform_fresh && remote_fresh && !estop && !too_old;
+  const CycleInputs in = ReadInputs(now_s, now_utime);
   dt_s = std::clamp(dt_s, 0.0, 0.05);
-
   remote::PlanarVelocity desired{};
-  if (follow) {
-    const platform_state_t& p = platform_.msg;
-    const remote_state_t& r = remote_.msg;
-    const Eigen::Vector3d target = MapPlanar(c_.site, p.x, p.y, p.psi);
-    const double c = std::cos(c_.site.psi), sn = std::sin(c_.site.psi);
-    desired.vx = c * p.vx - sn * p.vy + c_.gain_translation * (target.x() - r.base_x);
-    desired.vy = sn * p.vx + c * p.vy + c_.gain_translation * (target.y() - r.base_y);
-    desired.psi_dot = p.psi_dot + c_.gain_rotation * WrapAngle(target.z() - r.base_psi);
-    cmd_.x_ref = target.x();
-    cmd_.y_ref = target.y();
-    cmd_.psi_ref = target.z();
-    status_.clear();
+  if (in.follow) {
+    desired = FollowPlatform();
   } else {
-    status_ = estop             ? estop_.reason() + ": remote base stopping"
-              : !platform_fresh ? "platform state stale: remote base stopping"
-              : too_old         ? "platform state older than platform_max_age_s: remote base stopping"
-                                : "remote state stale: remote base stopping";
+    status_ = in.estop             ? estop_.reason() + ": remote base stopping"
+              : !in.platform_fresh ? "platform state stale: remote base stopping"
+              : in.too_old         ? "platform state older than platform_max_age_s: remote base stopping"
+                                   : "remote state stale: remote base stopping";
   }
-  unsigned lf = 0;
-  v_ = remote::LimitPlanarVelocity(desired, v_, c_.limits, dt_s, &lf);
-  if (lf & remote::kPlanarSpeedLimited) flags_ |= kBaseSpeedLimited;
-  if (lf & remote::kPlanarAccelLimited) flags_ |= kBaseAccelLimited;
-  cmd_.vx = v_.vx;
-  cmd_.vy = v_.vy;
-  cmd_.psi_dot = v_.psi_dot;
-  cmd_.enable = follow;
-  if (!follow) {  // the robot brakes at its own limits; the ramp restarts from standstill
-    v_ = remote::PlanarVelocity{};
-    cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
-  }
-  cmd_pub_.Publish(cmd_);
+  PublishCommand(in, desired, dt_s);
   if (FollowEstop(estop_, status_, &life_)) {
-    if (follow) {
+    if (in.follow) {
       life_.Activate(status_);
     } else {
       life_.SafeStop(status_);
@@ -557,6 +520,58 @@ void TeleopBaseNode::Step(double now_s, double dt_s, const LoopStats& stats, int
   heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats,
                     platform_sub_.counters() + remote_sub_.counters(),
                     platform_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
+TeleopBaseNode::CycleInputs TeleopBaseNode::ReadInputs(double now_s, int64_t now_utime) {
+  CycleInputs in;
+  const bool have_platform = platform_sub_.Get(&platform_);
+  const bool have_remote = remote_sub_.Get(&remote_);
+  in.platform_fresh = platform_watch_.Update(now_s, have_platform ? platform_.Age(now_s) : INFINITY);
+  in.remote_fresh = remote_watch_.Update(now_s, have_remote ? remote_.Age(now_s) : INFINITY);
+  estop_.Update(now_s);
+  in.estop = estop_.stopped();
+  clock_.Update(now_s, now_utime);
+  in.too_old = have_platform && clock_.Age(platform_.msg.utime) > c_.platform_max_age_s;
+  flags_ = 0;
+  if (!in.platform_fresh) flags_ |= kBasePlatformStale;
+  if (in.too_old) flags_ |= kBasePlatformTooOld;
+  if (!in.remote_fresh) flags_ |= kBaseRemoteStale;
+  if (in.estop) flags_ |= kBaseEstop;
+  in.follow = in.platform_fresh && in.remote_fresh && !in.estop && !in.too_old;
+  return in;
+}
+
+remote::PlanarVelocity TeleopBaseNode::FollowPlatform() {
+  const platform_state_t& p = platform_.msg;
+  const remote_state_t& r = remote_.msg;
+  const Eigen::Vector3d target = MapPlanar(c_.site, p.x, p.y, p.psi);
+  const double c = std::cos(c_.site.psi), sn = std::sin(c_.site.psi);
+  remote::PlanarVelocity desired{};
+  desired.vx = c * p.vx - sn * p.vy + c_.gain_translation * (target.x() - r.base_x);
+  desired.vy = sn * p.vx + c * p.vy + c_.gain_translation * (target.y() - r.base_y);
+  desired.psi_dot = p.psi_dot + c_.gain_rotation * WrapAngle(target.z() - r.base_psi);
+  cmd_.x_ref = target.x();
+  cmd_.y_ref = target.y();
+  cmd_.psi_ref = target.z();
+  status_.clear();
+  return desired;
+}
+
+void TeleopBaseNode::PublishCommand(const CycleInputs& in, const remote::PlanarVelocity& desired,
+                                    double dt_s) {
+  unsigned lf = 0;
+  v_ = remote::LimitPlanarVelocity(desired, v_, c_.limits, dt_s, &lf);
+  if (lf & remote::kPlanarSpeedLimited) flags_ |= kBaseSpeedLimited;
+  if (lf & remote::kPlanarAccelLimited) flags_ |= kBaseAccelLimited;
+  cmd_.vx = v_.vx;
+  cmd_.vy = v_.vy;
+  cmd_.psi_dot = v_.psi_dot;
+  cmd_.enable = in.follow;
+  if (!in.follow) {  // the robot brakes at its own limits; the ramp restarts from standstill
+    v_ = remote::PlanarVelocity{};
+    cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
+  }
+  cmd_pub_.Publish(cmd_);
 }
 
 void TeleopBaseNode::SendHold() {

@@ -277,6 +277,17 @@ class TeleopBaseNode {
   const std::string& status() const { return status_; }
 
  private:
+  // What a cycle read: the inputs' freshness and the reasons to stop.
+  struct CycleInputs {
+    bool platform_fresh = false, remote_fresh = false, estop = false, too_old = false;
+    bool follow = false;  // the remote base follows the platform this cycle
+  };
+  // The stages of Step(), in order.
+  CycleInputs ReadInputs(double now_s, int64_t now_utime);  // subscriptions, watches, flags
+  remote::PlanarVelocity FollowPlatform();  // the velocity that tracks the platform; references
+  // REMOTE_BASE_COMMAND: the desired velocity within the limits, zero while not following.
+  void PublishCommand(const CycleInputs& in, const remote::PlanarVelocity& desired, double dt_s);
+
   TeleopBaseConfig c_;
   Subscriber<platform_state_t> platform_sub_;
   Subscriber<remote_state_t> remote_sub_;
