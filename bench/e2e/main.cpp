@@ -47,30 +47,36 @@ void WriteSamples(tp::bench::JsonWriter& json, const std::string& key,
   json.EndObject();
 }
 
-int Run(const Options& o, const tp::CommonOptions& common) {
-  tp::bench::Background background;  // fork before any thread exists
-  for (const auto& cmd : o.spawn) background.StartCommand(cmd);
+// What the subscriber heard: the five channels' receive times, and the messages it could not decode.
+struct Recording {
+  tp::bench::ChainRecord rec;
+  int64_t undecodable = 0;
+  double from_s = 0, to_s = 0;  // the measured window (after --settle)
+};
 
+// Subscribes to the chain of o.side and records it until the window plus --max-wait has passed
+// (or a stop signal).
+Recording RecordChain(const Options& o, const tp::CommonOptions& common) {
   const std::string sensor = tp::channels::HapticSensor(o.side), state = tp::channels::HapticState(o.side),
                     command = tp::channels::RemoteArmCommand(o.side),
                     wrench = tp::channels::RemoteWrench(o.side), remote = tp::channels::kRemoteState;
   std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(common.lcm_url, true);
-  tp::bench::ChainRecord rec;
+  Recording out;
+  tp::bench::ChainRecord& rec = out.rec;
   const size_t reserve = static_cast<size_t>((o.settle_s + o.duration_s + 2) * 1200);
   for (auto* v : {&rec.sensor, &rec.state, &rec.command, &rec.remote, &rec.wrench}) v->reserve(reserve);
-  int64_t undecodable = 0;
   std::mutex mutex;  // the record is written by the bus thread and read after it stopped
   auto on = [&](const std::string& ch, const void* data, int size, double t) {
     std::lock_guard lock(mutex);
     tp::bench::Received r{t, {}};
     if (ch == state) {
       tp::haptic_state_t m;
-      if (!Decode(data, size, &m)) return void(++undecodable);
+      if (!Decode(data, size, &m)) return void(++out.undecodable);
       for (int i = 0; i < 3; ++i) r.force[i] = m.f_environment_W[i];
       rec.state.push_back(r);
     } else if (ch == wrench) {
       tp::wrench_t m;
-      if (!Decode(data, size, &m)) return void(++undecodable);
+      if (!Decode(data, size, &m)) return void(++out.undecodable);
       for (int i = 0; i < 3; ++i) r.force[i] = m.force[i];
       rec.wrench.push_back(r);
     } else if (ch == sensor) {
@@ -85,44 +91,37 @@ int Run(const Options& o, const tp::CommonOptions& common) {
   // (a pattern would make the recorder read all of the stack's traffic).
   for (const std::string& channel : {sensor, state, command, wrench, remote}) bus->Subscribe(channel, on);
   const double start_s = tp::MonotonicSeconds();
-  const double from_s = start_s + o.settle_s, to_s = from_s + o.duration_s;
+  out.from_s = start_s + o.settle_s;
+  out.to_s = out.from_s + o.duration_s;
   {
     tp::BusThread thread(*bus);
-    while (!tp::StopRequested() && tp::MonotonicSeconds() < to_s + o.max_wait_s) {
+    while (!tp::StopRequested() && tp::MonotonicSeconds() < out.to_s + o.max_wait_s) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
-  std::vector<bool> alive;
-  for (size_t i = 0; i < background.commands().size(); ++i) alive.push_back(background.CommandAlive(i));
-  background.StopAll();
-  if (tp::StopRequested()) spdlog::warn("stopped early by a signal; the figures cover a shorter run");
+  return out;
+}
 
+// "received": how many messages of each channel arrived within the window.
+void JsonReceived(const Recording& r, tp::bench::JsonWriter& json) {
   namespace b = tp::bench;
-  const double w = o.max_wait_s;
-  const std::string next = "next output after the input", latest = "output minus latest input before it";
-  tp::bench::JsonWriter json;
-  json.BeginObject();
-  json.Field("benchmark", "e2e");
-  json.Field("side", o.side);
-  json.Field("lcm_url", common.lcm_url);
-  json.Field("duration_s", o.duration_s);
-  json.Field("settle_s", o.settle_s);
-  json.Field("max_wait_s", w);
-  json.Key("commands").BeginArray();
-  for (size_t i = 0; i < background.commands().size(); ++i) {
-    json.BeginObject().Field("command", background.commands()[i]).Field("alive_at_end", bool(alive[i]));
-    json.EndObject();
-  }
-  json.EndArray();
   json.Key("received").BeginObject();
   auto in_window = [&](const std::vector<b::Received>& v) {
-    return static_cast<int64_t>(std::count_if(v.begin(), v.end(),
-                                               [&](const b::Received& r) { return r.t >= from_s && r.t <= to_s; }));
+    return static_cast<int64_t>(std::count_if(
+        v.begin(), v.end(), [&](const b::Received& x) { return x.t >= r.from_s && x.t <= r.to_s; }));
   };
-  json.Field("sensor", in_window(rec.sensor)).Field("state", in_window(rec.state));
-  json.Field("command", in_window(rec.command)).Field("remote", in_window(rec.remote));
-  json.Field("wrench", in_window(rec.wrench)).Field("undecodable", undecodable);
+  json.Field("sensor", in_window(r.rec.sensor)).Field("state", in_window(r.rec.state));
+  json.Field("command", in_window(r.rec.command)).Field("remote", in_window(r.rec.remote));
+  json.Field("wrench", in_window(r.rec.wrench)).Field("undecodable", r.undecodable);
   json.EndObject();
+}
+
+// "hops" (each hop's next-output and latest-input latency) and the chain latencies.
+void JsonLatencies(const Options& o, const Recording& r, tp::bench::JsonWriter& json) {
+  namespace b = tp::bench;
+  const double w = o.max_wait_s, from_s = r.from_s, to_s = r.to_s;
+  const b::ChainRecord& rec = r.rec;
+  const std::string next = "next output after the input", latest = "output minus latest input before it";
   struct Hop {
     const char* name;
     const std::vector<b::Received>& in;
@@ -148,6 +147,33 @@ int Run(const Options& o, const tp::CommonOptions& common) {
   WriteSamples(json, "return", b::ReturnLatency(rec, from_s, to_s, w),
                "remote state -> next wrench -> state rendering it (by value)");
   WriteSamples(json, "round_trip", b::RoundTripLatency(rec, from_s, to_s, w), "forward, then return");
+}
+
+int Run(const Options& o, const tp::CommonOptions& common) {
+  tp::bench::Background background;  // fork before any thread exists
+  for (const auto& cmd : o.spawn) background.StartCommand(cmd);
+  const Recording recording = RecordChain(o, common);
+  std::vector<bool> alive;
+  for (size_t i = 0; i < background.commands().size(); ++i) alive.push_back(background.CommandAlive(i));
+  background.StopAll();
+  if (tp::StopRequested()) spdlog::warn("stopped early by a signal; the figures cover a shorter run");
+
+  tp::bench::JsonWriter json;
+  json.BeginObject();
+  json.Field("benchmark", "e2e");
+  json.Field("side", o.side);
+  json.Field("lcm_url", common.lcm_url);
+  json.Field("duration_s", o.duration_s);
+  json.Field("settle_s", o.settle_s);
+  json.Field("max_wait_s", o.max_wait_s);
+  json.Key("commands").BeginArray();
+  for (size_t i = 0; i < background.commands().size(); ++i) {
+    json.BeginObject().Field("command", background.commands()[i]).Field("alive_at_end", bool(alive[i]));
+    json.EndObject();
+  }
+  json.EndArray();
+  JsonReceived(recording, json);
+  JsonLatencies(o, recording, json);
   json.EndObject();
   tp::bench::WriteTextFile(o.out, json.str());
   return 0;

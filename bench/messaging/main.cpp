@@ -363,14 +363,9 @@ SenderResult RunSender(const Options& o, const Plan& plan, int rt_priority) {
   return r;
 }
 
-std::string Json(const Options& o, const Plan& plan, int rt_priority, const SenderResult& sent,
-                 bool receiver_realtime, const std::vector<Arrival>& arrivals, int64_t overflow) {
-  std::vector<std::vector<Arrival>> by_stream(plan.num_streams());
-  for (const Arrival& a : arrivals) {
-    if (a.stream >= 0 && a.stream < plan.num_streams()) by_stream[a.stream].push_back(a);
-  }
-  tp::bench::JsonWriter j;
-  j.BeginObject();
+// The run's settings: rate, duration, realtime granted, the three URLs, the variants.
+void JsonSettings(const Options& o, const Plan& plan, int rt_priority, bool sender_realtime,
+                  bool receiver_realtime, int64_t overflow, tp::bench::JsonWriter& j) {
   j.Field("benchmark", "messaging");
   j.Field("method",
           "one-way latency = receiver CLOCK_MONOTONIC when the message reaches the application "
@@ -382,7 +377,7 @@ std::string Json(const Options& o, const Plan& plan, int rt_priority, const Send
   j.Field("warmup_s", o.warmup_s);
   j.Field("rt_priority_requested", rt_priority);
   j.Key("realtime_granted").BeginObject();
-  j.Field("sender", sent.realtime).Field("receiver", receiver_realtime).EndObject();
+  j.Field("sender", sender_realtime).Field("receiver", receiver_realtime).EndObject();
   j.Field("tp_url", TpUrl(o));
   j.Field("lcm_url", LcmUrl(o));
   j.Field("udp", "127.0.0.1:" + std::to_string(o.udp_port));
@@ -390,6 +385,16 @@ std::string Json(const Options& o, const Plan& plan, int rt_priority, const Send
   j.Key("variants").BeginObject();
   for (int v : plan.variants) j.Field(kVariantNames[v], kVariantDescriptions[v]);
   j.EndObject();
+}
+
+// One "results" entry per (message, variant): counts and latency; returns them by [message][variant].
+std::vector<std::vector<tp::bench::StreamResult>> JsonResults(const Plan& plan, const SenderResult& sent,
+                                                              const std::vector<Arrival>& arrivals,
+                                                              tp::bench::JsonWriter& j) {
+  std::vector<std::vector<Arrival>> by_stream(plan.num_streams());
+  for (const Arrival& a : arrivals) {
+    if (a.stream >= 0 && a.stream < plan.num_streams()) by_stream[a.stream].push_back(a);
+  }
   j.Key("results").BeginArray();
   std::vector<std::vector<tp::bench::StreamResult>> results(
       plan.kinds.size(), std::vector<tp::bench::StreamResult>(kNumVariants));
@@ -414,6 +419,12 @@ std::string Json(const Options& o, const Plan& plan, int rt_priority, const Send
     }
   }
   j.EndArray();
+  return results;
+}
+
+// The "ratios" array: per message, tp over lcm, lcm over udp, tp over udp (the variants measured).
+void JsonRatios(const Plan& plan, const std::vector<std::vector<tp::bench::StreamResult>>& results,
+                tp::bench::JsonWriter& j) {
   auto has = [&](int v) {
     return std::find(plan.variants.begin(), plan.variants.end(), v) != plan.variants.end();
   };
@@ -439,11 +450,21 @@ std::string Json(const Options& o, const Plan& plan, int rt_priority, const Send
     j.EndObject();
   }
   j.EndArray();
+}
+
+std::string Json(const Options& o, const Plan& plan, int rt_priority, const SenderResult& sent,
+                 bool receiver_realtime, const std::vector<Arrival>& arrivals, int64_t overflow) {
+  tp::bench::JsonWriter j;
+  j.BeginObject();
+  JsonSettings(o, plan, rt_priority, sent.realtime, receiver_realtime, overflow, j);
+  const auto results = JsonResults(plan, sent, arrivals, j);
+  JsonRatios(plan, results, j);
   j.EndObject();
   return j.str();
 }
 
-int Run(const Options& o, const tp::CommonOptions& common) {
+// The message kinds and variants named on the command line; throws on an unknown name.
+Plan MakePlan(const Options& o) {
   Plan plan;
   const std::vector<Kind> all = AllKinds();
   for (const auto& name : o.messages) {
@@ -461,6 +482,11 @@ int Run(const Options& o, const tp::CommonOptions& common) {
     if (v == kNumVariants) throw std::runtime_error("--variants: unknown '" + name + "' (tp, lcm, udp)");
     plan.variants.push_back(v);
   }
+  return plan;
+}
+
+int Run(const Options& o, const tp::CommonOptions& common) {
+  const Plan plan = MakePlan(o);
   int to_child[2], from_child[2];
   if (pipe(to_child) != 0 || pipe(from_child) != 0) throw std::runtime_error("pipe() failed");
   // Fork before any thread exists in this process.

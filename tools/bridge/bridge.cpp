@@ -190,6 +190,21 @@ void Bridge::OnDatagram(const uint8_t* data, int size, double now_s, int64_t now
     Reject(reason);
     return;
   }
+  if (!AcceptLinkHeader(v, size, now_s, now_utime)) return;
+  switch (v.header.type) {
+    case DatagramType::kPing:
+      SendPingPong(DatagramType::kPong, DecodePing(v.payload));
+      return;
+    case DatagramType::kPong:
+      OnPong(v, now_s, now_utime);
+      return;
+    case DatagramType::kData:
+      OnData(v, now_s);
+      return;
+  }
+}
+
+bool Bridge::AcceptLinkHeader(const DatagramView& v, int size, double now_s, int64_t now_utime) {
   if (!c_.peer_seen || v.header.sender_id != peer_id_) {
     if (c_.peer_seen) {
       ++c_.rx_peer_restarts;
@@ -202,7 +217,7 @@ void Bridge::OnDatagram(const uint8_t* data, int size, double now_s, int64_t now
   const SeqTracker::Result r = seq_.Observe(v.header.link_seq);
   if (r == SeqTracker::Result::kJump) {
     Reject("link sequence number jumped too far ahead");
-    return;
+    return false;
   }
   c_.rx_lost = seq_.lost();
   c_.rx_reordered = seq_.reordered();
@@ -210,32 +225,28 @@ void Bridge::OnDatagram(const uint8_t* data, int size, double now_s, int64_t now
   ++c_.rx_datagrams;
   c_.rx_bytes += size;
   last_rx_s_ = now_s;
-  if (r == SeqTracker::Result::kDuplicate || r == SeqTracker::Result::kTooOld) return;
+  if (r == SeqTracker::Result::kDuplicate || r == SeqTracker::Result::kTooOld) return false;
   ++rx_unique_;
 
   const double owd_ms = static_cast<double>(now_utime - v.header.send_utime) * 1e-3;
   c_.one_way_delay_ms = has_owd_ ? c_.one_way_delay_ms + (owd_ms - c_.one_way_delay_ms) / 8 : owd_ms;
   has_owd_ = true;
+  return true;
+}
 
-  switch (v.header.type) {
-    case DatagramType::kPing:
-      SendPingPong(DatagramType::kPong, DecodePing(v.payload));
-      return;
-    case DatagramType::kPong: {
-      const PingPayload p = DecodePing(v.payload);
-      const double rtt_s = now_s - static_cast<double>(p.t_send_ns) * 1e-9;
-      if (p.ping_id == 0 || p.ping_id > next_ping_id_ || !(rtt_s >= 0 && rtt_s < 60)) {
-        Reject("pong that answers no ping of ours");
-        return;
-      }
-      c_.rtt_last_ms = rtt_s * 1e3;
-      clock_offset_.AddPong(v.header.send_utime, now_utime, rtt_s * 1e6);
-      c_.rtt_ms = c_.rtt_ms < 0 ? c_.rtt_last_ms : c_.rtt_ms + (c_.rtt_last_ms - c_.rtt_ms) / 8;
-      return;
-    }
-    case DatagramType::kData:
-      break;
+void Bridge::OnPong(const DatagramView& v, double now_s, int64_t now_utime) {
+  const PingPayload p = DecodePing(v.payload);
+  const double rtt_s = now_s - static_cast<double>(p.t_send_ns) * 1e-9;
+  if (p.ping_id == 0 || p.ping_id > next_ping_id_ || !(rtt_s >= 0 && rtt_s < 60)) {
+    Reject("pong that answers no ping of ours");
+    return;
   }
+  c_.rtt_last_ms = rtt_s * 1e3;
+  clock_offset_.AddPong(v.header.send_utime, now_utime, rtt_s * 1e6);
+  c_.rtt_ms = c_.rtt_ms < 0 ? c_.rtt_last_ms : c_.rtt_ms + (c_.rtt_last_ms - c_.rtt_ms) / 8;
+}
+
+void Bridge::OnData(const DatagramView& v, double now_s) {
   ChannelState* cs = Lookup(v.channel);
   if (!cs->in_allowed) {
     ++c_.rx_rejected_channel;

@@ -94,6 +94,15 @@ class Bridge {
   bool ConsumeEcho(std::string_view channel, const void* data, int size);
   void ExpireEchoes(double now_s);
   void Reject(const char* reason);
+  // The stages of OnDatagram, under mutex_. The link header: the peer (a new sender id is a
+  // restart), link sequence, counters and one-way delay; false when the datagram goes no further
+  // (a jump, a duplicate or one too old).
+  bool AcceptLinkHeader(const DatagramView& v, int size, double now_s, int64_t now_utime);
+  // A pong: the round trip and the clock offset, if it answers a ping of ours.
+  void OnPong(const DatagramView& v, double now_s, int64_t now_utime);
+  // A data datagram: republished if its channel is allowed and it is not older than the last one
+  // of the same state stream.
+  void OnData(const DatagramView& v, double now_s);
 
   BridgeConfig config_;
   std::vector<ChannelPattern> out_patterns_;

@@ -68,6 +68,51 @@ ChannelPattern CompilePattern(const ConfigNode& node, const std::string& key,
   }
 }
 
+// One to_peer rule: its channel pattern, kind, and the rate limit (states) or copies (events).
+ForwardRule LoadForwardRule(const ConfigNode& r) {
+  ForwardRule rule;
+  rule.channel = r.Require<std::string>("channel");
+  const ChannelPattern pattern = CompilePattern(r, "channel", rule.channel);
+  rule.kind = r.GetChoice("kind", "state", {"state", "event"}) == "event" ? RuleKind::kEvent
+                                                                           : RuleKind::kState;
+  if (rule.kind == RuleKind::kState) {
+    rule.max_rate_hz = r.Get<double>("max_rate_hz", 0.0, {0, 100000});
+    if (r.Has("copies")) r.Fail("copies", "only events are sent in copies (kind: event)");
+    // Events such as TP_ESTOP must never be coalesced by a rate limit.
+    if (pattern.Matches(channels::kEstop)) {
+      r.Fail("channel", "'" + rule.channel + "' matches TP_ESTOP, which must not be a state "
+                        "stream: put a rule {channel: TP_ESTOP, kind: event} before it");
+    }
+  } else {
+    if (r.Has("max_rate_hz")) r.Fail("max_rate_hz", "events are never rate limited");
+    rule.copies = r.Get<int>("copies", 1, {1, 5});
+  }
+  return rule;
+}
+
+// The link's timing and sizes, the emulated network and the security keys.
+void LoadLinkSettings(const ConfigNode& root, BridgeConfig* c) {
+  c->ping_rate_hz = root.Get<double>("ping_rate_hz", c->ping_rate_hz, {0.1, 1000});
+  c->link_timeout_s = root.Get<double>("link_timeout_s", c->link_timeout_s, {0.01, 60});
+  c->heartbeat_rate_hz = root.Get<double>("heartbeat_rate_hz", c->heartbeat_rate_hz, {1, 100});
+  c->period_s = root.Get<double>("period_s", c->period_s, {0.0001, 0.02});
+  c->echo_window_s = root.Get<double>("echo_window_s", c->echo_window_s, {0.01, 10});
+  c->rate_window_s = root.Get<double>("rate_window_s", c->rate_window_s, {0.1, 60});
+  c->max_datagram_bytes = root.Get<int>("max_datagram_bytes", c->max_datagram_bytes,
+                                        {kHeaderBytes + kMaxChannelBytes + 64.0, kMaxDatagramBytes});
+  const ConfigNode e = root.Child("emulation");
+  c->emulation.delay_ms = e.Get<double>("delay_ms", 0.0, {0, 10000});
+  c->emulation.jitter_ms = e.Get<double>("jitter_ms", 0.0, {0, 10000});
+  c->emulation.loss = e.Get<double>("loss", 0.0, {0, 1});
+  c->emulation.seed = static_cast<uint64_t>(e.Get<int64_t>("seed", 1, {0, 9.0e18}));
+  const ConfigNode sec = root.Child("security");
+  c->security.insecure = sec.Get<bool>("insecure", false);
+  c->security.private_key = sec.Get<std::string>("private_key", "");
+  c->security.peer_public_key = sec.Get<std::string>("peer_public_key", "");
+  c->security.rekey_period_s = sec.Get<double>("rekey_period_s", c->security.rekey_period_s, {10, 86400});
+  c->security.hello_period_s = sec.Get<double>("hello_period_s", c->security.hello_period_s, {0.05, 10});
+}
+
 }  // namespace
 
 BridgeConfig LoadBridgeConfig(const ConfigNode& root) {
@@ -80,29 +125,7 @@ BridgeConfig LoadBridgeConfig(const ConfigNode& root) {
                   &c.listen_address, &c.listen_port, /*host_optional=*/true);
   }
   ParseHostPort(root, "peer", root.Require<std::string>("peer"), "", &c.peer_host, &c.peer_port);
-
-  const auto rules = root.Children("to_peer");
-  for (size_t i = 0; i < rules.size(); ++i) {
-    const ConfigNode& r = rules[i];
-    ForwardRule rule;
-    rule.channel = r.Require<std::string>("channel");
-    const ChannelPattern pattern = CompilePattern(r, "channel", rule.channel);
-    rule.kind = r.GetChoice("kind", "state", {"state", "event"}) == "event" ? RuleKind::kEvent
-                                                                             : RuleKind::kState;
-    if (rule.kind == RuleKind::kState) {
-      rule.max_rate_hz = r.Get<double>("max_rate_hz", 0.0, {0, 100000});
-      if (r.Has("copies")) r.Fail("copies", "only events are sent in copies (kind: event)");
-      // Events such as TP_ESTOP must never be coalesced by a rate limit.
-      if (pattern.Matches(channels::kEstop)) {
-        r.Fail("channel", "'" + rule.channel + "' matches TP_ESTOP, which must not be a state "
-                          "stream: put a rule {channel: TP_ESTOP, kind: event} before it");
-      }
-    } else {
-      if (r.Has("max_rate_hz")) r.Fail("max_rate_hz", "events are never rate limited");
-      rule.copies = r.Get<int>("copies", 1, {1, 5});
-    }
-    c.to_peer.push_back(rule);
-  }
+  for (const ConfigNode& r : root.Children("to_peer")) c.to_peer.push_back(LoadForwardRule(r));
   for (const ConfigNode& r : root.Children("from_peer")) {
     const std::string regex = r.Require<std::string>("channel");
     CompilePattern(r, "channel", regex);
@@ -111,26 +134,7 @@ BridgeConfig LoadBridgeConfig(const ConfigNode& root) {
   if (c.to_peer.empty() && c.from_peer.empty()) {
     root.Fail("to_peer", "neither to_peer nor from_peer lists a channel: nothing to forward");
   }
-
-  c.ping_rate_hz = root.Get<double>("ping_rate_hz", c.ping_rate_hz, {0.1, 1000});
-  c.link_timeout_s = root.Get<double>("link_timeout_s", c.link_timeout_s, {0.01, 60});
-  c.heartbeat_rate_hz = root.Get<double>("heartbeat_rate_hz", c.heartbeat_rate_hz, {1, 100});
-  c.period_s = root.Get<double>("period_s", c.period_s, {0.0001, 0.02});
-  c.echo_window_s = root.Get<double>("echo_window_s", c.echo_window_s, {0.01, 10});
-  c.rate_window_s = root.Get<double>("rate_window_s", c.rate_window_s, {0.1, 60});
-  c.max_datagram_bytes = root.Get<int>("max_datagram_bytes", c.max_datagram_bytes,
-                                       {kHeaderBytes + kMaxChannelBytes + 64.0, kMaxDatagramBytes});
-  const ConfigNode e = root.Child("emulation");
-  c.emulation.delay_ms = e.Get<double>("delay_ms", 0.0, {0, 10000});
-  c.emulation.jitter_ms = e.Get<double>("jitter_ms", 0.0, {0, 10000});
-  c.emulation.loss = e.Get<double>("loss", 0.0, {0, 1});
-  c.emulation.seed = static_cast<uint64_t>(e.Get<int64_t>("seed", 1, {0, 9.0e18}));
-  const ConfigNode sec = root.Child("security");
-  c.security.insecure = sec.Get<bool>("insecure", false);
-  c.security.private_key = sec.Get<std::string>("private_key", "");
-  c.security.peer_public_key = sec.Get<std::string>("peer_public_key", "");
-  c.security.rekey_period_s = sec.Get<double>("rekey_period_s", c.security.rekey_period_s, {10, 86400});
-  c.security.hello_period_s = sec.Get<double>("hello_period_s", c.security.hello_period_s, {0.05, 10});
+  LoadLinkSettings(root, &c);
   root.CheckAllKeysUsed();
   ValidateBridgeConfig(c, root.file());
   return c;

@@ -102,12 +102,17 @@ struct GlRenderer::Impl {
     GLsizei vertices = 0;
   };
   std::vector<GpuMesh> meshes;
+
+  // A surfaceless EGL display and an OpenGL 3.3 core context on it, made current.
+  void CreateContext();
+  // The off-screen framebuffer: an RGBA8 colour and a 24-bit depth renderbuffer of width x height.
+  void CreateFramebuffer(int width, int height);
+  // The shader program, linked, and its uniforms' locations.
+  void CreateProgram();
 };
 
-GlRenderer::GlRenderer(const CameraModel& camera) : impl_(std::make_unique<Impl>()), camera_(camera) {
-  if (camera.width < 16 || camera.height < 16 || camera.width > 8192 || camera.height > 8192)
-    throw std::invalid_argument("head view: image size " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height) + " is outside 16..8192 pixels");
+void GlRenderer::Impl::CreateContext() {
+  Impl& m = *this;
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   if (!client || std::string(client).find("EGL_MESA_platform_surfaceless") == std::string::npos)
     throw std::runtime_error(
@@ -116,7 +121,6 @@ GlRenderer::GlRenderer(const CameraModel& camera) : impl_(std::make_unique<Impl>
   auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!get_display) throw std::runtime_error("head view: no eglGetPlatformDisplayEXT in libEGL");
-  Impl& m = *impl_;
   m.display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   EGLint major = 0, minor = 0;
   if (m.display == EGL_NO_DISPLAY || !eglInitialize(m.display, &major, &minor))
@@ -132,22 +136,26 @@ GlRenderer::GlRenderer(const CameraModel& camera) : impl_(std::make_unique<Impl>
     throw std::runtime_error("head view: " + EglErrorText("eglCreateContext (OpenGL 3.3 core)"));
   if (!eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context))
     throw std::runtime_error("head view: " + EglErrorText("eglMakeCurrent"));
-  description_ = std::string("OpenGL ") + reinterpret_cast<const char*>(glGetString(GL_VERSION)) +
-                 " / " + reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+}
 
+void GlRenderer::Impl::CreateFramebuffer(int width, int height) {
+  Impl& m = *this;
   glGenFramebuffers(1, &m.framebuffer);
   glBindFramebuffer(GL_FRAMEBUFFER, m.framebuffer);
   glGenRenderbuffers(1, &m.colour);
   glBindRenderbuffer(GL_RENDERBUFFER, m.colour);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, camera.width, camera.height);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.colour);
   glGenRenderbuffers(1, &m.depth);
   glBindRenderbuffer(GL_RENDERBUFFER, m.depth);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, camera.width, camera.height);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.depth);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("head view: the off-screen framebuffer is incomplete");
+}
 
+void GlRenderer::Impl::CreateProgram() {
+  Impl& m = *this;
   const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader);
   const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
   m.program = glCreateProgram();
@@ -165,6 +173,18 @@ GlRenderer::GlRenderer(const CameraModel& camera) : impl_(std::make_unique<Impl>
   m.u_rgb = glGetUniformLocation(m.program, "rgb");
   m.u_eye = glGetUniformLocation(m.program, "eye");
   m.u_sky = glGetUniformLocation(m.program, "sky");
+}
+
+GlRenderer::GlRenderer(const CameraModel& camera) : impl_(std::make_unique<Impl>()), camera_(camera) {
+  if (camera.width < 16 || camera.height < 16 || camera.width > 8192 || camera.height > 8192)
+    throw std::invalid_argument("head view: image size " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height) + " is outside 16..8192 pixels");
+  Impl& m = *impl_;
+  m.CreateContext();
+  description_ = std::string("OpenGL ") + reinterpret_cast<const char*>(glGetString(GL_VERSION)) +
+                 " / " + reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  m.CreateFramebuffer(camera.width, camera.height);
+  m.CreateProgram();
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glViewport(0, 0, camera.width, camera.height);

@@ -69,12 +69,15 @@ std::string ChannelFileName(const std::string& channel) {
   return s;
 }
 
-ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
-                       ChannelFilter& filter, const std::string& out_dir) {
-  ExportResult result;
-  std::map<std::string, Channel> channels;
+namespace {
+
+using ChannelMap = std::map<std::string, Channel>;
+
+// Pass 1: every matching channel's columns; a warning per channel of an unknown type.
+ChannelMap CollectColumns(const LogParts& log, const lr::TypeRegistry& types, ChannelFilter& filter,
+                          std::vector<std::string>* warnings) {
+  ChannelMap channels;
   std::map<std::string, std::string> unknown;  // channel -> fingerprint
-  // Pass 1: columns.
   ForEachEvent(log, [&](const EventView& e) {
     if (!filter.Matches(*e.channel)) return true;
     const lr::Decoded d = lr::Decode(types, e.data, static_cast<size_t>(e.size));
@@ -94,8 +97,12 @@ ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
     return true;
   });
   for (const auto& [ch, fp] : unknown)
-    result.warnings.push_back(ch + ": unknown type (fingerprint " + fp + "), not exported");
+    warnings->push_back(ch + ": unknown type (fingerprint " + fp + "), not exported");
+  return channels;
+}
 
+// One CSV file per exported channel in out_dir (a unique name for each), with its header row.
+void OpenFiles(ChannelMap& channels, const std::string& out_dir) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create (" + ec.message() + ")");
@@ -117,8 +124,10 @@ ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
     *c.out << "\n";
     if (!*c.out) throw std::runtime_error(c.file.path + ": cannot write");
   }
+}
 
-  // Pass 2: rows.
+// Pass 2: one row per decodable message of an exported channel (the others counted as skipped).
+void WriteRows(const LogParts& log, const lr::TypeRegistry& types, ChannelMap& channels) {
   std::vector<std::string> row;
   ForEachEvent(log, [&](const EventView& e) {
     auto it = channels.find(*e.channel);
@@ -141,6 +150,16 @@ ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
     ++c.file.rows;
     return true;
   });
+}
+
+}  // namespace
+
+ExportResult ExportCsv(const LogParts& log, const lr::TypeRegistry& types,
+                       ChannelFilter& filter, const std::string& out_dir) {
+  ExportResult result;
+  ChannelMap channels = CollectColumns(log, types, filter, &result.warnings);
+  OpenFiles(channels, out_dir);
+  WriteRows(log, types, channels);
   for (auto& [name, c] : channels) {
     if (!c.exported) continue;
     c.out->flush();

@@ -431,13 +431,35 @@ cv::Mat RenderPlot(const PlotSpec& spec) {
   return img;
 }
 
-cv::Mat RenderManipulabilityMap(const Vishard7Model& model, const ArmWorkspace& ws, int n) {
-  const ManipulabilityOptimum best = ComputeManipulabilityOptimum(model);
-  const double e = 1.1 * (model.l2 + model.l3);
+namespace {
+
+// The manipulability map's square: n x n pixels at (left, top) showing [-e, e]^2 of the arm's
+// plane N.
+struct MapSquare {
+  int left, top, n;
+  double e;
+  cv::Point2d P(double x, double y) const {
+    return cv::Point2d(left + (x + e) / (2 * e) * n, top + (e - y) / (2 * e) * n);
+  }
+  // An arc of radius r about the origin from -half_angle to half_angle.
+  std::vector<cv::Point2d> Arc(double r, double half_angle) const {
+    std::vector<cv::Point2d> pts;
+    for (int k = 0; k <= 180; ++k) {
+      const double a = -half_angle + 2 * half_angle * k / 180;
+      pts.push_back(P(r * std::cos(a), r * std::sin(a)));
+    }
+    return pts;
+  }
+};
+
+// The measure at each pixel of the square over its maximum (viridis), grey where the q3 limits
+// do not reach.
+cv::Mat ManipulabilityRaster(const Vishard7Model& model, const ManipulabilityOptimum& best,
+                             const MapSquare& sq) {
+  const int n = sq.n;
+  const double e = sq.e;
   // Radii the q3 limits allow (q3 < 0: q_min is the most folded elbow).
   const double r_lo = RadiusFromQ3(model, model.q_min[2]), r_hi = RadiusFromQ3(model, model.q_max[2]);
-  const int left = 70, top = 50, bottom = 75, right = 150;
-  cv::Mat img(top + n + bottom, left + n + right, CV_8UC3, kWhite);
   cv::Mat value(n, n, CV_8UC1), reach(n, n, CV_8UC1);
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
@@ -458,33 +480,29 @@ cv::Mat RenderManipulabilityMap(const Vishard7Model& model, const ArmWorkspace& 
   cv::Mat coloured;
   cv::applyColorMap(value, coloured, cv::COLORMAP_VIRIDIS);
   coloured.setTo(cv::Scalar(235, 235, 235), reach == 0);
-  coloured.copyTo(img(cv::Rect(left, top, n, n)));
+  return coloured;
+}
 
-  auto P = [&](double x, double y) {
-    return cv::Point2d(left + (x + e) / (2 * e) * n, top + (e - y) / (2 * e) * n);
-  };
-  auto arc = [&](double r, double half_angle) {
-    std::vector<cv::Point2d> pts;
-    for (int k = 0; k <= 180; ++k) {
-      const double a = -half_angle + 2 * half_angle * k / 180;
-      pts.push_back(P(r * std::cos(a), r * std::sin(a)));
-    }
-    return pts;
-  };
-  DashedPolyline(img, arc(best.r_opt, M_PI), kWhite, 2, 12, 8);
-  // The workspace of the workspace-limit metric: r_min..r_max on the half plane x >= x_min.
+// The optimal radius (dashed), the workspace of the workspace-limit metric (r_min..r_max on the
+// half plane x >= x_min, dotted) and the shoulder (cross).
+void DrawWorkspace(cv::Mat& img, const MapSquare& sq, double r_opt, const ArmWorkspace& ws) {
+  DashedPolyline(img, sq.Arc(r_opt, M_PI), kWhite, 2, 12, 8);
   const double a_out = std::acos(std::clamp(ws.x_min_m / ws.r_max_m, -1.0, 1.0));
   const double a_in = ws.r_min_m > 0 ? std::acos(std::clamp(ws.x_min_m / ws.r_min_m, -1.0, 1.0)) : M_PI;
-  std::vector<cv::Point2d> outline = arc(ws.r_max_m, a_out), inner = arc(ws.r_min_m, a_in);
+  std::vector<cv::Point2d> outline = sq.Arc(ws.r_max_m, a_out), inner = sq.Arc(ws.r_min_m, a_in);
   outline.insert(outline.end(), inner.rbegin(), inner.rend());
   outline.push_back(outline.front());
   DashedPolyline(img, outline, kBlack, 1, 3, 3);
-  cv::drawMarker(img, P(0, 0), kWhite, cv::MARKER_CROSS, 12, 2);
+  cv::drawMarker(img, sq.P(0, 0), kWhite, cv::MARKER_CROSS, 12, 2);
+}
 
-  const auto ticks = NiceTicks(-e, e, 8);
+// Ticks and labels of both axes, the frame around the square.
+void DrawMapAxes(cv::Mat& img, const MapSquare& sq) {
+  const int left = sq.left, top = sq.top, n = sq.n;
+  const auto ticks = NiceTicks(-sq.e, sq.e, 8);
   const int d = TickDecimals(ticks);
   for (double t : ticks) {
-    const cv::Point2d px = P(t, -e), py = P(-e, t);
+    const cv::Point2d px = sq.P(t, -sq.e), py = sq.P(-sq.e, t);
     cv::line(img, px, px + cv::Point2d(0, 5), kBlack, 1);
     Text(img, Format(t, d), cv::Point(cvRound(px.x), top + n + 20), 0.42, color::kText, Align::kCentre);
     cv::line(img, py, py - cv::Point2d(5, 0), kBlack, 1);
@@ -493,13 +511,12 @@ cv::Mat RenderManipulabilityMap(const Vishard7Model& model, const ArmWorkspace& 
   cv::rectangle(img, cv::Rect(left, top, n, n), kBlack, 1);
   Text(img, "x_N [m]", {left + n / 2, top + n + 44}, 0.5, color::kText, Align::kCentre);
   Text(img, "y_N [m]", {8, top - 10}, 0.5);
-  char title[160];
-  std::snprintf(title, sizeof title, "Manipulability of one arm (eq. 12-16), r_opt = %.3f m (dashed)",
-                best.r_opt);
-  Text(img, title, {img.cols / 2, 26}, 0.55, color::kText, Align::kCentre);
+}
 
-  // Colour bar.
-  const cv::Rect bar(left + n + 30, top, 22, n);
+// The colour bar right of the square, 0..sigma_max.
+void DrawColourBar(cv::Mat& img, const MapSquare& sq, double sigma_max) {
+  const int top = sq.top, n = sq.n;
+  const cv::Rect bar(sq.left + n + 30, top, 22, n);
   cv::Mat ramp(n, 1, CV_8UC1);
   for (int r = 0; r < n; ++r) ramp.at<uint8_t>(r, 0) = cv::saturate_cast<uint8_t>(255.0 * (n - 1 - r) / (n - 1));
   cv::Mat ramp_c;
@@ -507,14 +524,31 @@ cv::Mat RenderManipulabilityMap(const Vishard7Model& model, const ArmWorkspace& 
   cv::resize(ramp_c, ramp_c, bar.size(), 0, 0, cv::INTER_NEAREST);
   ramp_c.copyTo(img(bar));
   cv::rectangle(img, bar, kBlack, 1);
-  const auto bt = NiceTicks(0, best.sigma, 6);
+  const auto bt = NiceTicks(0, sigma_max, 6);
   const int bd = TickDecimals(bt);
   for (double t : bt) {
-    const int y = top + cvRound((1.0 - t / best.sigma) * (n - 1));
+    const int y = top + cvRound((1.0 - t / sigma_max) * (n - 1));
     cv::line(img, {bar.x + bar.width, y}, {bar.x + bar.width + 5, y}, kBlack, 1);
     Text(img, Format(t, bd), {bar.x + bar.width + 9, y + 5}, 0.42);
   }
   Text(img, "sigma_m [m/s]", {bar.x - 10, top - 10}, 0.45);
+}
+
+}  // namespace
+
+cv::Mat RenderManipulabilityMap(const Vishard7Model& model, const ArmWorkspace& ws, int n) {
+  const ManipulabilityOptimum best = ComputeManipulabilityOptimum(model);
+  const int left = 70, top = 50, bottom = 75, right = 150;
+  const MapSquare sq{left, top, n, 1.1 * (model.l2 + model.l3)};
+  cv::Mat img(top + n + bottom, left + n + right, CV_8UC3, kWhite);
+  ManipulabilityRaster(model, best, sq).copyTo(img(cv::Rect(left, top, n, n)));
+  DrawWorkspace(img, sq, best.r_opt, ws);
+  DrawMapAxes(img, sq);
+  char title[160];
+  std::snprintf(title, sizeof title, "Manipulability of one arm (eq. 12-16), r_opt = %.3f m (dashed)",
+                best.r_opt);
+  Text(img, title, {img.cols / 2, 26}, 0.55, color::kText, Align::kCentre);
+  DrawColourBar(img, sq, best.sigma);
   char note[128];
   std::snprintf(note, sizeof note, "dotted: workspace r %.2f..%.2f m, x_N >= %.2f m (workspace limit)",
                 ws.r_min_m, ws.r_max_m, ws.x_min_m);

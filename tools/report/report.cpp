@@ -138,40 +138,44 @@ Session ActivePart(const Session& session) {
   return s;
 }
 
-RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const ScenarioPath* scenario) {
-  const Session s = ActivePart(session);  // everything below looks at the active part only
-  RunMetrics r;
-  r.strategy = DetectStrategy(s);
-  r.scenario = scenario ? scenario->name : s.manifest_scenario;
-  r.source = s.log_path;
-  r.log_duration_s = s.log_duration_s;
-  r.log_truncated = s.truncated;
-  r.inputs = s.channels;
+namespace {
 
-  // Operator path (distance, duration, speed): the torso track in the horizontal plane.
-  if (s.torso.empty()) {
-    r.missing.push_back(channels::kTrackingOperator);
-  } else {
-    std::vector<double> t;
-    std::vector<Eigen::Vector2d> p;
-    for (const auto& x : s.torso) {
-      t.push_back(x.t);
-      p.push_back(x.p_WT.head<2>());
-    }
-    r.operator_path = FilteredPathLength(t, p, c.path);
-    r.distance_m = r.operator_path.length_m;
-    r.duration_s = std::isnan(r.operator_path.t_start) ? 0.0
-                                                       : r.operator_path.t_end - r.operator_path.t_start;
-    r.avg_speed_mps = r.duration_s > 0 ? r.distance_m / r.duration_s : NAN;
+// The stages of ComputeRun, each over the active part of the session; each names what it misses.
+
+// The filtered path of a track (samples with a time t) through the horizontal positions xy(sample).
+template <class Sample, class XY>
+PathResult TrackPath(const std::vector<Sample>& track, XY xy, const PathFilter& filter) {
+  std::vector<double> t;
+  std::vector<Eigen::Vector2d> p;
+  for (const auto& x : track) {
+    t.push_back(x.t);
+    p.push_back(xy(x));
   }
+  return FilteredPathLength(t, p, filter);
+}
 
-  // Arms: manipulability, workspace limit, wall flag.
+// Operator path (distance, duration, speed): the torso track in the horizontal plane.
+void OperatorPath(const Session& s, const ReportConfig& c, RunMetrics* r) {
+  if (s.torso.empty()) {
+    r->missing.push_back(channels::kTrackingOperator);
+    return;
+  }
+  r->operator_path =
+      TrackPath(s.torso, [](const auto& x) { return Eigen::Vector2d(x.p_WT.x(), x.p_WT.y()); }, c.path);
+  r->distance_m = r->operator_path.length_m;
+  r->duration_s = std::isnan(r->operator_path.t_start) ? 0.0
+                                                       : r->operator_path.t_end - r->operator_path.t_start;
+  r->avg_speed_mps = r->duration_s > 0 ? r->distance_m / r->duration_s : NAN;
+}
+
+// Arms: manipulability, workspace limit, wall flag.
+void ArmFigures(const Session& s, const ReportConfig& c, RunMetrics* r) {
   std::array<std::vector<double>, 2> times;
   std::array<std::vector<bool>, 2> near;
   for (int arm : {kLeft, kRight}) {
     const auto& h = s.handle[arm];
     if (h.empty()) {
-      r.missing.push_back(channels::HapticState(arm == kLeft ? "LEFT" : "RIGHT"));
+      r->missing.push_back(channels::HapticState(arm == kLeft ? "LEFT" : "RIGHT"));
       continue;
     }
     std::vector<double> m;
@@ -182,61 +186,51 @@ RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const Scena
       near[arm].push_back(DistanceToWorkspaceBoundary(c.workspace, x.p_NE_N) < c.workspace_margin_m);
       wall.push_back((x.flags & haptic_state_t::FLAG_WORKSPACE_WALL) != 0);
     }
-    r.manipulability[arm] = TimeWeightedStats(times[arm], m, c.max_gap_s);
-    r.workspace_limit_fraction_by_arm[arm] = TimeFraction(times[arm], near[arm], c.max_gap_s);
-    r.workspace_wall_flag_fraction[arm] = TimeFraction(times[arm], wall, c.max_gap_s);
+    r->manipulability[arm] = TimeWeightedStats(times[arm], m, c.max_gap_s);
+    r->workspace_limit_fraction_by_arm[arm] = TimeFraction(times[arm], near[arm], c.max_gap_s);
+    r->workspace_wall_flag_fraction[arm] = TimeFraction(times[arm], wall, c.max_gap_s);
   }
-  r.workspace_limit_fraction =
+  r->workspace_limit_fraction =
       EitherTimeFraction(times[kLeft], near[kLeft], times[kRight], near[kRight], c.max_gap_s);
+}
 
-  // Platform.
+// Platform: top speed and distance.
+void PlatformFigures(const Session& s, const ReportConfig& c, RunMetrics* r) {
   if (s.platform.empty()) {
-    r.missing.push_back(channels::kPlatformState);
-  } else {
-    std::vector<double> t;
-    std::vector<Eigen::Vector2d> p;
-    r.platform_speed_max_mps = 0;
-    for (const auto& x : s.platform) {
-      r.platform_speed_max_mps = std::max(r.platform_speed_max_mps, std::hypot(x.vx, x.vy));
-      t.push_back(x.t);
-      p.push_back(Eigen::Vector2d(x.x, x.y));
-    }
-    r.platform_distance_m = FilteredPathLength(t, p, c.path).length_m;
+    r->missing.push_back(channels::kPlatformState);
+    return;
   }
+  r->platform_speed_max_mps = 0;
+  for (const auto& x : s.platform)
+    r->platform_speed_max_mps = std::max(r->platform_speed_max_mps, std::hypot(x.vx, x.vy));
+  r->platform_distance_m =
+      TrackPath(s.platform, [](const auto& x) { return Eigen::Vector2d(x.x, x.y); }, c.path).length_m;
+}
 
-  // Remote side: base path, hands vs handles, the box.
+// Remote side: base path, hands vs handles, the box (goal from the config, else the scenario).
+void RemoteFigures(const Session& s, const ReportConfig& c, const ScenarioPath* scenario, RunMetrics* r) {
   if (s.remote.empty()) {
-    r.missing.push_back(channels::kRemoteState);
-  } else {
-    std::vector<double> t;
-    std::vector<Eigen::Vector2d> p;
-    for (const auto& x : s.remote) {
-      t.push_back(x.t);
-      p.push_back(Eigen::Vector2d(x.base_x, x.base_y));
-    }
-    r.remote_base_distance_m = FilteredPathLength(t, p, c.path).length_m;
-    for (int arm : {kLeft, kRight}) r.hand_error[arm] = HandError(s.remote, s.handle[arm], arm, c.hand_max_gap_s);
-    std::optional<Eigen::Vector2d> goal = c.box_goal;
-    if (!goal && scenario) goal = scenario->goal;
-    r.box = EvaluateBox(s.remote, c.box, goal);
-    for (int arm : {kLeft, kRight}) {
-      r.hand_error_parts[arm] = BreakDownHandError(s.remote, s.handle[arm], s.arm_command[arm], s.platform,
-                                                   c.remote, arm, c.hand_max_gap_s);
-    }
-    r.real_time = ComputeRealTimeFactor(s.remote, c.rtf_window_s, c.max_gap_s);
-    r.grasp = EvaluateGrasp(s.remote, s.arm_command, c.max_gap_s);
-    if (!r.box.found) r.missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
+    r->missing.push_back(channels::kRemoteState);
+    return;
   }
-
-  r.waiting = EvaluateWaiting(s.torso, s.platform, s.truth, c.max_gap_s);
-
-  // Passivity of each arm's channel: both ledgers are whole in the active part.
+  r->remote_base_distance_m =
+      TrackPath(s.remote, [](const auto& x) { return Eigen::Vector2d(x.base_x, x.base_y); }, c.path).length_m;
+  for (int arm : {kLeft, kRight}) r->hand_error[arm] = HandError(s.remote, s.handle[arm], arm, c.hand_max_gap_s);
+  std::optional<Eigen::Vector2d> goal = c.box_goal;
+  if (!goal && scenario) goal = scenario->goal;
+  r->box = EvaluateBox(s.remote, c.box, goal);
   for (int arm : {kLeft, kRight}) {
-    r.passivity[arm] = ComputePassivity(s.operator_energy[arm], s.remote_energy[arm], c.max_gap_s);
-    if (s.remote_energy[arm].empty()) r.missing.push_back(channels::RemoteWrench(arm == kLeft ? "LEFT" : "RIGHT"));
+    r->hand_error_parts[arm] = BreakDownHandError(s.remote, s.handle[arm], s.arm_command[arm], s.platform,
+                                                  c.remote, arm, c.hand_max_gap_s);
   }
+  r->real_time = ComputeRealTimeFactor(s.remote, c.rtf_window_s, c.max_gap_s);
+  r->grasp = EvaluateGrasp(s.remote, s.arm_command, c.max_gap_s);
+  if (!r->box.found) r->missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
+}
 
-  if (s.last_heartbeat.empty()) r.missing.push_back(channels::kHeartbeat);
+// The last heartbeat of each process.
+void ProcessFigures(const Session& s, RunMetrics* r) {
+  if (s.last_heartbeat.empty()) r->missing.push_back(channels::kHeartbeat);
   for (const auto& [name, hb] : s.last_heartbeat) {
     ProcessStats p;
     p.process = name;
@@ -250,8 +244,32 @@ RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const Scena
     p.overruns = hb.overruns;
     p.rx_rejected = hb.rx_rejected;
     p.rx_lost = hb.rx_lost;
-    r.processes.push_back(p);
+    r->processes.push_back(p);
   }
+}
+
+}  // namespace
+
+RunMetrics ComputeRun(const Session& session, const ReportConfig& c, const ScenarioPath* scenario) {
+  const Session s = ActivePart(session);  // everything below looks at the active part only
+  RunMetrics r;
+  r.strategy = DetectStrategy(s);
+  r.scenario = scenario ? scenario->name : s.manifest_scenario;
+  r.source = s.log_path;
+  r.log_duration_s = s.log_duration_s;
+  r.log_truncated = s.truncated;
+  r.inputs = s.channels;
+  OperatorPath(s, c, &r);
+  ArmFigures(s, c, &r);
+  PlatformFigures(s, c, &r);
+  RemoteFigures(s, c, scenario, &r);
+  r.waiting = EvaluateWaiting(s.torso, s.platform, s.truth, c.max_gap_s);
+  // Passivity of each arm's channel: both ledgers are whole in the active part.
+  for (int arm : {kLeft, kRight}) {
+    r.passivity[arm] = ComputePassivity(s.operator_energy[arm], s.remote_energy[arm], c.max_gap_s);
+    if (s.remote_energy[arm].empty()) r.missing.push_back(channels::RemoteWrench(arm == kLeft ? "LEFT" : "RIGHT"));
+  }
+  ProcessFigures(s, &r);
   return r;
 }
 
@@ -285,6 +303,40 @@ const char* StateName(int state) {
   }
 }
 
+// report.json's `box`: what happened to the box.
+Json BoxJson(const BoxResult& b) {
+  Json box = Json::object();
+  box["found"] = b.found;
+  box["lifted"] = b.lifted;
+  box["drops"] = b.drops;
+  box["first_drop_time_s"] = NumberOrNull(b.first_drop_time_s);
+  box["reason"] = b.reason;
+  box["rest_height_m"] = NumberOrNull(b.rest_height_m);
+  box["final_height_m"] = NumberOrNull(b.final_height_m);
+  box["final_goal_distance_m"] = NumberOrNull(b.final_goal_distance_m);
+  return box;
+}
+
+// report.json's `processes`: the last heartbeat of each, by name.
+Json ProcessesJson(const std::vector<ProcessStats>& processes) {
+  Json procs = Json::object();
+  for (const auto& p : processes) {
+    Json q = Json::object();
+    q["state"] = StateName(p.state);
+    q["status"] = p.status;
+    q["period_target_s"] = NumberOrNull(p.period_target_s);
+    q["period_p50_s"] = NumberOrNull(p.period_p50_s);
+    q["period_p99_s"] = NumberOrNull(p.period_p99_s);
+    q["period_max_s"] = NumberOrNull(p.period_max_s);
+    q["cycles"] = p.cycles;
+    q["overruns"] = p.overruns;
+    q["rx_rejected"] = p.rx_rejected;
+    q["rx_lost"] = p.rx_lost;
+    procs[p.process] = q;
+  }
+  return procs;
+}
+
 }  // namespace
 
 Json ToJson(const RunMetrics& r) {
@@ -308,38 +360,14 @@ Json ToJson(const RunMetrics& r) {
   j["remote_hand_error_rms_m"] = PerArm(r.hand_error[kLeft].rms_m, r.hand_error[kRight].rms_m);
   j["remote_hand_error_max_m"] = PerArm(r.hand_error[kLeft].max_m, r.hand_error[kRight].max_m);
   j["box_dropped"] = r.box.found ? Json(r.box.dropped) : Json();
-  Json box = Json::object();
-  box["found"] = r.box.found;
-  box["lifted"] = r.box.lifted;
-  box["drops"] = r.box.drops;
-  box["first_drop_time_s"] = NumberOrNull(r.box.first_drop_time_s);
-  box["reason"] = r.box.reason;
-  box["rest_height_m"] = NumberOrNull(r.box.rest_height_m);
-  box["final_height_m"] = NumberOrNull(r.box.final_height_m);
-  box["final_goal_distance_m"] = NumberOrNull(r.box.final_goal_distance_m);
-  j["box"] = box;
+  j["box"] = BoxJson(r.box);
   j["hand_error_breakdown"] = ToJson(r.hand_error_parts);
   j["real_time_factor"] = ToJson(r.real_time);
   j["grasp"] = ToJson(r.grasp);
   j["waiting"] = ToJson(r.waiting);
   j["passivity"] = PassivityJson(r.passivity);
 
-  Json procs = Json::object();
-  for (const auto& p : r.processes) {
-    Json q = Json::object();
-    q["state"] = StateName(p.state);
-    q["status"] = p.status;
-    q["period_target_s"] = NumberOrNull(p.period_target_s);
-    q["period_p50_s"] = NumberOrNull(p.period_p50_s);
-    q["period_p99_s"] = NumberOrNull(p.period_p99_s);
-    q["period_max_s"] = NumberOrNull(p.period_max_s);
-    q["cycles"] = p.cycles;
-    q["overruns"] = p.overruns;
-    q["rx_rejected"] = p.rx_rejected;
-    q["rx_lost"] = p.rx_lost;
-    procs[p.process] = q;
-  }
-  j["processes"] = procs;
+  j["processes"] = ProcessesJson(r.processes);
 
   Json inputs = Json::object();
   for (const auto& [channel, count] : r.inputs) {
@@ -439,57 +467,63 @@ std::string Ms(const Json& proc, const char* key) {
 
 }  // namespace
 
-SummaryTables MakeSummaryTables(const Json& report) {
-  SummaryTables t;
-  const auto& runs = report.at("runs");
+namespace {
+
+// One row of the runs table: a key of report.json, with the paper's figure beside it.
+struct Row {
+  const char* label;
+  const char* key;
+  int decimals;
+  bool per_arm;
+  const char* paper;
+};
+const Row kRunRows[] = {
+    {"scenario", "scenario", 0, false, ""},
+    {"distance_m", "distance_m", 2, false, "21.2 / 16.0"},
+    {"duration_s", "duration_s", 1, false, "74 / 81"},
+    {"avg_speed_mps", "avg_speed_mps", 3, false, "0.29 / 0.20 (0.2-0.29)"},
+    {"manipulability_min_mps (L / R)", "manipulability_min", 3, true, ""},
+    {"manipulability_mean_mps (L / R)", "manipulability_mean", 3, true, ""},
+    {"workspace_limit_fraction", "workspace_limit_fraction", 3, false, ""},
+    {"workspace_wall_flag_fraction (L / R)", "workspace_wall_flag_fraction", 3, true, ""},
+    {"platform_speed_max_mps", "platform_speed_max_mps", 3, false, ""},
+    {"platform_distance_m", "platform_distance_m", 2, false, ""},
+    {"remote_hand_error_rms_m (L / R)", "remote_hand_error_rms_m", 4, true, ""},
+    {"remote_hand_error_max_m (L / R)", "remote_hand_error_max_m", 4, true, ""},
+    {"  of it, delay rms [m] (L / R)", "hand_error_breakdown.delay_rms_m", 4, true, ""},
+    {"  of it, command rms [m] (L / R)", "hand_error_breakdown.command_rms_m", 4, true, ""},
+    {"  of it, arm tracking rms [m] (L / R)", "hand_error_breakdown.tracking_rms_m", 4, true, ""},
+    {"  remote base lag at the hand rms [m] (L / R)", "hand_error_breakdown.base_lag_rms_m", 4, true, ""},
+    {"box_dropped", "box_dropped", 0, false, "false (not dropped)"},
+    {"grasp slips (L / R)", "grasp.slips", 0, true, ""},
+    {"squeeze max [N]", "grasp.squeeze_max_n", 0, false, ""},
+    {"simulation real-time factor, worst 1 s", "real_time_factor.worst", 3, false, ""},
+    {"longest platform stop while walking [s]", "waiting.longest_platform_stop_s", 2, false, ""},
+    {"walk time over the operator's own", "waiting.walk_excess_fraction", 3, false, ""},
+    {"passivity: dissipated operator side [J] (L / R)", "passivity.dissipated_operator_J", 3, true, ""},
+    {"passivity: dissipated remote side [J] (L / R)", "passivity.dissipated_remote_J", 3, true, ""},
+    {"passivity: lowest channel energy [J] (L / R)", "passivity.lowest_channel_energy_J", 3, true, ""},
+};
+
+// The runs table: a column per run (headed by its strategy) and the paper's figures.
+std::vector<std::vector<std::string>> RunRows(const Json& runs) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head{"key"};
   for (const Json& run : runs) head.push_back(Num(Find(run, "strategy"), 0));
   head.push_back("paper (unexperienced / experienced)");
   rows.push_back(head);
-  struct Row {
-    const char* label;
-    const char* key;
-    int decimals;
-    bool per_arm;
-    const char* paper;
-  };
-  const Row table[] = {
-      {"scenario", "scenario", 0, false, ""},
-      {"distance_m", "distance_m", 2, false, "21.2 / 16.0"},
-      {"duration_s", "duration_s", 1, false, "74 / 81"},
-      {"avg_speed_mps", "avg_speed_mps", 3, false, "0.29 / 0.20 (0.2-0.29)"},
-      {"manipulability_min_mps (L / R)", "manipulability_min", 3, true, ""},
-      {"manipulability_mean_mps (L / R)", "manipulability_mean", 3, true, ""},
-      {"workspace_limit_fraction", "workspace_limit_fraction", 3, false, ""},
-      {"workspace_wall_flag_fraction (L / R)", "workspace_wall_flag_fraction", 3, true, ""},
-      {"platform_speed_max_mps", "platform_speed_max_mps", 3, false, ""},
-      {"platform_distance_m", "platform_distance_m", 2, false, ""},
-      {"remote_hand_error_rms_m (L / R)", "remote_hand_error_rms_m", 4, true, ""},
-      {"remote_hand_error_max_m (L / R)", "remote_hand_error_max_m", 4, true, ""},
-      {"  of it, delay rms [m] (L / R)", "hand_error_breakdown.delay_rms_m", 4, true, ""},
-      {"  of it, command rms [m] (L / R)", "hand_error_breakdown.command_rms_m", 4, true, ""},
-      {"  of it, arm tracking rms [m] (L / R)", "hand_error_breakdown.tracking_rms_m", 4, true, ""},
-      {"  remote base lag at the hand rms [m] (L / R)", "hand_error_breakdown.base_lag_rms_m", 4, true, ""},
-      {"box_dropped", "box_dropped", 0, false, "false (not dropped)"},
-      {"grasp slips (L / R)", "grasp.slips", 0, true, ""},
-      {"squeeze max [N]", "grasp.squeeze_max_n", 0, false, ""},
-      {"simulation real-time factor, worst 1 s", "real_time_factor.worst", 3, false, ""},
-      {"longest platform stop while walking [s]", "waiting.longest_platform_stop_s", 2, false, ""},
-      {"walk time over the operator's own", "waiting.walk_excess_fraction", 3, false, ""},
-      {"passivity: dissipated operator side [J] (L / R)", "passivity.dissipated_operator_J", 3, true, ""},
-      {"passivity: dissipated remote side [J] (L / R)", "passivity.dissipated_remote_J", 3, true, ""},
-      {"passivity: lowest channel energy [J] (L / R)", "passivity.lowest_channel_energy_J", 3, true, ""},
-  };
-  for (const Row& row : table) {
+  for (const Row& row : kRunRows) {
     std::vector<std::string> line{row.label};
     for (const Json& run : runs)
       line.push_back(row.per_arm ? ArmPair(run, row.key, row.decimals) : Num(FindKey(run, row.key), row.decimals));
     line.push_back(row.paper);
     rows.push_back(line);
   }
-  t.runs = std::move(rows);
+  return rows;
+}
 
+// The processes table: a row per process of each run; empty when no run has one.
+std::vector<std::vector<std::string>> ProcessRows(const Json& runs) {
   std::vector<std::vector<std::string>> procs{
       {"run", "process", "state", "period p50 [ms]", "p99 [ms]", "max [ms]", "overruns", "rejected", "lost"}};
   for (const Json& run : runs) {
@@ -501,7 +535,17 @@ SummaryTables MakeSummaryTables(const Json& report) {
                        Num(Find(p, "rx_rejected"), 0), Num(Find(p, "rx_lost"), 0)});
     }
   }
-  if (procs.size() > 1) t.processes = std::move(procs);
+  if (procs.size() > 1) return procs;
+  return {};
+}
+
+}  // namespace
+
+SummaryTables MakeSummaryTables(const Json& report) {
+  SummaryTables t;
+  const auto& runs = report.at("runs");
+  t.runs = RunRows(runs);
+  t.processes = ProcessRows(runs);
   std::vector<std::string>& notes = t.notes;
   for (const Json& run : runs) {
     const Json* missing = Find(run, "missing");

@@ -99,6 +99,76 @@ struct Options {
 constexpr const char kHelpKeys[] =
     "keys: c channel  t type  r rate  j jitter  b bw  l lost  a age  n msgs  (again: reverse)  q quit";
 
+// What one frame shows: the monitor's table or one channel's decoded message (JSON with --json),
+// under a header line unless --once.
+struct FrameSource {
+  const Options& o;
+  const tp::lcmreflect::TypeRegistry& types;
+  tp::spy::TrafficMonitor& monitor;
+  std::string url;
+  double start = 0;
+  bool live = false;
+
+  // The frame's lines at `now`, cut to `cols` (0: no limit); `table.width` is set to cols.
+  std::vector<std::string> Lines(double now, int cols, tp::spy::TableOptions& table) const {
+    std::vector<std::string> lines;
+    if (o.json) {
+      lines.push_back(o.decode.empty()
+                          ? tp::spy::SnapshotJson(monitor.Snapshot(now), url, o.window_s, now - start)
+                          : tp::spy::DecodeJson(monitor, types, o.decode, now));
+      return lines;
+    }
+    if (!o.once) {
+      char head[256];
+      std::snprintf(head, sizeof(head), "tp-spy  %s  window %.1f s  %.0f s", url.c_str(),
+                    o.window_s, now - start);
+      lines.push_back(head);
+      if (live) lines.push_back(kHelpKeys);
+      lines.push_back("");
+    }
+    if (o.decode.empty()) {
+      table.width = cols;
+      for (auto& l : tp::spy::TableLines(monitor.Snapshot(now), table)) lines.push_back(l);
+    } else {
+      for (auto& l : tp::spy::DecodeLines(monitor, types, o.decode, now)) {
+        if (cols > 0 && static_cast<int>(l.size()) > cols) l.resize(cols);
+        lines.push_back(l);
+      }
+    }
+    return lines;
+  }
+};
+
+// A sort key pressed: sorts by it (the same key again reverses); false for any other key.
+bool ApplySortKey(char key, tp::spy::TableOptions& table) {
+  static const std::pair<char, tp::spy::SortKey> kKeys[] = {
+      {'c', tp::spy::SortKey::kChannel}, {'t', tp::spy::SortKey::kType},
+      {'r', tp::spy::SortKey::kRate},    {'j', tp::spy::SortKey::kJitter},
+      {'b', tp::spy::SortKey::kBandwidth}, {'l', tp::spy::SortKey::kLost},
+      {'a', tp::spy::SortKey::kAge},     {'n', tp::spy::SortKey::kCount}};
+  bool applied = false;
+  for (const auto& [k, s] : kKeys) {
+    if (key != k) continue;
+    table.reverse = table.sort == s ? !table.reverse : false;
+    table.sort = s;
+    applied = true;
+  }
+  return applied;
+}
+
+// A frame in place on a terminal, else printed followed by an empty line.
+void Show(const std::vector<std::string>& lines, bool live, Terminal& term) {
+  if (live) {
+    int cols, rows;
+    term.Size(&cols, &rows);
+    term.Draw(lines, rows);
+  } else {
+    for (const auto& l : lines) std::printf("%s\n", l.c_str());
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+}
+
 int Run(const Options& o, const tp::CommonOptions& common) {
   const auto types = tp::lcmreflect::TypeRegistry::BuiltinPlus(o.types);
   tp::spy::TableOptions table;
@@ -115,52 +185,18 @@ int Run(const Options& o, const tp::CommonOptions& common) {
   const bool live = !o.once && isatty(STDOUT_FILENO);
   Terminal term(live);
   const double start = tp::MonotonicSeconds();
-  double next_draw = start;
+  const FrameSource source{o, types, monitor, bus->url(), start, live};
   auto frame = [&](double now) {
-    std::vector<std::string> lines;
     int cols = 0, rows = 0;
     if (live) term.Size(&cols, &rows);
-    if (o.json) {
-      lines.push_back(o.decode.empty()
-                          ? tp::spy::SnapshotJson(monitor.Snapshot(now), bus->url(), o.window_s,
-                                                  now - start)
-                          : tp::spy::DecodeJson(monitor, types, o.decode, now));
-      return lines;
-    }
-    if (!o.once) {
-      char head[256];
-      std::snprintf(head, sizeof(head), "tp-spy  %s  window %.1f s  %.0f s", bus->url().c_str(),
-                    o.window_s, now - start);
-      lines.push_back(head);
-      if (live) lines.push_back(kHelpKeys);
-      lines.push_back("");
-    }
-    if (o.decode.empty()) {
-      table.width = cols;
-      for (auto& l : tp::spy::TableLines(monitor.Snapshot(now), table)) lines.push_back(l);
-    } else {
-      for (auto& l : tp::spy::DecodeLines(monitor, types, o.decode, now)) {
-        if (cols > 0 && static_cast<int>(l.size()) > cols) l.resize(cols);
-        lines.push_back(l);
-      }
-    }
-    return lines;
+    return source.Lines(now, cols, table);
   };
-
+  double next_draw = start;
   while (!tp::StopRequested()) {
     const double now = tp::MonotonicSeconds();
     if (o.once && now - start >= o.window_s) break;
     if (!o.once && now >= next_draw) {
-      const auto lines = frame(now);
-      if (live) {
-        int cols, rows;
-        term.Size(&cols, &rows);
-        term.Draw(lines, rows);
-      } else {
-        for (const auto& l : lines) std::printf("%s\n", l.c_str());
-        std::printf("\n");
-        std::fflush(stdout);
-      }
+      Show(frame(now), live, term);
       next_draw = std::max(next_draw + o.refresh_s, now);
     }
     const double until = o.once ? start + o.window_s : next_draw;
@@ -169,17 +205,7 @@ int Run(const Options& o, const tp::CommonOptions& common) {
       throw std::runtime_error("LCM receive failed on " + bus->url());
     if (const char key = term.Key()) {
       if (key == 'q') break;
-      static const std::pair<char, tp::spy::SortKey> kKeys[] = {
-          {'c', tp::spy::SortKey::kChannel}, {'t', tp::spy::SortKey::kType},
-          {'r', tp::spy::SortKey::kRate},    {'j', tp::spy::SortKey::kJitter},
-          {'b', tp::spy::SortKey::kBandwidth}, {'l', tp::spy::SortKey::kLost},
-          {'a', tp::spy::SortKey::kAge},     {'n', tp::spy::SortKey::kCount}};
-      for (const auto& [k, s] : kKeys) {
-        if (key != k) continue;
-        table.reverse = table.sort == s ? !table.reverse : false;
-        table.sort = s;
-        next_draw = 0;  // redraw now
-      }
+      if (ApplySortKey(key, table)) next_draw = 0;  // redraw now
     }
   }
   if (o.once) {
