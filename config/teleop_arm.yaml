@@ -27,7 +27,7 @@ grasp_force:                    # bimanual grasp (teleoperator/teleop/grasp.hpp)
                                 # object's weight and inertia are shared equally: each hand target gets an
                                 # admittance offset, opposite and equal on the two sides. Off by default:
                                 # on paper_path it doubled the remote hand error (docs/demo_history.md)
-  engage_grip: 0.5              # both handles' grip at least this (remote_sim.yaml grasp.engage_grip)
+  engage_grip: 0.5              # both handles' grip at least this (remote_sim.yaml bullet.grasp.engage_grip)
   min_n: 30                     # squeeze target bounds [N]: 30 N holds the 3 kg box by friction (mu 0.6:
   max_n: 100                    # m g / 2 mu = 25 N); 100 N plus its weight and inertia stays well below the
                                 # 300 N grip slip limit and below contact_yield's 150 N

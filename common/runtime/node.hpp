@@ -29,6 +29,8 @@ class HeartbeatPublisher {
   // pointer: they must outlive this publisher) in every heartbeat's stale_* fields.
   void Report(std::initializer_list<const StaleWatch*> watches);
   static constexpr int kMaxWatches = 8;
+  // The next Update publishes whatever the time (a process' last heartbeat at shutdown).
+  void PublishOnNextUpdate() { next_s_ = -1e300; }
 
  private:
   void FillStale();

@@ -474,4 +474,11 @@ void HapticArmController::FillState(const ControllerInput& in, int32_t flags, Co
   s.flags = flags;
 }
 
+void HapticArmController::Shutdown(ControllerOutput* out) {
+  static const std::string kStatusShutdown = "shut down: arm held, device deactivated";
+  life_.Deactivate(kStatusShutdown);
+  out->heartbeat_state = life_.heartbeat_state();
+  out->status = &life_.reason();
+}
+
 }  // namespace tp

@@ -90,6 +90,9 @@ class HapticArmController {
   // ApplyPassivity, StepAdmittance (walls and the admittance), SolveReference (the inverse
   // function), SolveVelocity, RateLimit.
   void Update(const ControllerInput& in, ControllerOutput* out);
+  // A clean shutdown, after the device held: Deactivate (refused while an e-stop, a hold or a fault
+  // latches), `out`'s heartbeat state and status from it.
+  void Shutdown(ControllerOutput* out);
 
   ArmMode mode() const { return mode_; }
   const Admittance& admittance() const { return admittance_; }

@@ -4,6 +4,7 @@
 #include "common/config/config.hpp"
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/haptic_arm/node.hpp"
 
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
                  config.mounting.p_PN_P.z(), bus->url(), config.device_backend,
                  clock_channel.empty() ? "timer" : "sensor");
     loop.Run([&](const tp::LoopTick& tick) { return node.Cycle(tick.now_s, tick.dt_s, &loop); });
-    node.Shutdown();
+    node.Shutdown(tp::MonotonicSeconds(), loop.Stats());
     spdlog::info("{}: stopped, arm held", node.ProcessName());
     return 0;
   });

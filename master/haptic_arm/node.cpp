@@ -86,4 +86,13 @@ void HapticArmNode::Shutdown() {
   device_->Deactivate();
 }
 
+void HapticArmNode::Shutdown(double now_s, const LoopStats& stats) {
+  Shutdown();
+  controller_.Shutdown(&out_);
+  heartbeat_.PublishOnNextUpdate();
+  heartbeat_.Update(now_s, out_.heartbeat_state, *out_.status, stats,
+                    device_->counters() + platform_.counters() + feedback_.counters(),
+                    controller_.stale_events(), out_.state.flags);
+}
+
 }  // namespace tp

@@ -30,6 +30,9 @@ class HapticArmNode {
 
   // Commands a hold (enable = false) and deactivates the device.
   void Shutdown();
+  // A clean shutdown (SIGINT, SIGTERM): Shutdown(), then the controller's Deactivate and the
+  // heartbeat published at once.
+  void Shutdown(double now_s, const LoopStats& stats);
 
   const HapticArmController& controller() const { return controller_; }
   const ControllerOutput& last_output() const { return out_; }

@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
       }
       return true;
     });
+    sim.Shutdown(tp::MonotonicSeconds(), &loop);
     return 0;
   });
 }

@@ -255,4 +255,13 @@ void MasterSim::Heartbeat(double now_s, const PeriodicLoop* loop, int64_t behind
                     cmd_watch_[0].stale_events() + cmd_watch_[1].stale_events(), truth_msg_.flags);
 }
 
+void MasterSim::Shutdown(double now_s, const PeriodicLoop* loop) {
+  static const std::string kStatusShutdown = "shut down: the simulated operator side stopped";
+  life_.Deactivate(kStatusShutdown);  // refused while an e-stop or a hold latches: that shows
+  const LoopStats stats = loop ? loop->Stats() : LoopStats{};
+  heartbeat_.PublishOnNextUpdate();
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, rx_counters(),
+                    cmd_watch_[0].stale_events() + cmd_watch_[1].stale_events(), truth_msg_.flags);
+}
+
 }  // namespace tp

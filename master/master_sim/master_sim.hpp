@@ -79,6 +79,9 @@ class MasterSim {
   void Step(double dt);
   // Publishes TP_HEARTBEAT when due (loop statistics from `loop` if given).
   void Heartbeat(double now_s, const PeriodicLoop* loop, int64_t behind_steps);
+  // A clean shutdown (SIGINT, SIGTERM, the scenario's end): nothing is stepped any more; Deactivate
+  // and the heartbeat published at once.
+  void Shutdown(double now_s, const PeriodicLoop* loop);
 
   double time() const { return t_; }
   bool finished() const { return op_.phase() == OperatorModel::Phase::kDone; }

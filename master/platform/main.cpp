@@ -8,6 +8,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
 #include "master/platform/platform_config.hpp"
 #include "master/platform/platform_node.hpp"
@@ -42,11 +43,11 @@ int main(int argc, char** argv) {
                                                                        : "manipulability");
     // The loop thread dispatches the bus (CAN replies included) at each cycle: no bus thread
     // (LoopConfig::dispatch).
-    tp::RunControlLoop(
+    const tp::LoopStats loop_stats = tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
         nullptr, bus.get());
-    node.SendStop();
+    node.Shutdown(tp::MonotonicSeconds(), loop_stats);
     const tp::CanBusCounters cc = can->counters();
     spdlog::info("tp-platform: CAN {}: {} frames sent, {} refused, {} received, {} rejected, {} lost",
                  can->name(), cc.sent, cc.send_failed, cc.received, cc.rx_rejected, cc.rx_lost);

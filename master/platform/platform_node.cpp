@@ -17,6 +17,8 @@ const std::string kStatusArmHolding = "a haptic arm holds its handle: stopped";
 const std::string kStatusWaitWheels = "waiting for the wheel modules to report";
 const std::string kStatusWaitHandles = "waiting for both HAPTIC_<S>_STATE";
 const std::string kStatusHandlesStale = "handle states stale: stopped";
+const std::string kStatusFaultReset = "wheel fault reset (TP_FAULT_RESET): waiting for an enable";
+const std::string kStatusShutdown = "shut down: wheels braked";
 constexpr const char* kWheelNames[kPlatformWheels] = {"FL", "FR", "RL", "RR"};
 constexpr double kTorsoYawRateTimeConstantS = 0.05;  // as tp-tracking's velocity filter
 
@@ -141,6 +143,14 @@ void PlatformNode::SendStop() {
   SendSetpoints(hold, false);
 }
 
+void PlatformNode::Shutdown(double now_s, const LoopStats& stats) {
+  SendStop();
+  state_.flags |= platform_state_t::FLAG_STOPPED;
+  life_.Deactivate(kStatusShutdown);  // refused while an e-stop, a hold or a fault latches: that shows
+  heartbeat_.PublishOnNextUpdate();
+  Publish(now_s, stats);
+}
+
 RxCounters PlatformNode::rx_counters() const {
   RxCounters rx = left_.counters() + right_.counters() + operator_.counters() + tracking_.counters();
   const CanBusCounters can = can_->counters();
@@ -249,9 +259,13 @@ void PlatformNode::UpdateWheelLatch(double now_s, WheelHealth* h) {
   wheel_fault_blocks_release_ =
       h->any_fatal || (wheel_latched_ && (latched_flags_ == platform_state_t::FLAG_WHEEL_FAULT ||
                                           c_.stale_recovery_s <= 0));
-  if (reset_requested_.exchange(false) && wheel_latched_ && !h->fault_now) {
+  // TP_FAULT_RESET clears a latch once its cause is gone: one that needs the reset is the
+  // lifecycle's Fault, cleared only by Lifecycle::Reset; after it, nothing moves until an enable.
+  if (reset_requested_.exchange(false) && wheel_latched_ && !h->fault_now &&
+      (!life_.fault_latched() || life_.Reset(kStatusFaultReset))) {
     wheel_latched_ = false;
     latched_flags_ = 0;
+    estop_.RequireEnable(kStatusFaultReset);
   }
   // A latch from silence (not from a reported fault) may clear by itself after a healthy spell.
   if (!h->fault_now) {
@@ -402,6 +416,8 @@ void PlatformNode::UpdateHeartbeatState(const WheelHealth& h, bool estop, bool h
   if (estop_.latched()) return;
   if (h.bus_down) {
     life_.SafeStop(*h.bus_fault);
+  } else if (wheel_latched_ && wheel_fault_blocks_release_) {
+    life_.Fault(*latched_status_);  // a reported fault, or a silence that only a reset clears
   } else if (wheel_latched_) {
     life_.SafeStop(*latched_status_);
   } else if (estop) {

@@ -44,6 +44,10 @@ class PlatformNode {
   void Step(double now_s, double dt_s, const LoopStats& stats);
   // Commands every module to brake and hold (enable off, speed 0) and sends a SYNC.
   void SendStop();
+  // A clean shutdown (SIGINT, SIGTERM): SendStop, then Deactivate, and the state and heartbeat
+  // published at once, so the last heartbeat says so. Call Step no more.
+  void Shutdown(double now_s, const LoopStats& stats = {});
+  const Lifecycle& lifecycle() const { return life_; }
 
   const platform_state_t& state() const { return state_; }
   const platform_target_t& target() const { return target_; }

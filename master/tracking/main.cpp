@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
       node.Publish(tick.now_s, &loop);
       return true;
     });
+    node.Shutdown(tp::MonotonicSeconds(), &loop);
     spdlog::info("tp-tracking: stopped after {} datagrams ({} rejected)",
                  node.receiver().counters().datagrams, node.receiver().counters().RejectedTotal());
     return 0;

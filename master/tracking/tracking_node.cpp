@@ -91,7 +91,9 @@ void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
   rx.accepted = c.datagrams;
   rx.rejected = c.RejectedTotal();
   rx.lost = c.lost_frames;
-  if (estop_.engaged()) {
+  if (shut_down_) {
+    life_.Deactivate(kStatusShutdown);  // refused while an e-stop or a fault latches: that shows
+  } else if (estop_.engaged()) {
     life_.Estop(status_);
   } else if (c.socket_errors > 0 && (flags & kTrackingFlagNoDatagrams)) {
     life_.Fault(status_);
@@ -100,6 +102,12 @@ void TrackingNode::Publish(double now_s, const PeriodicLoop* loop) {
   }
   const LoopStats stats = loop ? loop->Stats() : LoopStats{};
   heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, rx, receiver_.stale_events(), flags);
+}
+
+void TrackingNode::Shutdown(double now_s, const PeriodicLoop* loop) {
+  shut_down_ = true;
+  next_heartbeat_s_ = -1e300;  // due now
+  Publish(now_s, loop);
 }
 
 }  // namespace tp

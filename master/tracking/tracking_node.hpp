@@ -25,6 +25,9 @@ class TrackingNode {
   void OnReceived(const char* data, size_t size, long full_size, double now_s);
   // Publishes the three tracking messages and (when due) the heartbeat.
   void Publish(double now_s, const PeriodicLoop* loop);
+  // A clean shutdown (SIGINT, SIGTERM): a last Publish with the lifecycle deactivated and the
+  // heartbeat published at once.
+  void Shutdown(double now_s, const PeriodicLoop* loop);
 
   const TrackingReceiver& receiver() const { return receiver_; }
   bool estopped() const { return estop_.engaged(); }
@@ -45,6 +48,8 @@ class TrackingNode {
   std::string status_;
   Lifecycle life_;  // the heartbeat state; its reason is status_
   double next_heartbeat_s_ = 0;
+  bool shut_down_ = false;
+  const std::string kStatusShutdown = "shut down";
 };
 
 }  // namespace tp

@@ -3,8 +3,9 @@
 // safety logic around it (staleness, e-stop, enable and hold, the state and heartbeat messages)
 // is written once, in tp-remote-sim's node (teleoperator/remote_node/remote_node.hpp), for
 // every implementation: the Bullet simulation (RemoteSim), the kinematic robot of the tests
-// (KinematicRobot), and a real robot's driver (one new class plus a `backend` value in
-// config/remote_sim.yaml).
+// (KinematicRobot), and a real robot's driver (one new file with the class and a factory that
+// reads its own section, one line in kRemoteBackends, teleoperator/remote_app/backends.cpp, and
+// that section in config/remote_sim.yaml).
 #include <string>
 #include <vector>
 

@@ -54,8 +54,10 @@ ArmVector RemoteRobotModel::HomeConfiguration(Side s) const {
   return ArmInverseKinematics(kinematics(s), X_AH, ArmVector::Zero()).q;
 }
 
-RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
-  RemoteRobotModel m;
+namespace {
+
+void LoadBase(const ConfigNode& node, RemoteRobotModel* model) {
+  RemoteRobotModel& m = *model;
   const ConfigNode base = node.Child("base");
   m.base_length = base.Get("length_m", m.base_length, Range{0.1, 3.0});
   m.base_width = base.Get("width_m", m.base_width, Range{0.1, 3.0});
@@ -71,14 +73,10 @@ RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
       base.Get("max_yaw_accel_radps2", m.base_limits.max_yaw_accel, Range{0.01, 50.0});
   m.base_max_force = base.Get("max_force_n", m.base_max_force, Range{1.0, 1e5});
   m.base_max_torque = base.Get("max_torque_nm", m.base_max_torque, Range{1.0, 1e5});
+}
 
-  const ConfigNode mount = node.Child("mounting");
-  m.mount_height = mount.Get("height_m", m.mount_height, Range{0.2, 2.0});
-  m.arm_spacing = mount.Get("spacing_m", m.arm_spacing, Range{0.1, 2.0});
-  m.arm_offset = mount.Get("offset_m", m.arm_offset, Range{-1.0, 1.0});
-
-  const ConfigNode arm = node.Child("arm");
-  ArmKinematics k = m.arm[0];
+// The arm's geometry and its elbow (+1 outward); both arms share it, mirrored.
+ArmKinematics LoadArmGeometry(const ConfigNode& arm, ArmKinematics k, int* outward) {
   k.l2 = arm.Get("l2_m", k.l2, Range{0.05, 2.0});
   k.l3 = arm.Get("l3_m", k.l3, Range{0.05, 2.0});
   k.wrist_drop = arm.Get("wrist_drop_m", k.wrist_drop, Range{0.0, 1.0});
@@ -91,7 +89,12 @@ RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
   if (k.reach_min < std::abs(k.l2 - k.l3) + 1e-3 || k.reach_min >= k.reach_max)
     arm.Fail("reach_min_m", "must lie in (|l2_m - l3_m|, reach_max_m)");
   k.wrist_beta_max = arm.Get("wrist_beta_max_deg", k.wrist_beta_max / kDeg, Range{1, 89}) * kDeg;
+  *outward = elbow == "outward" ? 1 : -1;
+  return k;
+}
 
+void LoadJointLimits(const ConfigNode& arm, ArmKinematics* kin) {
+  ArmKinematics& k = *kin;
   const std::vector<double> lin = arm.GetList("linear_axis_m", {k.q_min[0], k.q_max[0]}, 2,
                                               Range{-2.0, 2.0});
   if (lin[0] >= lin[1]) arm.Fail("linear_axis_m", "needs [lower, upper] with lower < upper");
@@ -114,19 +117,10 @@ RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
     arm.Fail("joint_min_deg", "joint 6 must stay within +-90 deg (wrist singularity at cos(q6) = 0)");
   k.qd_max = ToArmVector(arm.GetList("max_velocity", ToList(k.qd_max), 7, Range{1e-3, 100}));
   k.qdd_max = ToArmVector(arm.GetList("max_acceleration", ToList(k.qdd_max), 7, Range{1e-3, 1e4}));
-  m.max_effort = ToArmVector(arm.GetList("max_effort", ToList(m.max_effort), 7, Range{1e-3, 1e5}));
-  m.link_mass = ToArmVector(arm.GetList("link_mass_kg", ToList(m.link_mass), 7, Range{0.01, 500}));
-  const std::vector<double> home = arm.GetList(
-      "home_hand_m", {m.home_p_AH_left.x(), m.home_p_AH_left.y(), m.home_p_AH_left.z()}, 3,
-      Range{-3, 3});
-  m.home_p_AH_left = Eigen::Vector3d(home[0], home[1], home[2]);
+}
 
-  const int outward = elbow == "outward" ? 1 : -1;
-  m.arm[0] = k;
-  m.arm[0].elbow = outward;
-  m.arm[1] = k;
-  m.arm[1].elbow = -outward;
-
+void LoadHand(const ConfigNode& node, RemoteRobotModel* model) {
+  RemoteRobotModel& m = *model;
   const ConfigNode hand = node.Child("hand");
   m.hand_radius = hand.Get("radius_m", m.hand_radius, Range{0.005, 0.3});
   m.hand_contact_stiffness =
@@ -134,6 +128,33 @@ RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
   m.hand_contact_damping =
       hand.Get("contact_damping_nspm", m.hand_contact_damping, Range{0.0, 1e5});
   m.hand_friction = hand.Get("friction", m.hand_friction, Range{0.0, 5.0});
+}
+
+}  // namespace
+
+RemoteRobotModel LoadRemoteRobotModel(const ConfigNode& node) {
+  RemoteRobotModel m;
+  LoadBase(node, &m);
+  const ConfigNode mount = node.Child("mounting");
+  m.mount_height = mount.Get("height_m", m.mount_height, Range{0.2, 2.0});
+  m.arm_spacing = mount.Get("spacing_m", m.arm_spacing, Range{0.1, 2.0});
+  m.arm_offset = mount.Get("offset_m", m.arm_offset, Range{-1.0, 1.0});
+
+  const ConfigNode arm = node.Child("arm");
+  int outward = 1;
+  ArmKinematics k = LoadArmGeometry(arm, m.arm[0], &outward);
+  LoadJointLimits(arm, &k);
+  m.max_effort = ToArmVector(arm.GetList("max_effort", ToList(m.max_effort), 7, Range{1e-3, 1e5}));
+  m.link_mass = ToArmVector(arm.GetList("link_mass_kg", ToList(m.link_mass), 7, Range{0.01, 500}));
+  const std::vector<double> home = arm.GetList(
+      "home_hand_m", {m.home_p_AH_left.x(), m.home_p_AH_left.y(), m.home_p_AH_left.z()}, 3,
+      Range{-3, 3});
+  m.home_p_AH_left = Eigen::Vector3d(home[0], home[1], home[2]);
+  m.arm[0] = k;
+  m.arm[0].elbow = outward;
+  m.arm[1] = k;
+  m.arm[1].elbow = -outward;
+  LoadHand(node, &m);
   return m;
 }
 

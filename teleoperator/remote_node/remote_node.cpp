@@ -6,6 +6,22 @@
 
 namespace tp::remote {
 
+RemoteNodeConfig LoadRemoteNodeConfig(const ConfigNode& root, const std::vector<std::string>& backends) {
+  RemoteNodeConfig c;
+  c.file = root.file();
+  c.backend = root.GetChoice("backend", c.backend, backends);
+  const ConfigNode timeouts = root.Child("timeouts");
+  c.arm_stale_s = timeouts.Get("arm_command_s", c.arm_stale_s, Range{1e-3, 10.0});
+  c.base_stale_s = timeouts.Get("base_command_s", c.base_stale_s, Range{1e-3, 10.0});
+  const ConfigNode publish = root.Child("publish");
+  c.state_rate_hz = publish.Get("state_rate_hz", c.state_rate_hz, Range{1.0, 1e5});
+  c.heartbeat_rate_hz = publish.Get("heartbeat_rate_hz", c.heartbeat_rate_hz, Range{0.1, 100.0});
+  const ConfigNode loop = root.Child("loop");
+  c.max_catch_up_steps = loop.Get("max_catch_up_steps", c.max_catch_up_steps, Range{1, 100});
+  for (const ConfigNode* section : {&timeouts, &publish, &loop}) section->CheckAllKeysUsed();
+  return c;
+}
+
 std::string ValidateArmCommand(const RemoteRobotModel& model, Side side,
                                const remote_arm_command_t& m) {
   if (!AllFinite(m.q) || !AllFinite(m.qd) || !std::isfinite(m.grip)) return "non-finite value";
@@ -26,21 +42,15 @@ std::string ValidateBaseCommand(const remote_base_command_t& m) {
   return "";
 }
 
-RemoteNode::RemoteNode(Bus& bus, const RemoteSimConfig& config, EstopConfig estop,
-                             const std::string& process)
-    : RemoteNode(bus, config, MakeRemoteRobot(config), std::move(estop), process) {}
-
-RemoteNode::RemoteNode(Bus& bus, const RemoteSimConfig& config, std::unique_ptr<RemoteRobot> robot,
-                             EstopConfig estop, const std::string& process)
+RemoteNode::RemoteNode(Bus& bus, const RemoteNodeConfig& config, std::unique_ptr<RemoteRobot> robot,
+                       EstopConfig estop, const std::string& process)
     : robot_(std::move(robot)),
-      grasp_max_force_n_(config.grasp_max_force_n),
-      grasp_max_torque_nm_(config.grasp_max_torque_nm),
       arm_sub_left_(bus, channels::RemoteArmCommand("LEFT"),
-                    [model = config.robot](const remote_arm_command_t& m) {
+                    [model = robot_->model()](const remote_arm_command_t& m) {
                       return ValidateArmCommand(model, Side::kLeft, m);
                     }),
       arm_sub_right_(bus, channels::RemoteArmCommand("RIGHT"),
-                     [model = config.robot](const remote_arm_command_t& m) {
+                     [model = robot_->model()](const remote_arm_command_t& m) {
                        return ValidateArmCommand(model, Side::kRight, m);
                      }),
       base_sub_(bus, channels::kRemoteBaseCommand, ValidateBaseCommand),
@@ -75,65 +85,103 @@ bool RemoteNode::Fresh(Input* in, int64_t accepted, double now_s, StaleWatch* wa
 void RemoteNode::Step(double now_s, const LoopStats& loop_stats, int steps) {
   estop_.Update(now_s);
   const bool estop = estop_.stopped();
-  bool any_stale = false, any_disabled = false, base_stale = false;
+  Commands c;
+  CommandArms(now_s, estop, &c);
+  CommandBase(now_s, estop, &c);
+  int32_t flags = 0;
+  if (estop) flags |= remote_state_t::FLAG_ESTOP;
+  if (c.any_stale) flags |= remote_state_t::FLAG_ARM_STALE;
+  if (c.base_stale) flags |= remote_state_t::FLAG_BASE_STALE;
+  if (estop || c.any_stale || c.base_stale || c.any_disabled) flags |= remote_state_t::FLAG_HOLDING;
+  state_.flags = flags;
+  StepRobot(steps);
+  UpdateLifecycle(c);
+  PublishHeartbeat(now_s, loop_stats);
+}
+
+// Each arm follows its latest command while it is fresh, enabled and no e-stop latches; else it
+// makes a controlled stop.
+void RemoteNode::CommandArms(double now_s, bool estop, Commands* c) {
   Subscriber<remote_arm_command_t>* subs[2] = {&arm_sub_left_, &arm_sub_right_};
   for (Side s : kSides) {
     const int i = Index(s);
     const bool fresh = Fresh(&arm_in_[i], subs[i]->counters().accepted, now_s, &arm_watch_[i]);
     const bool have = subs[i]->Get(&arm_sample_);
-    any_stale |= !fresh;
+    c->any_stale |= !fresh;
     if (estop || !fresh || !have || !arm_sample_.msg.enable) {
-      any_disabled |= fresh && have && !arm_sample_.msg.enable;
+      c->any_disabled |= fresh && have && !arm_sample_.msg.enable;
       robot_->StopArm(s);
       continue;
     }
-    ArmCommand c;
+    ArmCommand command;
     for (int j = 0; j < kArmDofs; ++j) {
-      c.q[j] = arm_sample_.msg.q[j];
-      c.qd[j] = arm_sample_.msg.qd[j];
+      command.q[j] = arm_sample_.msg.q[j];
+      command.qd[j] = arm_sample_.msg.qd[j];
     }
-    c.grip = arm_sample_.msg.grip;
-    robot_->CommandArm(s, c);
+    command.grip = arm_sample_.msg.grip;
+    robot_->CommandArm(s, command);
   }
-  {
-    const bool fresh = Fresh(&base_in_, base_sub_.counters().accepted, now_s, &base_watch_);
-    const bool have = base_sub_.Get(&base_sample_);
-    base_stale = !fresh;
-    if (estop || !fresh || !have || !base_sample_.msg.enable) {
-      any_disabled |= fresh && have && !base_sample_.msg.enable;
-      robot_->StopBase();
-    } else {
-      robot_->CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
-    }
+}
+
+void RemoteNode::CommandBase(double now_s, bool estop, Commands* c) {
+  const bool fresh = Fresh(&base_in_, base_sub_.counters().accepted, now_s, &base_watch_);
+  const bool have = base_sub_.Get(&base_sample_);
+  c->base_stale = !fresh;
+  if (estop || !fresh || !have || !base_sample_.msg.enable) {
+    c->any_disabled |= fresh && have && !base_sample_.msg.enable;
+    robot_->StopBase();
+  } else {
+    robot_->CommandBase(PlanarVelocity{base_sample_.msg.vx, base_sample_.msg.vy, base_sample_.msg.psi_dot});
   }
-  int32_t flags = 0;
-  if (estop) flags |= remote_state_t::FLAG_ESTOP;
-  if (any_stale) flags |= remote_state_t::FLAG_ARM_STALE;
-  if (base_stale) flags |= remote_state_t::FLAG_BASE_STALE;
-  if (estop || any_stale || base_stale || any_disabled) flags |= remote_state_t::FLAG_HOLDING;
-  state_.flags = flags;
+}
+
+// `steps` robot periods, each state published when due (also when catching up).
+void RemoteNode::StepRobot(int steps) {
   for (int i = 0; i < steps; ++i) {
     robot_->Step();
     ++steps_;
     LogGraspEvents();
-    if (steps_ % publish_every_ == 0) {  // every step's state goes out, also when catching up
+    if (steps_ % publish_every_ == 0) {
       FillState();
       state_pub_.Publish(state_);
     }
   }
+}
 
-  if (FollowEstop(estop_, estop_.reason(), &life_)) {
-    if (any_stale) {
-      life_.SafeStop(status_arm_stale_);
-    } else if (base_stale) {
-      life_.SafeStop(status_base_stale_);
-    } else {
-      life_.Activate(any_disabled ? status_disabled_ : status_ok_);
-    }
+// The most severe cause first: the e-stop, stale arm commands, stale base commands.
+void RemoteNode::UpdateLifecycle(const Commands& c) {
+  if (!FollowEstop(estop_, estop_.reason(), &life_)) return;
+  if (c.any_stale) {
+    life_.SafeStop(status_arm_stale_);
+  } else if (c.base_stale) {
+    life_.SafeStop(status_base_stale_);
+  } else {
+    life_.Activate(c.any_disabled ? status_disabled_ : status_ok_);
   }
+}
+
+void RemoteNode::PublishHeartbeat(double now_s, const LoopStats& loop_stats, bool now) {
+  if (now) heartbeat_.PublishOnNextUpdate();
   heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), loop_stats, rx(),
                     arm_watch_[0].stale_events() + arm_watch_[1].stale_events() + base_watch_.stale_events(),
-                    flags);
+                    state_.flags);
+}
+
+void RemoteNode::Shutdown(double now_s, const LoopStats& loop_stats, double max_s) {
+  for (Side s : kSides) robot_->StopArm(s);
+  robot_->StopBase();
+  state_.flags |= remote_state_t::FLAG_HOLDING;
+  auto at_rest = [&] {
+    bool rest = robot_->base().v_ref.vx == 0 && robot_->base().v_ref.vy == 0 && robot_->base().v_ref.psi_dot == 0;
+    for (Side s : kSides) rest = rest && robot_->arm(s).qd_ref.isZero();
+    return rest;
+  };
+  const int max_steps = static_cast<int>(std::ceil(max_s / robot_->period_s()));
+  for (int i = 0; i < max_steps && !at_rest(); ++i) StepRobot(1);
+  FillState();
+  state_pub_.Publish(state_);
+  life_.Deactivate(status_shutdown_);  // refused while an e-stop or a fault latches: that shows
+  PublishHeartbeat(now_s, loop_stats, true);
 }
 
 void RemoteNode::FillState() {
@@ -182,9 +230,9 @@ void RemoteNode::LogGraspEvents() {
         spdlog::info("tp-remote-sim: {} hand grasped '{}'", SideName(s), robot_->objects()[a.grasped].name);
       } else if (slips > slips_seen_) {
         spdlog::warn("tp-remote-sim: '{}' slipped out of the {} hand (grip force {:.0f} N, torque {:.1f} N m "
-                     "beyond the limits {:.0f} N, {:.0f} N m)",
+                     "beyond the robot's grip limits)",
                      robot_->objects()[grasped_[i]].name, SideName(s), a.slip_wrench_W.head<3>().norm(),
-                     a.slip_wrench_W.tail<3>().norm(), grasp_max_force_n_, grasp_max_torque_nm_);
+                     a.slip_wrench_W.tail<3>().norm());
       } else {
         spdlog::info("tp-remote-sim: {} hand released '{}' (grip {:.2f})", SideName(s),
                      robot_->objects()[grasped_[i]].name, a.grip);

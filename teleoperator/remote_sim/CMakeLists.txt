@@ -1,5 +1,6 @@
 # The remote robot and its world in Bullet (double precision: Debian's *-float64 libs): one
-# implementation of RemoteRobot. The process around it, tp-remote-sim, is teleoperator/remote_node.
+# implementation of RemoteRobot (the `bullet` backend). Its node is teleoperator/remote_node, the
+# process (main, the table of backends) teleoperator/remote_app.
 find_library(TP_BULLET_DYNAMICS BulletDynamics-float64 REQUIRED)
 find_library(TP_BULLET_COLLISION BulletCollision-float64 REQUIRED)
 find_library(TP_BULLET_LINEARMATH LinearMath-float64 REQUIRED)
@@ -10,7 +11,7 @@ target_compile_definitions(tp_bullet64 INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(tp_bullet64 INTERFACE ${TP_BULLET_DYNAMICS} ${TP_BULLET_COLLISION} ${TP_BULLET_LINEARMATH})
 
 # The scene (YAML + meshes read with assimp), without Bullet: tp-hmd-view draws the same meshes.
-add_library(tp_remote_scene scene.cpp)
+add_library(tp_remote_scene scene.cpp world.cpp)
 add_library(tp::remote_scene ALIAS tp_remote_scene)
 target_include_directories(tp_remote_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tp_remote_scene PUBLIC tp::remote_model tp::runtime Eigen3::Eigen PRIVATE assimp::assimp)

@@ -1,7 +1,5 @@
 #include "teleoperator/remote_sim/remote_sim.hpp"
 
-#include "teleoperator/remote_model/kinematic_robot.hpp"
-
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -151,69 +149,61 @@ struct StepProfile {
   }
 };
 
-}  // namespace
-
-RemoteSimConfig LoadRemoteSimConfig(const std::string& path) {
-  return LoadRemoteSimConfig(ConfigNode::LoadFile(path));
+void LoadPhysics(const ConfigNode& physics, RemoteSimConfig* c) {
+  c->time_step_s = physics.Get("time_step_s", c->time_step_s, Range{1e-4, 0.01});
+  c->solver_iterations = physics.Get("solver_iterations", c->solver_iterations, Range{1, 1000});
+  c->solver_residual_threshold =
+      physics.Get("solver_residual_threshold", c->solver_residual_threshold, Range{0.0, 1e-3});
+  c->gravity_mps2 = physics.Get("gravity_mps2", c->gravity_mps2, Range{0.0, 20.0});
+  c->dynamic_margin_m = physics.Get("dynamic_margin_m", c->dynamic_margin_m, Range{0.0, 0.05});
+  c->static_margin_m = physics.Get("static_margin_m", c->static_margin_m, Range{0.0, 0.05});
+  c->box_primitives = physics.Get<bool>("box_primitives", c->box_primitives);
+  c->profile_log_s = physics.Get("profile_log_s", c->profile_log_s, Range{0.0, 3600.0});
 }
 
-RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root) {
+void LoadGrasp(const ConfigNode& grasp, RemoteSimConfig* c) {
+  c->engage_grip = grasp.Get("engage_grip", c->engage_grip, Range{0.01, 1.0});
+  c->release_grip = grasp.Get("release_grip", c->release_grip, Range{0.0, c->engage_grip});
+  c->grasp_contact_tolerance_m =
+      grasp.Get("contact_tolerance_m", c->grasp_contact_tolerance_m, Range{0.0, 0.05});
+  c->grasp_bandwidth_hz = grasp.Get("bandwidth_hz", c->grasp_bandwidth_hz, Range{0.5, 0.1 / c->time_step_s});
+  c->grasp_rotation_bandwidth_hz = grasp.Get("rotation_bandwidth_hz", c->grasp_rotation_bandwidth_hz,
+                                             Range{0.1, 0.1 / c->time_step_s});
+  c->grasp_damping_ratio = grasp.Get("damping_ratio", c->grasp_damping_ratio, Range{0.0, 2.0});
+  c->grasp_max_force_n = grasp.Get("max_force_n", c->grasp_max_force_n, Range{1.0, 1e5});
+  c->grasp_max_torque_nm = grasp.Get("max_torque_nm", c->grasp_max_torque_nm, Range{0.1, 1e4});
+}
+
+}  // namespace
+
+RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& section, const RemoteWorld& world) {
   RemoteSimConfig c;
-  c.file = root.file();
-  if (root.Has("robot_file")) {
-    c.robot = LoadRemoteRobotModelFile(ResolveConfigPath(root, root.Require<std::string>("robot_file")));
-  }
-  c.scene = LoadScene(ResolveConfigPath(root, root.Require<std::string>("scene_file")));
-  c.backend = root.GetChoice("backend", c.backend, {"bullet", "kinematic"});
-
-  const ConfigNode physics = root.Child("physics");
-  c.time_step_s = physics.Get("time_step_s", c.time_step_s, Range{1e-4, 0.01});
-  c.solver_iterations = physics.Get("solver_iterations", c.solver_iterations, Range{1, 1000});
-  c.max_catch_up_steps = physics.Get("max_catch_up_steps", c.max_catch_up_steps, Range{1, 100});
-  c.solver_residual_threshold =
-      physics.Get("solver_residual_threshold", c.solver_residual_threshold, Range{0.0, 1e-3});
-  c.gravity_mps2 = physics.Get("gravity_mps2", c.gravity_mps2, Range{0.0, 20.0});
-  c.dynamic_margin_m = physics.Get("dynamic_margin_m", c.dynamic_margin_m, Range{0.0, 0.05});
-  c.static_margin_m = physics.Get("static_margin_m", c.static_margin_m, Range{0.0, 0.05});
-  c.box_primitives = physics.Get<bool>("box_primitives", c.box_primitives);
-  c.profile_log_s = physics.Get("profile_log_s", c.profile_log_s, Range{0.0, 3600.0});
-
-  const ConfigNode base = root.Child("base");
-  const std::vector<double> pose = base.GetList("initial_pose", {0, 0, 0}, 3, Range{-1000, 1000});
-  c.initial_x = pose[0];
-  c.initial_y = pose[1];
-  c.initial_psi = pose[2] * M_PI / 180;
-
-  const ConfigNode arms = root.Child("arms");
+  c.file = world.file;
+  c.robot = world.robot;
+  c.scene = world.scene;
+  c.initial_x = world.initial_x;
+  c.initial_y = world.initial_y;
+  c.initial_psi = world.initial_psi;
+  LoadPhysics(section.Child("physics"), &c);
+  const ConfigNode arms = section.Child("arms");
   c.motor_time_constant_s =
       arms.Get("motor_time_constant_s", c.motor_time_constant_s, Range{c.time_step_s, 1.0});
-
-  const ConfigNode grasp = root.Child("grasp");
-  c.engage_grip = grasp.Get("engage_grip", c.engage_grip, Range{0.01, 1.0});
-  c.release_grip = grasp.Get("release_grip", c.release_grip, Range{0.0, c.engage_grip});
-  c.grasp_contact_tolerance_m =
-      grasp.Get("contact_tolerance_m", c.grasp_contact_tolerance_m, Range{0.0, 0.05});
-  c.grasp_bandwidth_hz = grasp.Get("bandwidth_hz", c.grasp_bandwidth_hz, Range{0.5, 0.1 / c.time_step_s});
-  c.grasp_rotation_bandwidth_hz = grasp.Get("rotation_bandwidth_hz", c.grasp_rotation_bandwidth_hz,
-                                            Range{0.1, 0.1 / c.time_step_s});
-  c.grasp_damping_ratio = grasp.Get("damping_ratio", c.grasp_damping_ratio, Range{0.0, 2.0});
-  c.grasp_max_force_n = grasp.Get("max_force_n", c.grasp_max_force_n, Range{1.0, 1e5});
-  c.grasp_max_torque_nm = grasp.Get("max_torque_nm", c.grasp_max_torque_nm, Range{0.1, 1e4});
-
-  const ConfigNode sensor = root.Child("wrist_sensor");
+  LoadGrasp(section.Child("grasp"), &c);
+  const ConfigNode sensor = section.Child("wrist_sensor");
   c.sensor_noise_force_n = sensor.Get("noise_force_n", c.sensor_noise_force_n, Range{0.0, 100.0});
   c.sensor_noise_torque_nm = sensor.Get("noise_torque_nm", c.sensor_noise_torque_nm, Range{0.0, 10.0});
   c.seed = static_cast<uint64_t>(sensor.Get<int64_t>("seed", 1, Range{0, 9.0e15}));
-
-  const ConfigNode timeouts = root.Child("timeouts");
-  c.arm_stale_s = timeouts.Get("arm_command_s", c.arm_stale_s, Range{1e-3, 10.0});
-  c.base_stale_s = timeouts.Get("base_command_s", c.base_stale_s, Range{1e-3, 10.0});
-
-  const ConfigNode publish = root.Child("publish");
-  c.state_rate_hz = publish.Get("state_rate_hz", c.state_rate_hz, Range{1.0, 1.0 / c.time_step_s});
-  c.heartbeat_rate_hz = publish.Get("heartbeat_rate_hz", c.heartbeat_rate_hz, Range{0.1, 100.0});
-  root.CheckAllKeysUsed();
+  section.CheckAllKeysUsed();
   return c;
+}
+
+RemoteSimConfig LoadRemoteSimConfig(const std::string& path) {
+  const ConfigNode root = ConfigNode::LoadFile(path);
+  return LoadRemoteSimConfig(root.Child("bullet"), LoadRemoteWorld(root));
+}
+
+std::unique_ptr<RemoteRobot> MakeBulletRobot(const ConfigNode& section, const RemoteWorld& world) {
+  return std::make_unique<RemoteSim>(LoadRemoteSimConfig(section, world));
 }
 
 struct RemoteSim::Impl {
@@ -237,7 +227,17 @@ struct RemoteSim::Impl {
   explicit Impl(const RemoteSimConfig& config);
   ~Impl();
   void BuildEnvironment();
+  void AddStatic(const SceneObject& o);
+  void AddDynamic(int scene_index, const SceneObject& o);
   void BuildRobot();
+  void SetupLinks();
+  void SetInitialConfiguration();
+  btMultiBodyLinkCollider* AddCollider(int link, btCollisionShape* shape, double friction);
+  void AddChassisCollider();
+  void AddArmColliders();
+  void AddGhostColliders();
+  void AddDrives();
+  void ReserveGraspIgnores();
   void ApplyGrip(Side s);
   void Sense();
   void UpdateGrasp(Side s, int touching);
@@ -309,70 +309,88 @@ RemoteSim::Impl::~Impl() {
 void RemoteSim::Impl::BuildEnvironment() {
   for (size_t i = 0; i < cfg.scene.objects.size(); ++i) {
     const SceneObject& o = cfg.scene.objects[i];
-    if (o.type == SceneObjectType::kVisual) continue;
-    if (o.type == SceneObjectType::kStatic) {
-      auto mesh = std::make_unique<btTriangleMesh>();
-      for (const auto& t : o.mesh.triangles)
-        mesh->addTriangle(BtVec(o.mesh.vertices[t[0]]), BtVec(o.mesh.vertices[t[1]]),
-                          BtVec(o.mesh.vertices[t[2]]));
-      auto shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
-      shape->setMargin(cfg.static_margin_m);
-      btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
-      info.m_friction = o.friction;
-      info.m_restitution = o.restitution;
-      auto body = std::make_unique<btRigidBody>(info);
-      body->setWorldTransform(BtPose(o.X_WO));
-      world->addRigidBody(body.get(), kEnvironmentGroup, kAllGroups);
-      triangle_meshes.push_back(std::move(mesh));
-      shapes.push_back(std::move(shape));
-      statics.push_back(std::move(body));
-      continue;
-    }
-    // Dynamic: convex hull in the principal frame of the mesh's inertia (uniform density).
-    const MassProperties mp = ComputeMassProperties(o.mesh);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(mp.inertia);
-    Eigen::Matrix3d R = eig.eigenvectors();
-    if (R.determinant() < 0) R.col(2) = -R.col(2);
-    const double density = o.mass_kg / mp.volume;
-    Dynamic d;
-    d.scene_index = static_cast<int>(i);
-    Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();
-    X_OB.linear() = R;
-    X_OB.translation() = mp.com;
-    d.X_BO = X_OB.inverse();
-    std::unique_ptr<btConvexShape> hull = BoxPrimitive(o.mesh, d.X_BO, cfg);
-    if (!hull) {
-      auto points = std::make_unique<btConvexHullShape>();
-      for (const auto& v : o.mesh.vertices) points->addPoint(BtVec(d.X_BO * v), false);
-      points->recalcLocalAabb();
-      points->setMargin(cfg.dynamic_margin_m);
-      hull = std::move(points);
-    }
-    const Eigen::Vector3d I = density * eig.eigenvalues();
-    btRigidBody::btRigidBodyConstructionInfo info(o.mass_kg, nullptr, hull.get(), BtVec(I));
-    info.m_friction = o.friction;
-    info.m_restitution = o.restitution;
-    d.body = std::make_unique<btRigidBody>(info);
-    d.body->setWorldTransform(BtPose(o.X_WO * X_OB));
-    d.body->setActivationState(DISABLE_DEACTIVATION);
-    d.body->setUserIndex(static_cast<int>(dynamics.size()));
-    // Grip gains: each hand alone holds the object with the configured natural frequency.
-    const double w = 2 * M_PI * cfg.grasp_bandwidth_hz, zeta = cfg.grasp_damping_ratio;
-    d.k = o.mass_kg * w * w;
-    d.d = 2 * zeta * o.mass_kg * w;
-    const double w_rot = 2 * M_PI * cfg.grasp_rotation_bandwidth_hz;
-    d.k_rot = I.minCoeff() * w_rot * w_rot;
-    d.d_rot = 2 * zeta * I.minCoeff() * w_rot;
-    world->addRigidBody(d.body.get(), kEnvironmentGroup, kAllGroups);
-    shapes.push_back(std::move(hull));
-    objects.push_back(ObjectState{o.name, o.X_WO});
-    dynamics.push_back(std::move(d));
+    if (o.type == SceneObjectType::kStatic) AddStatic(o);
+    if (o.type == SceneObjectType::kDynamic) AddDynamic(static_cast<int>(i), o);
   }
 }
 
+// A static object: its triangle mesh, exact (static_margin_m).
+void RemoteSim::Impl::AddStatic(const SceneObject& o) {
+  auto mesh = std::make_unique<btTriangleMesh>();
+  for (const auto& t : o.mesh.triangles)
+    mesh->addTriangle(BtVec(o.mesh.vertices[t[0]]), BtVec(o.mesh.vertices[t[1]]),
+                      BtVec(o.mesh.vertices[t[2]]));
+  auto shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
+  shape->setMargin(cfg.static_margin_m);
+  btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
+  info.m_friction = o.friction;
+  info.m_restitution = o.restitution;
+  auto body = std::make_unique<btRigidBody>(info);
+  body->setWorldTransform(BtPose(o.X_WO));
+  world->addRigidBody(body.get(), kEnvironmentGroup, kAllGroups);
+  triangle_meshes.push_back(std::move(mesh));
+  shapes.push_back(std::move(shape));
+  statics.push_back(std::move(body));
+}
+
+// A dynamic object: a convex hull (or box primitive) in the principal frame of the mesh's
+// inertia (uniform density), and the gains a hand grips it with.
+void RemoteSim::Impl::AddDynamic(int scene_index, const SceneObject& o) {
+  const MassProperties mp = ComputeMassProperties(o.mesh);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(mp.inertia);
+  Eigen::Matrix3d R = eig.eigenvectors();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  const double density = o.mass_kg / mp.volume;
+  Dynamic d;
+  d.scene_index = scene_index;
+  Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();
+  X_OB.linear() = R;
+  X_OB.translation() = mp.com;
+  d.X_BO = X_OB.inverse();
+  std::unique_ptr<btConvexShape> hull = BoxPrimitive(o.mesh, d.X_BO, cfg);
+  if (!hull) {
+    auto points = std::make_unique<btConvexHullShape>();
+    for (const auto& v : o.mesh.vertices) points->addPoint(BtVec(d.X_BO * v), false);
+    points->recalcLocalAabb();
+    points->setMargin(cfg.dynamic_margin_m);
+    hull = std::move(points);
+  }
+  const Eigen::Vector3d I = density * eig.eigenvalues();
+  btRigidBody::btRigidBodyConstructionInfo info(o.mass_kg, nullptr, hull.get(), BtVec(I));
+  info.m_friction = o.friction;
+  info.m_restitution = o.restitution;
+  d.body = std::make_unique<btRigidBody>(info);
+  d.body->setWorldTransform(BtPose(o.X_WO * X_OB));
+  d.body->setActivationState(DISABLE_DEACTIVATION);
+  d.body->setUserIndex(static_cast<int>(dynamics.size()));
+  // Grip gains: each hand alone holds the object with the configured natural frequency.
+  const double w = 2 * M_PI * cfg.grasp_bandwidth_hz, zeta = cfg.grasp_damping_ratio;
+  d.k = o.mass_kg * w * w;
+  d.d = 2 * zeta * o.mass_kg * w;
+  const double w_rot = 2 * M_PI * cfg.grasp_rotation_bandwidth_hz;
+  d.k_rot = I.minCoeff() * w_rot * w_rot;
+  d.d_rot = 2 * zeta * I.minCoeff() * w_rot;
+  world->addRigidBody(d.body.get(), kEnvironmentGroup, kAllGroups);
+  shapes.push_back(std::move(hull));
+  objects.push_back(ObjectState{o.name, o.X_WO});
+  dynamics.push_back(std::move(d));
+}
+
+// The robot as one multibody tree (header comment): its links and joints, where it starts, its
+// collision shapes, its drives, and room for the grasps.
 void RemoteSim::Impl::BuildRobot() {
+  SetupLinks();
+  SetInitialConfiguration();
+  AddChassisCollider();
+  AddArmColliders();
+  AddGhostColliders();
+  robot->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+  AddDrives();
+  ReserveGraspIgnores();
+}
+
+void RemoteSim::Impl::SetupLinks() {
   const RemoteRobotModel& m = cfg.robot;
-  const double dt = cfg.time_step_s;
   robot = std::make_unique<btMultiBody>(kNumLinks, 0.0, btVector3(0, 0, 0), true, false);
   robot->setBaseWorldTransform(btTransform::getIdentity());
   const btQuaternion id = btQuaternion::getIdentity();
@@ -417,29 +435,37 @@ void RemoteSim::Impl::BuildRobot() {
   robot->setHasSelfCollision(false);
   robot->setCanSleep(false);
   world->addMultiBody(robot.get());
+}
 
-  // Initial configuration.
+// The base at its initial pose, the arms at home (their references too).
+void RemoteSim::Impl::SetInitialConfiguration() {
   robot->setJointPos(0, cfg.initial_x);
   robot->setJointPos(1, cfg.initial_y);
   robot->setJointPos(kChassisLink, cfg.initial_psi);
   for (Side s : kSides) {
-    const ArmVector home = m.HomeConfiguration(s);
+    const ArmVector home = cfg.robot.HomeConfiguration(s);
     for (int j = 0; j < kArmDofs; ++j) robot->setJointPos(ArmLink(s, j), home[j]);
     Arm& a = arms[Index(s)];
     a.q_ref = a.q_target = home;
   }
   robot->forwardKinematics(scratch_q, scratch_m);
+}
 
-  auto add_collider = [&](int link, btCollisionShape* shape, double friction) {
-    auto col = std::make_unique<btMultiBodyLinkCollider>(robot.get(), link);
-    col->setCollisionShape(shape);
-    col->setFriction(friction);
-    robot->getLink(link).m_collider = col.get();
-    world->addCollisionObject(col.get(), kRobotGroup, kAllGroups);
-    colliders.push_back(std::move(col));
-    return colliders.back().get();
-  };
-  // Chassis with the two linear-axis columns.
+btMultiBodyLinkCollider* RemoteSim::Impl::AddCollider(int link, btCollisionShape* shape, double friction) {
+  auto col = std::make_unique<btMultiBodyLinkCollider>(robot.get(), link);
+  col->setCollisionShape(shape);
+  col->setFriction(friction);
+  robot->getLink(link).m_collider = col.get();
+  world->addCollisionObject(col.get(), kRobotGroup, kAllGroups);
+  colliders.push_back(std::move(col));
+  return colliders.back().get();
+}
+
+// Chassis with the two linear-axis columns.
+void RemoteSim::Impl::AddChassisCollider() {
+  const RemoteRobotModel& m = cfg.robot;
+  const double chassis_h = m.base_top - m.base_clearance;
+  const double z_com = 0.5 * (m.base_top + m.base_clearance);
   auto chassis = std::make_unique<btCompoundShape>();
   auto body_box = std::make_unique<btBoxShape>(
       btVector3(0.5 * m.base_length, 0.5 * m.base_width, 0.5 * chassis_h));
@@ -454,26 +480,34 @@ void RemoteSim::Impl::BuildRobot() {
                     btVector3(p.x(), p.y(), 0.5 * (column_top + m.base_top) - z_com)),
         column.get());
   }
-  add_collider(kChassisLink, chassis.get(), 0.5);
+  AddCollider(kChassisLink, chassis.get(), 0.5);
   shapes.push_back(std::move(body_box));
   shapes.push_back(std::move(column));
   shapes.push_back(std::move(chassis));
+}
+
+// Links 2 and 3 as boxes, the hand as a compliant sphere.
+void RemoteSim::Impl::AddArmColliders() {
+  const RemoteRobotModel& m = cfg.robot;
   for (Side s : kSides) {
     const ArmKinematics& k = m.kinematics(s);
     auto l2 = std::make_unique<btBoxShape>(btVector3(0.5 * k.l2, 0.03, 0.025));
     auto l3 = std::make_unique<btBoxShape>(btVector3(0.5 * k.l3, 0.03, 0.025));
-    add_collider(ArmLink(s, 1), l2.get(), 0.5);
-    add_collider(ArmLink(s, 2), l3.get(), 0.5);
+    AddCollider(ArmLink(s, 1), l2.get(), 0.5);
+    AddCollider(ArmLink(s, 2), l3.get(), 0.5);
     auto hand = std::make_unique<btSphereShape>(m.hand_radius);
     Arm& a = arms[Index(s)];
-    a.hand = add_collider(ArmLink(s, 6), hand.get(), m.hand_friction);
+    a.hand = AddCollider(ArmLink(s, 6), hand.get(), m.hand_friction);
     a.hand->setContactStiffnessAndDamping(m.hand_contact_stiffness, m.hand_contact_damping);
     shapes.push_back(std::move(l2));
     shapes.push_back(std::move(l3));
     shapes.push_back(std::move(hand));
   }
-  // Links without geometry get a collider that collides with nothing: Bullet files a joint
-  // motor under its link collider's simulation island and skips it when there is none.
+}
+
+// Links without geometry get a collider that collides with nothing: Bullet files a joint motor
+// under its link collider's simulation island and skips it when there is none.
+void RemoteSim::Impl::AddGhostColliders() {
   auto ghost = std::make_unique<btSphereShape>(0.01);
   for (int link = 0; link < kNumLinks; ++link) {
     if (robot->getLink(link).m_collider) continue;
@@ -484,9 +518,13 @@ void RemoteSim::Impl::BuildRobot() {
     colliders.push_back(std::move(col));
   }
   shapes.push_back(std::move(ghost));
-  robot->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+}
 
-  // Drives: velocity-controlled base, position-controlled arm joints, all force limited.
+// Drives: velocity-controlled base, position-controlled arm joints, all force limited; the arms'
+// joint limits.
+void RemoteSim::Impl::AddDrives() {
+  const RemoteRobotModel& m = cfg.robot;
+  const double dt = cfg.time_step_s;
   for (int link = 0; link < kNumLinks; ++link) {
     double effort = link < 2 ? m.base_max_force : m.base_max_torque;
     if (link >= kBaseLinks) effort = m.max_effort[(link - kBaseLinks) % kArmDofs];
@@ -512,8 +550,11 @@ void RemoteSim::Impl::BuildRobot() {
       limits.push_back(std::move(lim));
     }
   }
-  // The collision-ignore lists a grasp uses get room for both hands on every object now, so that
-  // engaging a grasp does not allocate.
+}
+
+// The collision-ignore lists a grasp uses get room for both hands on every object now, so that
+// engaging a grasp does not allocate.
+void RemoteSim::Impl::ReserveGraspIgnores() {
   for (auto& d : dynamics) {
     for (Arm& a : arms) d.body->setIgnoreCollisionCheck(a.hand, true);
     for (Arm& a : arms) d.body->setIgnoreCollisionCheck(a.hand, false);
@@ -754,14 +795,6 @@ int RemoteSim::robot_contact_points() const {
       n += man->getNumContacts();
   }
   return n;
-}
-
-std::unique_ptr<RemoteRobot> MakeRemoteRobot(const RemoteSimConfig& config) {
-  if (config.backend == "bullet") return std::make_unique<RemoteSim>(config);
-  KinematicRobotStart start{config.initial_x, config.initial_y, config.initial_psi, {}};
-  for (const SceneObject& o : config.scene.objects)
-    if (o.type == SceneObjectType::kDynamic) start.objects.push_back(ObjectState{o.name, o.X_WO});
-  return std::make_unique<KinematicRobot>(config.robot, config.time_step_s, std::move(start));
 }
 
 int RemoteSim::FindObject(const std::string& name) const {

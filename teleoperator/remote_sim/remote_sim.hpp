@@ -35,9 +35,12 @@
 #include "teleoperator/remote_model/remote_robot.hpp"
 #include "teleoperator/remote_model/robot_model.hpp"
 #include "teleoperator/remote_sim/scene.hpp"
+#include "teleoperator/remote_sim/world.hpp"
 
 namespace tp::remote {
 
+// The Bullet backend's settings: the world (world.hpp) and its own section, `bullet:` in
+// config/remote_sim.yaml (physics, arms, grasp, wrist_sensor).
 struct RemoteSimConfig {
   std::string file;                 // the file it was loaded from ("" for defaults)
   RemoteRobotModel robot;
@@ -49,9 +52,6 @@ struct RemoteSimConfig {
   // always runs solver_iterations). 1e-10 halves a step's cost with the contact, grasp and drive
   // tests unchanged; 1e-7 already fails the wall-contact and base-limit tests.
   double solver_residual_threshold = 1e-10;
-  // Steps per loop cycle at most when the process woke late (tp-remote-sim follows the wall clock
-  // in fixed steps; a longer stall is not caught up and the simulation runs late).
-  int max_catch_up_steps = 2;
   double gravity_mps2 = 9.81;
   double dynamic_margin_m = 0.001;  // collision margin of dynamic convex hulls (inflates them)
   double static_margin_m = 0.0;     // collision margin of static triangle meshes
@@ -77,18 +77,14 @@ struct RemoteSimConfig {
   double sensor_noise_force_n = 0.05;
   double sensor_noise_torque_nm = 0.002;
   uint64_t seed = 1;
-  std::string backend = "bullet";   // the robot: "bullet" (this simulation) or "kinematic"
-  // process (tp-remote-sim)
-  double arm_stale_s = 0.02;
-  double base_stale_s = 0.1;
-  double state_rate_hz = 1000.0;
-  double heartbeat_rate_hz = 10.0;
 };
 
-// Loads config/remote_sim.yaml-style files (robot and scene files relative to it). Throws
-// ConfigError naming file and key.
+// The Bullet backend's config from its section (`bullet:`) and the world; every key of `section`
+// must be known. Throws ConfigError naming file, key and value.
+RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& section, const RemoteWorld& world);
+// A config/remote_sim.yaml-style file's world and `bullet:` section (the file's other keys are not
+// read: tests and benchmarks). Throws ConfigError.
 RemoteSimConfig LoadRemoteSimConfig(const std::string& path);
-RemoteSimConfig LoadRemoteSimConfig(const ConfigNode& root);
 
 // The Bullet implementation of RemoteRobot (remote_robot.hpp).
 class RemoteSim : public RemoteRobot {
@@ -136,8 +132,7 @@ class RemoteSim : public RemoteRobot {
   std::unique_ptr<Impl> impl_;
 };
 
-// The robot a config names (`backend`: "bullet", the simulation; "kinematic", KinematicRobot
-// with the scene's objects where they start).
-std::unique_ptr<RemoteRobot> MakeRemoteRobot(const RemoteSimConfig& config);
+// The `bullet` entry of tp-remote-sim's backend table: a RemoteSim from its section and the world.
+std::unique_ptr<RemoteRobot> MakeBulletRobot(const ConfigNode& section, const RemoteWorld& world);
 
 }  // namespace tp::remote

@@ -11,4 +11,4 @@ target_link_libraries(tp-teleop-base PRIVATE tp::teleop)
 
 tp_add_gtest(teleop_test SOURCES test/teleop_test.cpp LIBS tp::teleop)
 # The grasp force controller on the Bullet simulation (both arm nodes and tp-remote-sim's node).
-tp_add_gtest(grasp_test SOURCES test/grasp_test.cpp LIBS tp::teleop tp::remote_node TIMEOUT 300)
+tp_add_gtest(grasp_test SOURCES test/grasp_test.cpp LIBS tp::teleop tp::remote_node tp::remote_sim TIMEOUT 300)

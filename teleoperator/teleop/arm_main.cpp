@@ -7,6 +7,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
 #include "teleoperator/teleop/teleop.hpp"
 
 int main(int argc, char** argv) {
@@ -36,11 +37,11 @@ int main(int argc, char** argv) {
       bus->Subscribe(tp::channels::HapticState(tp::remote::ChannelSide(side)) + "|" + tp::channels::kRemoteState,
                      [&](const std::string&, const void*, int, double) { input_arrived.Notify(); });
     }
-    tp::RunControlLoop(
+    const tp::LoopStats loop_stats = tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
         config.clock == "input" ? &input_arrived : nullptr, bus.get());
-    node.SendHold();
+    node.Shutdown(tp::MonotonicSeconds(), loop_stats);
     spdlog::info("tp-teleop-arm-{}: stopped, remote arm told to hold", side_name);
     return 0;
   });

@@ -7,6 +7,7 @@
 #include "common/runtime/bus.hpp"
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
+#include "common/runtime/clock.hpp"
 #include "teleoperator/teleop/teleop.hpp"
 
 int main(int argc, char** argv) {
@@ -25,11 +26,11 @@ int main(int argc, char** argv) {
     std::unique_ptr<tp::Bus> bus = tp::MakeLcmBus(options.lcm_url);
     tp::teleop::TeleopBaseNode node(*bus, config, options.estop);
     // The loop thread dispatches the bus at each cycle (no bus thread: LoopConfig::dispatch).
-    tp::RunControlLoop(
+    const tp::LoopStats loop_stats = tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) { node.Step(tick.now_s, tick.dt_s, stats); },
         nullptr, bus.get());
-    node.SendHold();
+    node.Shutdown(tp::MonotonicSeconds(), loop_stats);
     spdlog::info("tp-teleop-base: stopped, remote base told to stop");
     return 0;
   });

@@ -12,6 +12,8 @@
 namespace tp::teleop {
 namespace {
 
+const std::string kStatusShutdown = "shut down: remote told to hold";
+
 using remote::ArmVector;
 using remote::kArmDofs;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -481,6 +483,15 @@ void TeleopArmNode::SendHold() {
   if (remote_sub_.Get(&remote_)) cmd_pub_.Publish(cmd_);
 }
 
+void TeleopArmNode::Shutdown(double now_s, const LoopStats& stats) {
+  SendHold();
+  life_.Deactivate(kStatusShutdown);  // refused while an e-stop or a hold latches: that shows
+  heartbeat_.PublishOnNextUpdate();
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats,
+                    handle_sub_.counters() + other_handle_sub_.counters() + remote_sub_.counters(),
+                    handle_watch_.stale_events() + remote_watch_.stale_events(), flags_);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 TeleopBaseNode::TeleopBaseNode(Bus& bus, const TeleopBaseConfig& config, EstopConfig estop)
@@ -563,6 +574,15 @@ void TeleopBaseNode::SendHold() {
   cmd_.enable = false;
   cmd_.vx = cmd_.vy = cmd_.psi_dot = 0;
   cmd_pub_.Publish(cmd_);
+}
+
+void TeleopBaseNode::Shutdown(double now_s, const LoopStats& stats) {
+  SendHold();
+  life_.Deactivate(kStatusShutdown);  // refused while an e-stop or a hold latches: that shows
+  heartbeat_.PublishOnNextUpdate();
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats,
+                    platform_sub_.counters() + remote_sub_.counters(),
+                    platform_watch_.stale_events() + remote_watch_.stale_events(), flags_);
 }
 
 }  // namespace tp::teleop

@@ -185,6 +185,9 @@ class TeleopArmNode {
   void Step(double now_s, double dt_s, const LoopStats& stats = {}, int64_t now_utime = 0);
   // Sends enable = false once (on shutdown).
   void SendHold();
+  // A clean shutdown (SIGINT, SIGTERM): SendHold, Deactivate, the heartbeat published at once.
+  void Shutdown(double now_s, const LoopStats& stats = {});
+  const Lifecycle& lifecycle() const { return life_; }
 
   const remote_arm_command_t& command() const { return cmd_; }
   const wrench_t& wrench() const { return wrench_; }
@@ -271,6 +274,9 @@ class TeleopBaseNode {
   // now_utime: the wall clock [us], 0: read it.
   void Step(double now_s, double dt_s, const LoopStats& stats = {}, int64_t now_utime = 0);
   void SendHold();
+  // A clean shutdown (SIGINT, SIGTERM): SendHold, Deactivate, the heartbeat published at once.
+  void Shutdown(double now_s, const LoopStats& stats = {});
+  const Lifecycle& lifecycle() const { return life_; }
 
   const remote_base_command_t& command() const { return cmd_; }
   int32_t flags() const { return flags_; }

@@ -40,6 +40,7 @@ FOLDERS = {
     "master/master_sim": "simulation",
     "teleoperator/remote_sim": "simulation",
     "teleoperator/remote_node": "node",
+    "teleoperator/remote_app": "process",
 }
 TOOLS = "tools"  # every tools/<name> folder is one tool
 
@@ -53,7 +54,8 @@ ALLOWED = {
     "model": COMMON,
     "controller": COMMON | {"model"},
     "simulation": COMMON | {"model", "simulation"},
-    "node": COMMON | {"model", "simulation"},
+    "node": COMMON | {"model"},
+    "process": COMMON | {"model", "simulation", "node"},
     "tool": COMMON | {"model"},
 }
 # Edges that break the rules and are known, each with its reason; any other edge fails the check.
@@ -72,7 +74,8 @@ WHY = {
     "model": "a model uses only common/",
     "controller": "a controller uses common/ and models, never a simulation or another controller",
     "simulation": "a simulation shares models with the controllers it stands in for, not their code",
-    "node": "a robot's process uses common/, models and the robot implementations of its site",
+    "node": "a robot's node (the safety around any robot) uses common/ and models, never a robot implementation",
+    "process": "a process' composition root uses common/, the models, robot implementations and node of its site",
     "tool": "a tool uses only common/, the message contract and models, never a process or another tool",
 }
 # System headers the maths may not include (YAML, transport, logging, files, sockets).
@@ -120,7 +123,8 @@ def check_edge(src, dst):
         return f"'{dst}' has no layer"
     if b not in ALLOWED[a]:
         return f"{a} -> {b}: {WHY[a]}"
-    if a in ("controller", "simulation", "model", "node") and b in ("model", "simulation") and site(src) != site(dst):
+    if a in ("controller", "simulation", "model", "node", "process") and b in ("model", "simulation", "node") \
+            and site(src) != site(dst):
         return f"{site(src)} -> {site(dst)}: the two sites share only the message contract"
     return None
 
@@ -205,6 +209,8 @@ def self_test():
                                   "the two sites share only the message contract"),
         "teleoperator/teleop/j.cpp": ('#include "teleoperator/remote_node/remote_node.hpp"\n',
                                       "controller -> node"),
+        "teleoperator/remote_node/k.cpp": ('#include "teleoperator/remote_sim/remote_sim.hpp"\n',
+                                           "node -> simulation"),
         "master/newthing/i.cpp": ("", "folder 'master/newthing' has no layer"),
         "master/arm_sim/CMakeLists.txt": ("target_link_libraries(tp_arm_sim PUBLIC tp::haptic_arm)\n",
                                           "links tp::haptic_arm"),
@@ -213,7 +219,8 @@ def self_test():
         "master/haptic_arm/CMakeLists.txt": "add_library(tp_haptic_arm x.cpp)\n",
         "common/kinematics/ok.cpp": '#include "common/geometry/geometry.hpp"\n#include "tp/x_t.hpp"\n',
         "master/master_sim/ok.cpp": '#include "master/arm_sim/arm_sim.hpp"\n',
-        "teleoperator/remote_node/ok.cpp": '#include "teleoperator/remote_sim/remote_sim.hpp"\n',
+        "teleoperator/remote_app/ok.cpp": '#include "teleoperator/remote_sim/remote_sim.hpp"\n'
+                                          '#include "teleoperator/remote_node/remote_node.hpp"\n',
         "common/kinematics/test/ok_test.cpp": '#include "common/config/config.hpp"\n',
     }
     with tempfile.TemporaryDirectory() as root:

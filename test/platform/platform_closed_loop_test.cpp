@@ -307,7 +307,7 @@ TEST(PlatformClosedLoop, ASilentWheelModuleStopsThePlatformUntilAReset) {
   }
   // Status timeout 40 ms, then 0.8 m/s at 1.5 m/s^2: about 0.57 s.
   EXPECT_NEAR(cycles * 0.004, 0.04 + 0.8 / 1.5, 0.03);
-  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::SAFE_STOP);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::FAULT);  // latched until a reset
   EXPECT_THAT(rig.node.status(), HasSubstr("FR"));
   EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_WHEEL_STALE);
   // The module returns: still stopped (latched) ...
@@ -403,6 +403,50 @@ TEST(PlatformClosedLoop, AFaultingWheelModuleStopsThePlatform) {
   rig.station.Enable();
   rig.Run(1.0);
   EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+}
+
+// A wheel latch that needs a fault reset is the lifecycle's Fault (FAULT in the heartbeat), and
+// Lifecycle::Reset is what clears it: neither the cause going away nor an enable do;
+// TP_FAULT_RESET does, and then the platform holds until an enable given after it.
+TEST(PlatformClosedLoop, AWheelFaultIsALifecycleFaultThatOnlyAResetClears) {
+  Rig rig;
+  DriveFast(&rig);
+  rig.sim.SetModuleFaults(2, wheelcan::kFaultDriveOvercurrent);
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::FAULT);
+  EXPECT_EQ(rig.node.lifecycle().state(), NodeState::kFault);
+  EXPECT_TRUE(rig.node.lifecycle().fault_latched());
+  rig.sim.SetModuleFaults(2, 0);
+  rig.Run(0.5);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::FAULT) << "the cause gone, the fault stays latched";
+  rig.station.Enable();
+  rig.Run(0.5);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::FAULT) << "an enable leaves the fault";
+  EXPECT_TRUE(rig.node.wheel_stop_latched());
+  EXPECT_LT(rig.Speed(), 1e-3);
+  fault_reset_t m{};
+  m.source = "test";
+  rig.fault_reset.Publish(m);
+  rig.Run(0.5);
+  EXPECT_FALSE(rig.node.lifecycle().fault_latched());
+  EXPECT_FALSE(rig.node.wheel_stop_latched());
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::HOLD) << "the enable before the reset does not count";
+  EXPECT_LT(rig.Speed(), 1e-3);
+  rig.station.Enable();
+  rig.Run(1.0);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+}
+
+// A clean shutdown: the wheels are braked, the node deactivates and says so.
+TEST(PlatformClosedLoop, AShutdownBrakesAndDeactivates) {
+  Rig rig;
+  DriveFast(&rig);
+  ASSERT_EQ(rig.node.heartbeat_state(), +heartbeat_t::RUNNING);
+  rig.node.Shutdown(rig.t);
+  EXPECT_EQ(rig.node.lifecycle().state(), NodeState::kInactive);
+  EXPECT_EQ(rig.node.heartbeat_state(), +heartbeat_t::STARTING);
+  EXPECT_THAT(rig.node.status(), HasSubstr("shut down"));
+  EXPECT_TRUE(rig.node.state().flags & platform_state_t::FLAG_STOPPED);
 }
 
 // An e-stop release is refused while a wheel module reports a fault, but not for a module that is

@@ -123,6 +123,9 @@ int BridgeNode::Run() {
     Report(now, loop.RecentStats());
     return true;
   });
+  shut_down_ = true;  // the last heartbeat, at once, says so
+  heartbeat_.PublishOnNextUpdate();
+  Report(MonotonicSeconds(), loop.Stats());
   bus_thread.Stop();
   const bridge_stats_t s = Stats();
   spdlog::info("{}: stopped; sent {} datagrams ({} messages), received {} ({} republished), "
@@ -257,7 +260,9 @@ void BridgeNode::Report(double now_s, const LoopStats& loop_stats) {
     }
     if (!secure_) status_ = "INSECURE link (--insecure: nothing authenticated)" + (status_.empty() ? "" : "; " + status_);
   }
-  if (estop_.engaged()) {
+  if (shut_down_) {
+    life_.Deactivate(kStatusShutdown);  // refused while an e-stop or a fault latches: that shows
+  } else if (estop_.engaged()) {
     life_.Estop(status_);
   } else if (c.peer_seen && !c.link_up) {
     life_.Fault(status_);

@@ -26,7 +26,8 @@ class BridgeNode {
   BridgeNode(const BridgeConfig& config, Bus& bus, EstopConfig estop = {});
   ~BridgeNode();
 
-  // Runs the bus thread and the link loop until Stop() or SIGINT/SIGTERM. Returns 0.
+  // Runs the bus thread and the link loop until Stop() or SIGINT/SIGTERM, then deactivates and
+  // publishes its last heartbeat. Returns 0.
   int Run();
   void Stop() { stop_.store(true); }
 
@@ -62,6 +63,8 @@ class BridgeNode {
   std::string status_;
   Lifecycle life_;  // the heartbeat state; its reason is status_
   double next_report_s_ = 0;
+  bool shut_down_ = false;  // Run's loop ended: a clean shutdown
+  const std::string kStatusShutdown = "shut down";
 };
 
 // A random sender id for the datagram header (never 0).

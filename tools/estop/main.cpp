@@ -30,8 +30,7 @@ int RunStation(const tp::CommonOptions& common, const tp::estop::StationOptions&
     station.Update(tp::MonotonicSeconds());
   }
   // A station that stops leaves every process stopped by its silence; say so at once as well.
-  station.Engage("station stopped");
-  station.Update(tp::MonotonicSeconds());
+  station.Shutdown(tp::MonotonicSeconds());
   return 0;
 }
 

@@ -103,4 +103,10 @@ void Station::Update(double now_s) {
   heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), LoopStats{}, events_.counters(), 0, 0);
 }
 
+void Station::Shutdown(double now_s) {
+  Engage("station stopped");
+  heartbeat_.PublishOnNextUpdate();
+  Update(now_s);
+}
+
 }  // namespace tp::estop

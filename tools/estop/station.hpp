@@ -35,6 +35,10 @@ class Station {
   std::string Command(const std::string& line);
   // Takes ENGAGE events and heartbeats, publishes the state when due. Call every few ms.
   void Update(double now_s);
+  // A clean shutdown: the station engages (every process would stop by its silence anyway) and
+  // publishes its state and its last heartbeat at once (ESTOPPED "station stopped": a station's
+  // lifecycle cannot deactivate while its own e-stop latches).
+  void Shutdown(double now_s);
   const estop_t& state() const { return state_; }
 
  private:

@@ -42,4 +42,12 @@ const cv::Mat& HmdViewNode::Step(double now_s, const LoopStats& stats) {
   return image_;
 }
 
+void HmdViewNode::Shutdown(double now_s, const LoopStats& stats) {
+  static const std::string kShutdown = "shut down";
+  life_.Deactivate(kShutdown);
+  heartbeat_.PublishOnNextUpdate();
+  heartbeat_.Update(now_s, life_.heartbeat_state(), life_.reason(), stats, bodies_.counters() + remote_.counters(),
+                    head_watch_.stale_events() + remote_watch_.stale_events(), 0);
+}
+
 }  // namespace tp::hmd

@@ -22,6 +22,8 @@ class HmdViewNode {
   // One frame at monotonic time now_s from the latest inputs; publishes the heartbeat when due.
   // Stale or missing inputs are drawn from the last valid ones with a note in the image.
   const cv::Mat& Step(double now_s, const LoopStats& stats);
+  // A clean shutdown: Deactivate and the last heartbeat published at once.
+  void Shutdown(double now_s, const LoopStats& stats);
   int64_t frames() const { return frames_; }
 
  private:

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     cv::Mat last;
     // The loop thread dispatches the bus at each frame (LoopConfig::dispatch); a late frame skips
     // the slots it missed.
-    tp::RunControlLoop(
+    const tp::LoopStats loop_stats = tp::RunControlLoop(
         options, config.rate_hz,
         [&](const tp::LoopTick& tick, const tp::LoopStats& stats) {
           last = node.Step(tick.now_s, stats);
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
           if (seconds > 0 && tick.now_s - start_s >= seconds) tp::RequestStop();
         },
         nullptr, bus.get());
+    node.Shutdown(tp::MonotonicSeconds(), loop_stats);
     if (!snapshot.empty() && !last.empty() && !cv::imwrite(snapshot, last))
       throw std::runtime_error("cannot write " + snapshot);
     rusage usage{};

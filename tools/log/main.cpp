@@ -151,6 +151,15 @@ int Record(const RecordOptions& o, const tp::CommonOptions& common, std::vector<
       }
     }
   }
+  {  // the last heartbeat, at once: deactivated (a recorder moves nothing: no stop before)
+    static const std::string kShutdown = "shut down: recording closed";
+    life.Deactivate(kShutdown);
+    tp::RxCounters rx;
+    rx.accepted = rec.events();
+    rx.rejected = rec.write_errors();
+    heartbeat.PublishOnNextUpdate();
+    heartbeat.Update(tp::MonotonicSeconds(), life.heartbeat_state(), life.reason(), tp::LoopStats{}, rx, 0, 0);
+  }
   m.end_utime = tp::NowUtime();
   m.clean_stop = !write_failed;
   m.events = rec.events();

@@ -6,31 +6,30 @@
 #include "common/testing/estop_station.hpp"
 
 #include "common/runtime/node.hpp"
+#include "teleoperator/remote_app/backends.hpp"
 #include "teleoperator/remote_node/remote_node.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
 
 namespace tp::remote {
 namespace {
 
-using testing::MakeConfig;
 using testing::TempDir;
 using testing::TestWorld;
-
-RemoteSimConfig WithBackend(RemoteSimConfig c, const std::string& backend) {
-  c.backend = backend;
-  return c;
-}
+using testing::WriteConfig;
 
 class RemoteNodeTest : public ::testing::TestWithParam<std::string> {
  protected:
   explicit RemoteNodeTest()
-      : config_(WithBackend(MakeConfig(TempDir("node"), [] {
+      : setup_(LoadRemoteSetup(WriteConfig(TempDir("node"), [] {
           TestWorld w;
           w.box = true;
           w.box_xyz = Eigen::Vector3d(1.5, 0.0, 0.13);
+          w.backend = GetParam();
           return w;
-        }()), GetParam())),
-        node_(bus_, config_),
+        }()))),
+        config_(setup_.node),
+        model_(setup_.robot->model()),
+        node_(bus_, setup_.node, std::move(setup_.robot)),
         left_(bus_, channels::RemoteArmCommand("LEFT")),
         right_(bus_, channels::RemoteArmCommand("RIGHT")),
         base_(bus_, channels::kRemoteBaseCommand),
@@ -39,7 +38,7 @@ class RemoteNodeTest : public ::testing::TestWithParam<std::string> {
         heartbeat_(bus_, channels::kHeartbeat, {}, Publishers::kMany) {
     for (Side s : kSides) {
       arm_[Index(s)] = remote_arm_command_t{};
-      const ArmVector home = config_.robot.HomeConfiguration(s);
+      const ArmVector home = model_.HomeConfiguration(s);
       for (int j = 0; j < kArmDofs; ++j) arm_[Index(s)].q[j] = home[j];
       arm_[Index(s)].enable = true;
     }
@@ -58,14 +57,16 @@ class RemoteNodeTest : public ::testing::TestWithParam<std::string> {
     bus_.HandleAll();
     node_.Step(t_);
     bus_.HandleAll();
-    t_ += config_.time_step_s;
+    t_ += node_.robot().period_s();
   }
   void Cycles(int n, bool send_arms = true, bool send_base = true) {
     for (int i = 0; i < n; ++i) Cycle(send_arms, send_base);
   }
   int32_t Flags() { return state_.Latest()->msg.flags; }
 
-  RemoteSimConfig config_;
+  RemoteSetup setup_;
+  const RemoteNodeConfig config_;
+  const RemoteRobotModel model_;
   MemoryBus bus_;
   RemoteNode node_;
   Publisher<remote_arm_command_t> left_, right_;
@@ -108,10 +109,10 @@ TEST_P(RemoteNodeTest, FollowsArmAndBaseCommands) {
   EXPECT_NEAR(s.q_left[0], arm_[0].q[0], 1e-4);
   EXPECT_NEAR(s.q_right[1], arm_[1].q[1], 1e-4);
   EXPECT_NEAR(s.base_vx, 0.2, 1e-6);
-  const double a = config_.robot.base_limits.max_accel;  // ramp to 0.2 m/s at the drive limit
+  const double a = model_.base_limits.max_accel;  // ramp to 0.2 m/s at the drive limit
   EXPECT_NEAR(s.base_x, 0.2 * 1.0 - 0.2 * 0.2 / (2.0 * a), 2e-3);
   EXPECT_NEAR(node_.robot().arm(Side::kLeft).grip, 0.3, 1e-12);
-  EXPECT_NEAR(s.p_WH_left[2], config_.robot.mount_height + arm_[0].q[0], 1e-4);
+  EXPECT_NEAR(s.p_WH_left[2], model_.mount_height + arm_[0].q[0], 1e-4);
   EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::RUNNING);
 }
 
@@ -137,7 +138,7 @@ TEST_P(RemoteNodeTest, StaleArmCommandsStopTheArmAndHoldIt) {
   const double q_hold = state_.Latest()->msg.q_left[1];
   EXPECT_LT(std::abs(state_.Latest()->msg.qd_left[1]), 1e-3);
   // It comes to rest no farther than the braking distance v^2 / (2 a) beyond the last command.
-  const double a = config_.robot.JointLimits(Side::kLeft, 1).max_acceleration;
+  const double a = model_.JointLimits(Side::kLeft, 1).max_acceleration;
   EXPECT_NEAR(q_hold, arm_[0].q[1] - speed * speed / (2 * a), 2e-3);
   Cycles(500, false, true);
   EXPECT_NEAR(state_.Latest()->msg.q_left[1], q_hold, 1e-5);
@@ -176,7 +177,7 @@ TEST_P(RemoteNodeTest, RejectsInvalidCommandsAndCountsThem) {
   EXPECT_EQ(heartbeat_.Latest()->msg.rx_rejected, 4);
   EXPECT_EQ(node_.rx().accepted, 0);
   EXPECT_TRUE(Flags() & remote_state_t::FLAG_ARM_STALE);  // nothing valid arrived: holding
-  EXPECT_TRUE(ValidateArmCommand(config_.robot, Side::kLeft, arm_[0]).empty());
+  EXPECT_TRUE(ValidateArmCommand(model_, Side::kLeft, arm_[0]).empty());
 }
 
 TEST_P(RemoteNodeTest, EstopStopsEverythingUntilAReleaseAndAnEnable) {
@@ -208,6 +209,43 @@ TEST_P(RemoteNodeTest, DisabledCommandsHoldWithoutStaleness) {
   Cycles(300);
   EXPECT_EQ(Flags(), +remote_state_t::FLAG_HOLDING);
   EXPECT_NEAR(state_.Latest()->msg.q_left[0], arm_[0].q[0] - 0.2, 1e-6);
+}
+
+// A clean shutdown while the base drives and an arm moves: both make a controlled stop to rest,
+// the node deactivates, and its last heartbeat (published at once, not when next due) says so.
+TEST_P(RemoteNodeTest, AShutdownStopsToRestThenDeactivates) {
+  base_cmd_.vx = 0.3;
+  Cycles(500);
+  const double vx = state_.Latest()->msg.base_vx;
+  ASSERT_GT(vx, 0.1);
+  ASSERT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::RUNNING);
+  const int64_t heartbeats = heartbeat_.counters().accepted;
+  const double t_robot = node_.robot().time();
+  node_.Shutdown(t_);
+  bus_.HandleAll();
+  EXPECT_EQ(heartbeat_.counters().accepted, heartbeats + 1);
+  const heartbeat_t hb = heartbeat_.Latest()->msg;
+  EXPECT_EQ(hb.state, +heartbeat_t::STARTING);  // kInactive: configured, not running
+  EXPECT_NE(hb.status.find("shut down"), std::string::npos) << hb.status;
+  EXPECT_EQ(node_.lifecycle().state(), NodeState::kInactive);
+  EXPECT_TRUE(state_.Latest()->msg.flags & remote_state_t::FLAG_HOLDING);
+  // Stopped at the drive's deceleration limit (not at once), and at rest.
+  const double a = model_.base_limits.max_accel;
+  EXPECT_GE(node_.robot().time() - t_robot, vx / a - 2e-3);
+  EXPECT_EQ(node_.robot().base().v_ref.vx, 0.0);
+  for (Side s : kSides) EXPECT_TRUE(node_.robot().arm(s).qd_ref.isZero()) << SideName(s);
+  EXPECT_LT(std::abs(state_.Latest()->msg.base_vx), 0.01);
+}
+
+// Shut down while e-stopped: Deactivate is refused (the e-stop latches), the last heartbeat still
+// says ESTOPPED.
+TEST_P(RemoteNodeTest, AShutdownWhileEstoppedStaysEstopped) {
+  Cycles(100);
+  station_.Engage("button");
+  Cycles(100);
+  node_.Shutdown(t_);
+  bus_.HandleAll();
+  EXPECT_EQ(heartbeat_.Latest()->msg.state, +heartbeat_t::ESTOPPED);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, RemoteNodeTest, ::testing::Values("bullet", "kinematic"),

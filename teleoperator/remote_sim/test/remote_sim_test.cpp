@@ -4,6 +4,7 @@
 #include <cstring>
 #include <random>
 
+#include "teleoperator/remote_model/kinematic_robot.hpp"
 #include "teleoperator/remote_sim/remote_sim.hpp"
 #include "teleoperator/remote_sim/test/sim_test_util.hpp"
 
@@ -362,8 +363,10 @@ TEST(RemoteRobot, TheKinematicRobotMovesLikeTheSimulationWithoutContact) {
   RemoteSimConfig cfg = LoadRemoteSimConfig(testing::SourceRoot() + "/config/remote_sim.yaml");
   cfg.sensor_noise_force_n = cfg.sensor_noise_torque_nm = 0.0;
   RemoteSim sim(cfg);
-  cfg.backend = "kinematic";
-  const std::unique_ptr<RemoteRobot> kin = MakeRemoteRobot(cfg);
+  KinematicRobotStart start{cfg.initial_x, cfg.initial_y, cfg.initial_psi, {}};
+  for (const SceneObject& o : cfg.scene.objects)
+    if (o.type == SceneObjectType::kDynamic) start.objects.push_back(ObjectState{o.name, o.X_WO});
+  const auto kin = std::make_unique<KinematicRobot>(cfg.robot, cfg.time_step_s, std::move(start));
   ASSERT_EQ(kin->objects().size(), sim.objects().size());
   for (Side s : kSides)
     EXPECT_LT((kin->arm(s).X_WH.translation() - sim.arm(s).X_WH.translation()).norm(), 1e-6);
@@ -389,16 +392,22 @@ TEST(RemoteRobot, TheKinematicRobotMovesLikeTheSimulationWithoutContact) {
   EXPECT_NEAR(kin->time(), sim.time(), 1e-9);
 }
 
-TEST(RemoteSimConfig, AnUnknownBackendIsRefusedNamingTheKey) {
-  const std::string dir = testing::TempDir("backend");
-  testing::WriteFile(dir + "/sim.yaml", "robot_file: " + testing::SourceRoot() + "/config/remote_robot.yaml\n"
-                     "scene_file: " + testing::SourceRoot() + "/config/scenes/room5x5.yaml\nbackend: hovercraft\n");
+// The Bullet backend reads only its own section: a simulation key outside it is not its, and a
+// misspelt key inside it is refused naming the file and the key.
+TEST(RemoteSimConfig, TheBulletSectionHoldsTheSimulationsKeys) {
+  const std::string dir = testing::TempDir("bullet_section");
+  TestWorld w;
+  w.extra = "grasp: {max_force_n: 123}\nphysics: {solver_iterations: 7}";
+  const RemoteSimConfig c = MakeConfig(dir, w);
+  EXPECT_EQ(c.grasp_max_force_n, 123.0);
+  EXPECT_EQ(c.solver_iterations, 7);
+  w.extra = "physics: {solver_iteratons: 7}";
   try {
-    LoadRemoteSimConfig(dir + "/sim.yaml");
-    FAIL() << "accepted backend: hovercraft";
+    MakeConfig(dir, w);
+    FAIL() << "accepted bullet.physics.solver_iteratons";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("backend"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("hovercraft"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bullet.physics.solver_iteratons"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir + "/remote_sim.yaml"), std::string::npos) << e.what();
   }
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -48,7 +49,8 @@ inline std::string BoxObj(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) 
 }
 
 // Writes a scene with a floor, an optional static wall slab and an optional dynamic box, and a
-// remote_sim.yaml using it; returns the loaded configuration (sensor noise off unless asked).
+// remote_sim.yaml using it (WriteConfig: its path); MakeConfig returns the Bullet backend's
+// configuration from it (sensor noise off unless asked).
 struct TestWorld {
   bool wall = false;
   Eigen::Vector3d wall_lo{1.0, -1.0, 0.0}, wall_hi{1.2, 1.0, 2.0};
@@ -60,10 +62,11 @@ struct TestWorld {
   Eigen::Vector3d table_lo{0.35, -0.5, 0.0}, table_hi{1.2, 0.5, 0.70};
   double noise_force = 0.0, noise_torque = 0.0;
   uint64_t seed = 1;
-  std::string extra;  // more YAML for remote_sim.yaml
+  std::string backend = "bullet";  // the file's `backend`
+  std::string extra;  // more YAML for the `bullet:` section (one key per line, unindented)
 };
 
-inline RemoteSimConfig MakeConfig(const std::string& dir, const TestWorld& w) {
+inline std::string WriteConfig(const std::string& dir, const TestWorld& w) {
   WriteFile(dir + "/floor.obj", BoxObj({-5, -5, -0.05}, {5, 5, 0}));
   std::string scene = "name: test\nobjects:\n  - {name: floor, mesh: floor.obj, type: static}\n";
   if (w.wall) {
@@ -81,13 +84,23 @@ inline RemoteSimConfig MakeConfig(const std::string& dir, const TestWorld& w) {
              std::to_string(w.box_xyz.y()) + ", " + std::to_string(w.box_xyz.z()) + "]}\n";
   }
   WriteFile(dir + "/scene.yaml", scene);
+  std::string extra;
+  for (size_t start = 0; start < w.extra.size();) {
+    const size_t end = std::min(w.extra.find('\n', start), w.extra.size());
+    extra += "  " + w.extra.substr(start, end - start) + "\n";
+    start = end + 1;
+  }
   const std::string cfg = "robot_file: " + SourceRoot() + "/config/remote_robot.yaml\n" +
-                          "scene_file: scene.yaml\n" +
-                          "wrist_sensor: {noise_force_n: " + std::to_string(w.noise_force) +
+                          "scene_file: scene.yaml\nbackend: " + w.backend + "\nbullet:\n" +
+                          "  wrist_sensor: {noise_force_n: " + std::to_string(w.noise_force) +
                           ", noise_torque_nm: " + std::to_string(w.noise_torque) +
-                          ", seed: " + std::to_string(w.seed) + "}\n" + w.extra;
+                          ", seed: " + std::to_string(w.seed) + "}\n" + extra;
   WriteFile(dir + "/remote_sim.yaml", cfg);
-  return LoadRemoteSimConfig(dir + "/remote_sim.yaml");
+  return dir + "/remote_sim.yaml";
+}
+
+inline RemoteSimConfig MakeConfig(const std::string& dir, const TestWorld& w) {
+  return LoadRemoteSimConfig(WriteConfig(dir, w));
 }
 
 inline Eigen::Isometry3d BasePose(const RemoteSim& sim) {

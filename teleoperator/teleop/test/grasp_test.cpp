@@ -47,7 +47,8 @@ struct GraspRig {
                           "REMOTE_LEFT_WRENCH", "REMOTE_RIGHT_WRENCH", "TP_HEARTBEAT"})
       bus.Record(c);
     cfg.robot = sim_cfg.robot;
-    sim = std::make_unique<remote::RemoteNode>(bus, sim_cfg);
+    sim = std::make_unique<remote::RemoteNode>(bus, remote::RemoteNodeConfig{},
+                                               std::make_unique<remote::RemoteSim>(sim_cfg));
     for (Side s : remote::kSides) arm[remote::Index(s)] = std::make_unique<TeleopArmNode>(bus, cfg, s);
     box = static_cast<remote::RemoteSim&>(sim->robot()).FindObject("box");
     const double r = sim_cfg.robot.hand_radius;

@@ -105,6 +105,23 @@ TEST(TeleopArm, RemoteHandReachesTheHandlePose) {
   EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::RUNNING});
 }
 
+// A clean shutdown: the robot is told to hold (enable = false), the node deactivates, and its last
+// heartbeat, published at once, says so.
+TEST(TeleopArm, AShutdownTellsTheRobotToHoldAndDeactivates) {
+  ArmRig rig;
+  rig.SetHandle(rig.HandleFor(rig.q_robot));
+  for (int i = 0; i < 500; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.command.enable);
+  ASSERT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::RUNNING});
+  rig.node->Shutdown(rig.now + 1e-4);
+  rig.bus.Last("REMOTE_LEFT_ARM_COMMAND", &rig.command);
+  rig.bus.Last("TP_HEARTBEAT", &rig.heartbeat);
+  EXPECT_FALSE(rig.command.enable);
+  EXPECT_EQ(rig.heartbeat.state, int8_t{heartbeat_t::STARTING});
+  EXPECT_NE(rig.heartbeat.status.find("shut down"), std::string::npos) << rig.heartbeat.status;
+  EXPECT_EQ(rig.node->lifecycle().state(), NodeState::kInactive);
+}
+
 // Passivity (common/tdpa): the hand pushes its environment along +x with 20 N; a handle moving
 // into that force asks for work the operator side must have put into the channel first.
 TEST(TeleopArm, ShortensTheHandMotionIntoAForceToTheHandlesEnergyAndReturnsTheDriftWithIt) {

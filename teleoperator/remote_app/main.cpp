@@ -1,12 +1,13 @@
 // tp-remote-sim: the remote mobile teleoperator (the robot config/remote_sim.yaml's `backend`
-// names: the Bullet simulation or the kinematic robot), stepped at 1 kHz behind RemoteNode's safety.
+// names in kRemoteBackends: the Bullet simulation or the kinematic robot), stepped at its period
+// behind RemoteNode's safety; at SIGINT/SIGTERM a controlled stop, then the node deactivates.
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/channels.hpp"
 #include "common/runtime/cli.hpp"
 #include "common/runtime/clock.hpp"
 #include "common/runtime/loop.hpp"
-#include "teleoperator/remote_node/remote_node.hpp"
+#include "teleoperator/remote_app/backends.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tp-remote-sim: the remote mobile teleoperator (base, two 7-DOF arms, hands) and its "
@@ -24,15 +25,17 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "stop after this much simulated time [s] (0: run until stopped)")
       ->check(CLI::Range(0.0, 1e9));
   return tp::RunMain(app, argc, argv, &options, [&] {
-    const tp::remote::RemoteSimConfig config = tp::remote::LoadRemoteSimConfig(config_file);
+    tp::remote::RemoteSetup setup = tp::remote::LoadRemoteSetup(config_file);
     auto bus = tp::MakeLcmBus(options.lcm_url);
-    tp::remote::RemoteNode node(*bus, config, options.estop);
-    spdlog::info("tp-remote-sim: robot '{}', scene '{}' ({} objects), {} ms steps, speed {}", config.backend,
-                 config.scene.name, config.scene.objects.size(), config.time_step_s * 1e3, speed);
+    const double period_s = setup.robot->period_s();
+    tp::remote::RemoteNode node(*bus, setup.node, std::move(setup.robot), options.estop);
+    spdlog::info("tp-remote-sim: robot '{}', scene '{}' ({} objects), {} ms steps, speed {}", setup.node.backend,
+                 setup.world.scene.name, setup.world.scene.objects.size(), period_s * 1e3, speed);
+    tp::LoopStats stats;  // the loop's, for the last heartbeat
     auto done = [&] { return duration > 0 && node.robot().time() >= duration - 1e-9; };
     if (speed > 0) {
       tp::LoopConfig lc;
-      lc.period_s = config.time_step_s / speed;
+      lc.period_s = period_s / speed;
       lc.rt_priority = options.rt_priority;
       lc.max_consecutive_overruns = options.max_overruns;
       lc.lock_memory = options.rt_priority > 0;
@@ -40,18 +43,19 @@ int main(int argc, char** argv) {
       lc.phase_s = tp::LoopPhaseSeconds(options, lc.period_s);
       tp::PeriodicLoop loop(lc);
       // Physics in fixed steps that follow the wall clock (scaled by --speed): a late wake-up runs
-      // the missed steps, at most physics.max_catch_up_steps; a longer stall is not caught up (the
+      // the missed steps, at most loop.max_catch_up_steps; a longer stall is not caught up (the
       // simulation then runs late, and says so at the end). The steps are due at the loop's slots.
-      tp::FixedStepClock clock(lc.period_s, config.max_catch_up_steps);
+      tp::FixedStepClock clock(lc.period_s, setup.node.max_catch_up_steps);
       // RecentStats, not Stats: computed every cycle the percentiles took a fifth of the CPU.
       loop.Run([&](const tp::LoopTick& tick) {
         node.Step(tick.now_s, loop.RecentStats(), clock.Take(tick));
         return !done();
       });
+      stats = loop.Stats();
       if (clock.behind() > 0) {
         spdlog::warn("tp-remote-sim: {} steps ({:.1f} s) behind real time were not caught up "
                      "(more than {} due at one wake-up)", clock.behind(),
-                     clock.behind() * config.time_step_s, config.max_catch_up_steps);
+                     clock.behind() * period_s, setup.node.max_catch_up_steps);
       }
     } else {
       while (!tp::StopRequested() && !done()) {
@@ -59,7 +63,8 @@ int main(int argc, char** argv) {
         node.Step(tp::MonotonicSeconds());
       }
     }
-    spdlog::info("tp-remote-sim: stopped at t = {:.3f} s", node.robot().time());
+    node.Shutdown(tp::MonotonicSeconds(), stats);
+    spdlog::info("tp-remote-sim: stopped at t = {:.3f} s ({})", node.robot().time(), node.lifecycle().reason());
     return 0;
   });
 }
