@@ -103,6 +103,7 @@ int Run(const tp::CommonOptions& options, const Args& args) {
     sim.Heartbeat(tick.now_s, &loop, clock.behind());
     return KeepRunning(sim, args, &announced_done);
   });
+  sim.Shutdown(tp::MonotonicSeconds(), &loop);
   return 0;
 }
 

@@ -62,7 +62,7 @@ int RunLive(const Options& o, const tp::CommonOptions& options, const tp::hmd::H
   cv::Mat last;
   // The loop thread dispatches the bus at each frame (LoopConfig::dispatch); a late frame skips
   // the slots it missed.
-  tp::RunControlLoop(
+  const tp::LoopStats loop_stats = tp::RunControlLoop(
       options, config.rate_hz,
       [&](const tp::LoopTick& tick, const tp::LoopStats& stats) {
         last = node.Step(tick.now_s, stats);
@@ -74,6 +74,7 @@ int RunLive(const Options& o, const tp::CommonOptions& options, const tp::hmd::H
         if (o.seconds > 0 && tick.now_s - start_s >= o.seconds) tp::RequestStop();
       },
       nullptr, bus.get());
+  node.Shutdown(tp::MonotonicSeconds(), loop_stats);
   if (!o.snapshot.empty() && !last.empty() && !cv::imwrite(o.snapshot, last))
     throw std::runtime_error("cannot write " + o.snapshot);
   rusage usage{};

@@ -164,6 +164,14 @@ void RecordUntilStopped(const RecordOptions& o, tp::Bus& bus, Recording& r) {
       if (!r.WriteManifest("")) r.write_failed = true;
     }
   }
+  // The last heartbeat, at once: deactivated (a recorder moves nothing: no stop before).
+  static const std::string kShutdown = "shut down: recording closed";
+  life.Deactivate(kShutdown);
+  tp::RxCounters rx;
+  rx.accepted = r.rec.events();
+  rx.rejected = r.rec.write_errors();
+  heartbeat.PublishOnNextUpdate();
+  heartbeat.Update(tp::MonotonicSeconds(), life.heartbeat_state(), life.reason(), tp::LoopStats{}, rx, 0, 0);
 }
 
 // The final manifest and the summary; 1 if a write failed (the log then ends with its last
