@@ -77,13 +77,22 @@ def fmt(x, d=3):
     return "-" if x is None else f"{x:.{d}f}"
 
 
+def cm(x):
+    """Metres as centimetres in a table cell."""
+    return "-" if x is None else f"{100 * x:.1f}"
+
+
+def percent(x):
+    """A fraction as a signed percentage in a table cell."""
+    return "-" if x is None else f"{100 * x:+.1f} %"
+
+
 def table(rows):
     head = ("| preset | run | variant | distance [m] | time [s] | walk over own | hand rms L / R [cm] | "
             "hand max L / R [cm] | slips (log / sim) | drops | squeeze max [N] | worst RTF | longest stop [s] |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
-        cm = lambda v: "-" if v is None else f"{100 * v:.1f}"
-        excess = "-" if r["walk_excess"] is None else f"{100 * r['walk_excess']:+.1f} %"
+        excess = percent(r["walk_excess"])
         flag = "" if r["slips"] == r["slips_logged"] else " (differ)"
         lines.append(
             f"| {r['preset']} | {r['run']} | {r['variant']} | {fmt(r['distance_m'], 2)} | {fmt(r['duration_s'], 1)} | {excess} | "
@@ -130,14 +139,13 @@ def medians(rows):
     for preset in dict.fromkeys(r["preset"] for r in rows):
         for variant in dict.fromkeys(r["variant"] for r in rows):
             rs = [r for r in rows if r["preset"] == preset and r["variant"] == variant]
-            cm = lambda v: "-" if v is None else f"{100 * v:.1f}"
             arm = lambda key, i: median(r[key][i] for r in rs)
-            excess = median(r["walk_excess"] for r in rs)
+            excess = percent(median(r["walk_excess"] for r in rs))
             lines.append(
                 f"| {preset} | {variant} | {len(rs)} | {cm(arm('hand_rms_m', 0))} / {cm(arm('hand_rms_m', 1))} | "
                 f"{cm(arm('hand_max_m', 0))} / {cm(arm('hand_max_m', 1))} | {sum(r['slips'] for r in rs)} | "
                 f"{fmt(median(r['rtf_worst'] for r in rs), 2)} | {fmt(median(r['stop_s'] for r in rs), 2)} | "
-                f"{'-' if excess is None else f'{100 * excess:+.1f} %'} |")
+                f"{excess} |")
     return "\n".join(lines)
 
 
