@@ -65,9 +65,10 @@ steering:
   align_stop_error: 0.5      # steering error at which they stop and wait [rad]
   park_after_s: 0            # at rest this long: wheels to the x_P translation (0: off; see the note in
                              # wheel_kinematics.hpp: not yet safe with the simulated modules)
-  unwind_angle_deg: 100      # slow (below unwind_speed), the wheels keep within +-this: the configuration
-  unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot,
-                             # so the +-steer_angle_max range rarely runs out at speed (0: off; >= 90)
+  unwind_angle_deg: 0        # slow (below unwind_speed), the wheels keep within +-this: the configuration
+  unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot
+                             # (0: off; >= 90). Off: on the paper path it turned the configuration round
+                             # at the zig-zag's corners, stopping the platform at once (steering_circle_test)
   flip_share: 0.45           # a wheel slower than this share of the fastest (the instantaneous centre near
                              # it) turns round (by 180 deg, driving the other way) while the platform moves:
                              # when it is turned past unwind_angle_deg the way its direction turns, or past

@@ -246,8 +246,9 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
 
   WheelCommand out;
   double omega = demand.omega * std::max(0.0, u_.dot(demand.u));
-  if (!stepped && !resting) omega = BrakeToRest(omega, dt);
-  const double scale = AlignmentScale(wheels, measured_angle);
+  out.braking = !stepped && !resting;
+  if (out.braking) omega = BrakeToRest(omega, dt);
+  const double scale = AlignmentScale(wheels, measured_angle, &out.gate_wheel);
   out.steering_wait = scale < 1 && omega != 0;
   omega *= scale;
   omega = DriveWheels(omega, wheels, measured_angle, &out);
@@ -334,12 +335,22 @@ double SteeringCoordinator::ErrorWeight(double share) const {
   return c_.flip_share > 0 ? std::clamp((share - c_.flip_share) / c_.flip_share, 0.0, 1.0) : 1.0;
 }
 
-double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& measured_angle) const {
+double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& measured_angle,
+                                           int* gate_wheel) const {
   double err = 0;
   for (int i = 0; i < kPlatformWheels; ++i) {
     if (!w.valid[i]) continue;
-    err = std::max(err, ErrorWeight(w.share[i]) * std::abs(measured_angle[i] - w.angle[i]));
+    const double weight = ErrorWeight(w.share[i]);
+    double e = std::abs(measured_angle[i] - w.angle[i]);
+    // A wheel that drives its projection (DriveWheels) misdirects by the angle between its heading
+    // and its line, driven either way: turning round by pi it is aligned again at the start.
+    if (weight < 1) e = std::min(e, std::abs(M_PI - e));
+    if (weight * e > err) {
+      err = weight * e;
+      *gate_wheel = i;
+    }
   }
+  if (err <= c_.align_full_error) *gate_wheel = -1;
   if (err >= c_.align_stop_error) return 0;
   if (err > c_.align_full_error) {
     return (c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error);

@@ -73,7 +73,7 @@ struct SteeringConfig {
   // wheel within +-unwind_angle and the usual way does not, and at rest it turns wound wheels to
   // their other angle (phi -+ pi) on the spot. 0: off. unwind_angle must be >= pi/2 (every
   // wheel direction has an angle within +-pi/2).
-  double unwind_angle = 1.75;  // [rad] (100 deg)
+  double unwind_angle = 0.0;  // [rad]; 0: off (the walk of the paper path stops less without it)
   double unwind_speed = 0.3;   // [m/s]
   // Turning a wheel round while moving. A wheel next to the instantaneous centre of rotation is
   // slow: its share of the fastest wheel's speed is small. Such a light wheel (share below
@@ -100,6 +100,8 @@ struct WheelCommand {
   Eigen::Vector3d v_cmd = Eigen::Vector3d::Zero();  // platform velocity these realise, in P
   bool steering_wait = false;  // slowed or held because the wheels have not turned yet
   bool speed_limited = false;  // scaled down so no wheel exceeds its speed limit
+  bool braking = false;        // no rate-limited step to the demand: braking to rest to turn there
+  int gate_wheel = -1;         // the wheel whose steering error slowed the platform (-1: none)
 };
 
 // Turns desired platform velocities into wheel setpoints that stay an admissible configuration
@@ -171,7 +173,8 @@ class SteeringCoordinator {
   // brakes |omega| to rest at the wheels' acceleration (moving while no step exists);
   double BrakeToRest(double omega, double dt) const;
   // the alignment gate: 1 while the measured angles follow, down to 0 at align_stop_error;
-  double AlignmentScale(const WheelSet& wheels, const WheelArray& measured_angle) const;
+  double AlignmentScale(const WheelSet& wheels, const WheelArray& measured_angle,
+                        int* gate_wheel) const;
   // limits omega so no wheel exceeds speed_max and writes the wheel setpoints; returns omega.
   double DriveWheels(double omega, const WheelSet& wheels, const WheelArray& measured_angle,
                      WheelCommand* out) const;

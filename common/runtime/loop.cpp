@@ -44,10 +44,11 @@ void SleepUntil(double t_s) {
 
 }  // namespace
 
-FixedStepClock::FixedStepClock(double start_s, double dt_s, int max_per_cycle)
-    : t0_(start_s), dt_(dt_s), max_(std::max(1, max_per_cycle)) {}
+FixedStepClock::FixedStepClock(double start_s, double dt_s, int max_per_cycle, int max_backlog)
+    : t0_(start_s), dt_(dt_s), max_(std::max(1, max_per_cycle)), backlog_(std::max(0, max_backlog)) {}
 
-FixedStepClock::FixedStepClock(double dt_s, int max_per_cycle) : FixedStepClock(0.0, dt_s, max_per_cycle) {
+FixedStepClock::FixedStepClock(double dt_s, int max_per_cycle, int max_backlog)
+    : FixedStepClock(0.0, dt_s, max_per_cycle, max_backlog) {
   started_ = false;
 }
 
@@ -61,14 +62,16 @@ int FixedStepClock::Take(const LoopTick& tick) {
 
 int FixedStepClock::Take(double now_s) {
   int64_t due = static_cast<int64_t>(std::floor((now_s - t0_) / dt_)) + 1 - taken_;
-  if (due > max_) {
-    behind_ += due - max_;
-    t0_ += static_cast<double>(due - max_) * dt_;
-    due = max_;
+  const int64_t give_up = due - max_ - backlog_;
+  if (give_up > 0) {  // beyond the backlog: given up, the clock moves on without them
+    behind_ += give_up;
+    t0_ += static_cast<double>(give_up) * dt_;
+    due -= give_up;
   }
-  if (due < 0) due = 0;  // woke a little early
-  taken_ += due;
-  return static_cast<int>(due);
+  const int64_t take = std::clamp<int64_t>(due, 0, max_);  // < 0: woke a little early
+  owed_ = due - take;
+  taken_ += take;
+  return static_cast<int>(take);
 }
 
 void InstallStopSignalHandlers() {

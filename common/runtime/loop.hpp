@@ -124,23 +124,25 @@ class PeriodicLoop {
 
 // Fixed simulation steps that follow a wall clock (tp-master-sim, tp-remote-sim): Take(now_s)
 // returns how many steps of dt_s are owed by now_s (the first one at start_s) and counts them as
-// taken, at most max_per_cycle; steps owed beyond that are given up and counted in behind(), so a
-// stall is caught up over the next cycles at most, not in one long burst. No allocation.
+// taken, at most max_per_cycle. Steps owed beyond that stay owed up to max_backlog of them (taken
+// over the next cycles, max_per_cycle at a time, so a short stall is caught up within a few
+// cycles without one long burst); the rest are given up and counted in behind(). No allocation.
 class FixedStepClock {
  public:
-  FixedStepClock(double start_s, double dt_s, int max_per_cycle);
+  FixedStepClock(double start_s, double dt_s, int max_per_cycle, int max_backlog = 0);
   // Started by the loop that drives it: the first Take(tick) starts the clock at that tick's slot
   // (LoopTick::scheduled_s), so the steps are due at the loop's slots.
-  FixedStepClock(double dt_s, int max_per_cycle);
+  FixedStepClock(double dt_s, int max_per_cycle, int max_backlog = 0);
   int Take(double now_s);
   int Take(const LoopTick& tick);
   int64_t behind() const { return behind_; }  // steps given up so far
+  int64_t owed() const { return owed_; }      // steps owed after the last Take
 
  private:
   double t0_, dt_;
-  int max_;
+  int max_, backlog_;
   bool started_ = true;
-  int64_t taken_ = 0, behind_ = 0;
+  int64_t taken_ = 0, behind_ = 0, owed_ = 0;
 };
 
 // The first time at or after now_s that is a whole multiple of period_s plus phase_s (phase_s in

@@ -1,6 +1,8 @@
 // tp-remote-sim: the remote mobile teleoperator (the robot config/remote_sim.yaml's `backend`
 // names in kRemoteBackends: the Bullet simulation or the kinematic robot), stepped at its period
 // behind RemoteNode's safety; at SIGINT/SIGTERM a controlled stop, then the node deactivates.
+#include <cmath>
+
 #include <spdlog/spdlog.h>
 
 #include "common/runtime/channels.hpp"
@@ -43,9 +45,11 @@ int main(int argc, char** argv) {
       lc.phase_s = tp::LoopPhaseSeconds(options, lc.period_s);
       tp::PeriodicLoop loop(lc);
       // Physics in fixed steps that follow the wall clock (scaled by --speed): a late wake-up runs
-      // the missed steps, at most loop.max_catch_up_steps; a longer stall is not caught up (the
+      // the missed steps, at most loop.max_catch_up_steps per cycle; up to loop.catch_up_backlog_s
+      // of a longer stall stays owed for the next cycles, the rest is not caught up (the
       // simulation then runs late, and says so at the end). The steps are due at the loop's slots.
-      tp::FixedStepClock clock(lc.period_s, setup.node.max_catch_up_steps);
+      const int backlog = static_cast<int>(std::lround(setup.node.catch_up_backlog_s / period_s));
+      tp::FixedStepClock clock(lc.period_s, setup.node.max_catch_up_steps, backlog);
       // RecentStats, not Stats: computed every cycle the percentiles took a fifth of the CPU.
       loop.Run([&](const tp::LoopTick& tick) {
         node.Step(tick.now_s, loop.RecentStats(), clock.Take(tick));
@@ -54,8 +58,8 @@ int main(int argc, char** argv) {
       stats = loop.Stats();
       if (clock.behind() > 0) {
         spdlog::warn("tp-remote-sim: {} steps ({:.1f} s) behind real time were not caught up "
-                     "(more than {} due at one wake-up)", clock.behind(),
-                     clock.behind() * period_s, setup.node.max_catch_up_steps);
+                     "(more than {} due at one wake-up and {:.3f} s owed)", clock.behind(),
+                     clock.behind() * period_s, setup.node.max_catch_up_steps, backlog * period_s);
       }
     } else {
       while (!tp::StopRequested() && !done()) {

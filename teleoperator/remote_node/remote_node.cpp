@@ -18,6 +18,7 @@ RemoteNodeConfig LoadRemoteNodeConfig(const ConfigNode& root, const std::vector<
   c.heartbeat_rate_hz = publish.Get("heartbeat_rate_hz", c.heartbeat_rate_hz, Range{0.1, 100.0});
   const ConfigNode loop = root.Child("loop");
   c.max_catch_up_steps = loop.Get("max_catch_up_steps", c.max_catch_up_steps, Range{1, 100});
+  c.catch_up_backlog_s = loop.Get("catch_up_backlog_s", c.catch_up_backlog_s, Range{0.0, 1.0});
   for (const ConfigNode* section : {&timeouts, &publish, &loop}) section->CheckAllKeysUsed();
   return c;
 }

@@ -41,6 +41,10 @@ struct RemoteNodeConfig {
   // loop.max_catch_up_steps: robot periods per loop cycle at most when the process woke late
   // (tp-remote-sim follows the wall clock in fixed steps; a longer stall is not caught up).
   int max_catch_up_steps = 2;
+  // loop.catch_up_backlog_s: how much of a longer stall stays owed and is caught up over the next
+  // cycles (max_catch_up_steps at a time) [s]; beyond it the simulation gives up the steps and
+  // runs late. 0: every step beyond max_catch_up_steps is given up.
+  double catch_up_backlog_s = 0.0;
 };
 
 // Reads the node's keys of `root` (the others are left to the world and the backends); `backends`

@@ -35,27 +35,133 @@ std::string RootFile(const std::string& relative) {
   return std::string(std::getenv("TP_ROOT")) + "/" + relative;
 }
 
-// What the walk through the circle asked of the platform and how it went.
+// One stop of the platform while the operator walks.
+struct Stop {
+  double t = 0, s = 0, duration_s = 0;
+  bool in_circle = false;
+  WheelArray measured{}, commanded{}, share{};  // at its start; share: of the fastest wheel before
+};
+
+// What the walk asked of the platform and how it went (in the circle, or over the whole path).
 struct CircleWalk {
-  double circle_s = 0;         // time the operator spent in the circle [s]
+  double circle_s = 0;         // time the operator spent in the part measured [s]
   double longest_stop_s = 0;   // longest stretch with the platform commanded to rest while he walks
   int long_stops = 0;          // stops longer than 0.2 s
   int rest_turn_rounds = 0;    // a wheel turned by more than 90 deg while the platform stood
   double max_steer_angle = 0;  // largest commanded or measured |phi| [rad]
   double max_handle_error = 0; // largest distance of a handle from its optimal place [m]
+  std::vector<Stop> stops;     // those longer than 0.2 s
 };
 
-CircleWalk WalkTheCircle(const std::string& style, double flip_share) {
+enum class Part { kCircle, kWholePath };
+
+// Each wheel's share of the fastest wheel's speed for platform velocity v (in P).
+WheelArray Shares(const WheelGeometry& g, const Vector3d& v) {
+  WheelArray share{};
+  double f_max = 0;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    share[i] = WheelVelocity(v, g.p_PW[i]).norm();
+    f_max = std::max(f_max, share[i]);
+  }
+  for (double& f : share) f = f_max > 0 ? f / f_max : 0.0;
+  return share;
+}
+
+void PrintStops(const std::string& style, const CircleWalk& w) {
+  if (std::getenv("TP_STEER_TRACE") == nullptr) return;
+  for (const Stop& st : w.stops) {
+    std::printf("%s stop t=%.2f s=%.2f %.2f s%s\n", style.c_str(), st.t, st.s, st.duration_s,
+                st.in_circle ? " (circle)" : "");
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      std::printf("  wheel %d measured %+.2f commanded %+.2f share %.2f\n", i, st.measured[i],
+                  st.commanded[i], st.share[i]);
+    }
+  }
+}
+
+constexpr double kROpt = 0.42;  // the arms' radius of best manipulability (FakeArms, haptic_arm.yaml)
+
+// The cycle's input from the walking operator: his hands hold the handles where his torso carries
+// them (positions in his torso frame as in config/master_sim.yaml), seen from the simulated platform.
+CycleInput OperatorInput(const Walker& walker, const PlatformSim& sim, const ArmMounting& mounting,
+                         const WheelArray& measured, double dt) {
+  const Vector2d p_OLh(0.37, 0.25), p_ORh(0.37, -0.25), p_OSl(0.0, 0.19), p_OSr(0.0, -0.19);
+  const Eigen::Rotation2Dd R_WO(walker.yaw()), R_PW(-sim.psi());
+  const Vector2d p_WP(sim.x(), sim.y());
+  auto in_P = [&](const Vector2d& p_O) { return Vector2d(R_PW * (walker.p() + R_WO * p_O - p_WP)); };
+  auto velocity_in_P = [&](const Vector2d& p_O) {  // carried by the torso, over ground, in P
+    const Vector2d r_W = R_WO * p_O;
+    return Vector2d(R_PW * (walker.v() + walker.yaw_rate() * Vector2d(-r_W.y(), r_W.x())));
+  };
+  CycleInput in;
+  in.handles_valid = true;
+  in.p_PL = in_P(p_OLh);
+  in.p_PR = in_P(p_ORh);
+  in.handle_velocity_valid = true;
+  in.v_PL = velocity_in_P(p_OLh);
+  in.v_PR = velocity_in_P(p_ORh);
+  in.mounting = mounting;
+  in.r_opt = kROpt;
+  in.operator_valid = true;
+  in.p_PSl = in_P(p_OSl);
+  in.p_PSr = in_P(p_OSr);
+  in.forward = WrapAngle(walker.yaw() - sim.psi());
+  in.measured_angle = measured;
+  in.dt = dt;
+  return in;
+}
+
+// The cycle's setpoints to the simulated wheel modules over the wheel CAN protocol, one step.
+void DriveModules(const CycleOutput& out, uint8_t* counter, PlatformSim* sim,
+                  std::vector<CanFrame>* status, double dt) {
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    wheelcan::Setpoint s;
+    s.angle = out.wheels.angle[i];
+    s.speed = out.wheels.speed[i];
+    s.enable = true;
+    s.counter = *counter;
+    sim->OnFrame(wheelcan::EncodeSetpoint(i, s));
+  }
+  sim->OnFrame(wheelcan::EncodeSync((*counter)++));
+  status->clear();
+  sim->Step(dt, status);
+}
+
+// TP_STEER_CSV=DIR: every cycle of the walk to DIR/steer_<style>.csv (for looking into a stop).
+FILE* OpenTrace(const std::string& style) {
+  const char* dir = std::getenv("TP_STEER_CSV");
+  if (dir == nullptr) return nullptr;
+  FILE* f = std::fopen((std::string(dir) + "/steer_" + style + ".csv").c_str(), "w");
+  if (f == nullptr) return nullptr;
+  std::fprintf(f, "t,s,circle,walk_speed,vdx,vdy,vdz,vcx,vcy,vcz,wait,braking,gate,target_error");
+  for (int i = 0; i < kPlatformWheels; ++i) std::fprintf(f, ",cmd%d,meas%d,speed%d", i, i, i);
+  std::fprintf(f, "\n");
+  return f;
+}
+
+void TraceCycle(FILE* f, double t, const Walker& walker, bool in_circle, const CycleOutput& out,
+                const WheelArray& measured) {
+  if (f == nullptr) return;
+  std::fprintf(f, "%.4f,%.4f,%d,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d", t, walker.s(), in_circle,
+               walker.speed(), out.v_des.x(), out.v_des.y(), out.v_des.z(), out.wheels.v_cmd.x(),
+               out.wheels.v_cmd.y(), out.wheels.v_cmd.z(), out.wheels.steering_wait);
+  std::fprintf(f, ",%d,%d,%.4f", out.wheels.braking, out.wheels.gate_wheel, std::hypot(out.target.x, out.target.y));
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    std::fprintf(f, ",%.4f,%.4f,%.4f", out.wheels.angle[i], measured[i], out.wheels.speed[i]);
+  }
+  std::fprintf(f, "\n");
+}
+
+// unwind_angle_deg < 0: as shipped.
+CircleWalk WalkThePath(const std::string& style, double flip_share, Part part = Part::kCircle,
+                       double unwind_angle_deg = -1) {
   const Scenario scenario = LoadScenarioFile(RootFile("config/scenarios/paper_path.yaml"));
   const WalkPlan plan(scenario, WalkStylePreset(style), 1);
   PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::LoadFile(RootFile("config/platform.yaml")));
   cfg.cycle.steering.flip_share = flip_share;
+  if (unwind_angle_deg >= 0) cfg.cycle.steering.unwind_angle = unwind_angle_deg * M_PI / 180;
   PlatformCycle cycle(cfg.geometry, cfg.cycle);
   const ArmMounting mounting = SymmetricMounting(cfg.fallback_d_P, cfg.fallback_n_P);
-  constexpr double kROpt = 0.42;  // the arms' radius of best manipulability (FakeArms, haptic_arm.yaml)
-  // Where the operator's hands and shoulders are in his torso frame (config/master_sim.yaml).
-  const Vector2d p_OLh(0.37, 0.25), p_ORh(0.37, -0.25), p_OSl(0.0, 0.19), p_OSr(0.0, -0.19);
-
   Walker walker(plan);
   // The platform starts where it is optimal for the operator at S: the handles at r_opt in front
   // of the arm bases, facing him (x_P towards him).
@@ -74,61 +180,43 @@ CircleWalk WalkTheCircle(const std::string& style, double flip_share) {
   CircleWalk r;
   const double dt = 1.0 / cfg.rate_hz;
   double stop_s = 0;
-  WheelArray angle_at_stop{}, angle_prev{};
+  WheelArray angle_at_stop{}, angle_prev{}, commanded_prev{};
+  Vector3d v_prev = Vector3d::Zero();
+  Stop stop;
+  FILE* trace = OpenTrace(style);
   uint8_t counter = 0;
   std::vector<CanFrame> status;
   for (double t = 0; !walker.done() && t < 300; t += dt) {
     walker.Step(dt, 1.0);
     const bool in_circle = plan.At(walker.s()).face;
-    const Eigen::Rotation2Dd R_WO(walker.yaw()), R_PW(-sim.psi());
-    const Vector2d p_WP(sim.x(), sim.y());
-    auto in_P = [&](const Vector2d& p_O) { return Vector2d(R_PW * (walker.p() + R_WO * p_O - p_WP)); };
-    auto velocity_in_P = [&](const Vector2d& p_O) {  // carried by the torso, over ground, in P
-      const Vector2d r_W = R_WO * p_O;
-      return Vector2d(R_PW * (walker.v() + walker.yaw_rate() * Vector2d(-r_W.y(), r_W.x())));
-    };
-    CycleInput in;
-    in.handles_valid = true;
-    in.p_PL = in_P(p_OLh);
-    in.p_PR = in_P(p_ORh);
-    in.handle_velocity_valid = true;
-    in.v_PL = velocity_in_P(p_OLh);
-    in.v_PR = velocity_in_P(p_ORh);
-    in.mounting = mounting;
-    in.r_opt = kROpt;
-    in.operator_valid = true;
-    in.p_PSl = in_P(p_OSl);
-    in.p_PSr = in_P(p_OSr);
-    in.forward = WrapAngle(walker.yaw() - sim.psi());
-    in.measured_angle = measured;
-    in.dt = dt;
-    const CycleOutput out = cycle.Update(in);
-
-    for (int i = 0; i < kPlatformWheels; ++i) {
-      wheelcan::Setpoint s;
-      s.angle = out.wheels.angle[i];
-      s.speed = out.wheels.speed[i];
-      s.enable = true;
-      s.counter = counter;
-      sim.OnFrame(wheelcan::EncodeSetpoint(i, s));
-    }
-    sim.OnFrame(wheelcan::EncodeSync(counter++));
-    status.clear();
-    sim.Step(dt, &status);
+    const CycleOutput out = cycle.Update(OperatorInput(walker, sim, mounting, measured, dt));
+    DriveModules(out, &counter, &sim, &status, dt);
     for (int i = 0; i < kPlatformWheels; ++i) {
       angle_prev[i] = measured[i];
       measured[i] = sim.wheel_angle(i);
       r.max_steer_angle = std::max({r.max_steer_angle, std::abs(measured[i]), std::abs(out.wheels.angle[i])});
     }
-    if (!in_circle) continue;
+    TraceCycle(trace, t, walker, in_circle, out, measured);
+    const Vector3d v_before = v_prev;
+    const WheelArray commanded_before = commanded_prev;
+    v_prev = out.wheels.v_cmd;
+    commanded_prev = out.wheels.angle;
+    if (part == Part::kCircle && !in_circle) continue;
     r.circle_s += dt;
     r.max_handle_error = std::max(r.max_handle_error, std::hypot(out.target.x, out.target.y));
     // A stop: the commanded motion of the fastest wheel below 1 cm/s while the operator walks.
     double wheel_speed = 0;
     for (double v : out.wheels.speed) wheel_speed = std::max(wheel_speed, std::abs(v));
     const bool stopped = wheel_speed < 0.01 && walker.speed() > 0.05;
-    if (stopped && stop_s == 0) angle_at_stop = angle_prev;
+    if (stopped && stop_s == 0) {
+      angle_at_stop = angle_prev;
+      stop = Stop{t, walker.s(), 0, in_circle, angle_prev, commanded_before, Shares(cfg.geometry, v_before)};
+    }
     if (stopped && stop_s < 0.2 && stop_s + dt >= 0.2) ++r.long_stops;
+    if (!stopped && stop_s > 0.2) {
+      stop.duration_s = stop_s;
+      r.stops.push_back(stop);
+    }
     stop_s = stopped ? stop_s + dt : 0.0;
     r.longest_stop_s = std::max(r.longest_stop_s, stop_s);
     if (stopped) {
@@ -140,6 +228,7 @@ CircleWalk WalkTheCircle(const std::string& style, double flip_share) {
       }
     }
   }
+  if (trace) std::fclose(trace);
   return r;
 }
 
@@ -150,7 +239,7 @@ double ShippedFlipShare() {
 TEST(SteeringCircle, TheExperiencedOperatorsCircleNeedsNoStopAtRest) {
   ASSERT_GT(ShippedFlipShare(), 0) << "config/platform.yaml: steering.flip_share";
   const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk w = WalkTheCircle("experienced", ShippedFlipShare());
+  const CircleWalk w = WalkThePath("experienced", ShippedFlipShare());
   EXPECT_GT(w.circle_s, 10.0);  // the circle was walked
   EXPECT_EQ(w.rest_turn_rounds, 0);
   EXPECT_LE(w.longest_stop_s, 0.2);
@@ -163,9 +252,11 @@ TEST(SteeringCircle, TheExperiencedOperatorsCircleNeedsNoStopAtRest) {
 // steering before issue 20) the same circle stops the platform to turn wheels round at rest, as
 // the demo did.
 TEST(SteeringCircle, WithoutTurningRoundOnTheWayTheCircleStopsThePlatform) {
-  const CircleWalk w = WalkTheCircle("experienced", 0.0);
+  const CircleWalk w = WalkThePath("experienced", 0.0);
   EXPECT_GT(w.longest_stop_s, 0.2);
-  EXPECT_GT(w.rest_turn_rounds, 0);
+  EXPECT_GT(w.long_stops, 0);
+  RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
+  RecordProperty("long_stops", std::to_string(w.long_stops));
 }
 
 // The unexperienced operator's circle (radius 1.2 m, weaving by 0.22 m) still stops the platform
@@ -175,13 +266,46 @@ TEST(SteeringCircle, WithoutTurningRoundOnTheWayTheCircleStopsThePlatform) {
 // the platform no further behind.
 TEST(SteeringCircle, TheUnexperiencedOperatorsCircleStopsLessThanWithoutTurningRoundOnTheWay) {
   const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk on = WalkTheCircle("unexperienced", ShippedFlipShare());
-  const CircleWalk off = WalkTheCircle("unexperienced", 0.0);
+  const CircleWalk on = WalkThePath("unexperienced", ShippedFlipShare());
+  const CircleWalk off = WalkThePath("unexperienced", 0.0);
   EXPECT_LT(on.rest_turn_rounds, off.rest_turn_rounds);
   EXPECT_LT(on.long_stops, off.long_stops);
   EXPECT_LT(on.longest_stop_s, off.longest_stop_s);
   EXPECT_LE(on.max_steer_angle, range + 1e-6);
   EXPECT_LE(on.max_handle_error, off.max_handle_error + 0.02);
+}
+
+// The whole paper path (straight, arcs, zig-zag, circle, into E). The experienced operator's walk
+// needs no stop longer than 0.2 s (issue 20's target); the unexperienced operator's still does
+// (5 stops of up to 0.73 s: a wheel at the end of its range in the zig-zag and the circle, where
+// the instantaneous centre loops round the wheels with every weave, and turning round takes 1 s
+// of a wheel that is light for less), but fewer and shorter ones than with the unwinding of
+// before (steering.unwind_angle_deg 100: 9 stops of up to 0.94 s; one of them an instant stop from
+// 0.16 m/s, where the unwinding turned the configuration round at a zig-zag corner).
+TEST(SteeringPath, TheExperiencedOperatorsWholePathNeedsNoStopLongerThanAFifthOfASecond) {
+  const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
+  const CircleWalk w = WalkThePath("experienced", ShippedFlipShare(), Part::kWholePath);
+  PrintStops("experienced", w);
+  EXPECT_GT(w.circle_s, 60.0);  // the path was walked
+  EXPECT_LE(w.longest_stop_s, 0.2);
+  EXPECT_EQ(w.rest_turn_rounds, 0);
+  EXPECT_LE(w.max_steer_angle, range + 1e-6);
+  EXPECT_LT(w.max_handle_error, 0.55);  // the platform's largest lag: on the arc after the zig-zag
+  RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
+}
+
+TEST(SteeringPath, TheUnexperiencedOperatorsWholePathStopsLessThanWithTheUnwinding) {
+  const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
+  const CircleWalk shipped = WalkThePath("unexperienced", ShippedFlipShare(), Part::kWholePath);
+  const CircleWalk unwinding = WalkThePath("unexperienced", ShippedFlipShare(), Part::kWholePath, 100.0);
+  PrintStops("unexperienced", shipped);
+  EXPECT_GT(shipped.circle_s, 60.0);
+  EXPECT_LT(shipped.long_stops, unwinding.long_stops);
+  EXPECT_LT(shipped.longest_stop_s, unwinding.longest_stop_s);
+  EXPECT_LE(shipped.max_steer_angle, range + 1e-6);
+  EXPECT_LE(shipped.max_handle_error, unwinding.max_handle_error + 0.02);
+  RecordProperty("longest_stop_s", std::to_string(shipped.longest_stop_s));
+  RecordProperty("long_stops", std::to_string(shipped.long_stops));
 }
 
 }  // namespace

@@ -197,7 +197,8 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
     const WheelCommand cmd = sc.Update(v, measured, dt);
     if (was_moving && k > 0) {
       ++moving_cycles;
-      // Rate-limited, but for light wheels (SteeringConfig::flip_share), which may turn round.
+      // Rate-limited, but for light wheels (SteeringConfig::flip_share), which may turn round, and
+      // for wheels below twice that share turned round at the end of their range.
       const Vector3d uc = sc.configuration();
       const double kappa = DefaultKappa(g);
       WheelArray f{};
@@ -206,6 +207,8 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
       const double f_max = *std::max_element(f.begin(), f.end());
       for (int i = 0; i < kPlatformWheels; ++i) {
         if (f[i] < c.flip_share * f_max) continue;
+        const bool turned_round = std::abs(cmd.angle[i] - prev[i]) > M_PI / 2;
+        if (turned_round && f[i] < 2 * c.flip_share * f_max) continue;
         EXPECT_LE(std::abs(cmd.angle[i] - prev[i]), c.rate_limit * dt + 1e-12) << "cycle " << k;
       }
     }
@@ -325,8 +328,8 @@ Vector3d Translation(double speed, double deg) {
 TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
   SteeringConfig off;
   off.unwind_angle = 0;
-  const SteeringConfig on;
-  ASSERT_GE(on.unwind_angle, M_PI / 2);
+  SteeringConfig on;  // off by default (config/platform.yaml); as it was shipped before
+  on.unwind_angle = 100 * M_PI / 180;
   // Slow, travelling at 60 deg, asked for 140 deg: without unwinding the wheels turn the short way
   // (80 deg) on to 140 deg, 26 deg from the end of their range; with it the long way (100 deg)
   // back to -40 deg and the platform drives backwards. Both end up moving as asked.
@@ -371,7 +374,7 @@ TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
 // not creep on along the last direction the range allows (16 deg short at 166 deg, at 0.96 of the
 // speed, for as long as the demand stays); it stops, turns the wheels round and drives as asked.
 TEST(SteeringCoordinator, PastTheEndOfTheRangeItTurnsTheWheelsRoundInsteadOfCreeping) {
-  for (const double unwind : {0.0, SteeringConfig{}.unwind_angle}) {
+  for (const double unwind : {0.0, 100 * M_PI / 180}) {
     SteeringConfig c;
     c.unwind_angle = unwind;
     WheelRig rig(c);

@@ -244,6 +244,28 @@ TEST(FixedStepClock, OwesTheElapsedStepsAtMostTheCapAndGivesUpTheRest) {
   EXPECT_EQ(c.behind(), 5);
 }
 
+// With a backlog the steps owed beyond the cap stay owed (up to the backlog) and are taken over
+// the next cycles, the cap at a time; only the rest is given up. Over a stall within the backlog
+// the steps taken add up to the wall clock's exactly.
+TEST(FixedStepClock, KeepsABacklogOfOwedStepsAndCatchesItUpOverTheNextCycles) {
+  FixedStepClock c(10.0, 0.001, 2, 4);
+  EXPECT_EQ(c.Take(10.0), 1);
+  EXPECT_EQ(c.Take(10.0051), 2);  // stalled: 5 owed, 2 taken, 3 kept
+  EXPECT_EQ(c.owed(), 3);
+  EXPECT_EQ(c.Take(10.0052), 2);
+  EXPECT_EQ(c.Take(10.0053), 1);
+  EXPECT_EQ(c.owed(), 0);
+  EXPECT_EQ(c.behind(), 0);       // 1 + 2 + 2 + 1 = 6 steps: those of 10.000 ... 10.005
+  EXPECT_EQ(c.Take(10.0161), 2);  // stalled 10.8 ms: 11 owed, 2 taken, 4 kept, 5 given up
+  EXPECT_EQ(c.behind(), 5);
+  EXPECT_EQ(c.owed(), 4);
+  EXPECT_EQ(c.Take(10.0162), 2);
+  EXPECT_EQ(c.Take(10.0163), 2);
+  EXPECT_EQ(c.Take(10.0164), 0);  // caught up to the clock moved on by the 5 given up
+  EXPECT_EQ(c.Take(10.0171), 1);
+  EXPECT_EQ(c.behind(), 5);
+}
+
 // A clock started by its loop counts from the first tick's slot, not from when that tick woke: the
 // same steps as a clock constructed with the slot as its start.
 TEST(FixedStepClock, StartedByTheFirstTickCountsFromItsSlot) {

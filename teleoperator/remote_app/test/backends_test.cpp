@@ -48,6 +48,7 @@ TEST(RemoteBackends, AFileWithoutNodeKeysGivesTheDefaultsAndTheBulletRobot) {
   EXPECT_EQ(s.node.state_rate_hz, d.state_rate_hz);
   EXPECT_EQ(s.node.heartbeat_rate_hz, d.heartbeat_rate_hz);
   EXPECT_EQ(s.node.max_catch_up_steps, d.max_catch_up_steps);
+  EXPECT_EQ(s.node.catch_up_backlog_s, d.catch_up_backlog_s);
   ASSERT_NE(dynamic_cast<RemoteSim*>(s.robot.get()), nullptr);
   EXPECT_EQ(s.robot->period_s(), RemoteSimConfig{}.time_step_s);
   EXPECT_EQ(s.world.initial_x, 0.0);
@@ -103,6 +104,8 @@ TEST(RemoteBackends, ABadNodeKeyIsRefused) {
   EXPECT_NE(e.find("timeouts.arm_command"), std::string::npos) << e;
   const std::string r = ErrorOf(File("node_range", "loop: {max_catch_up_steps: 0}\n"));
   EXPECT_NE(r.find("loop.max_catch_up_steps"), std::string::npos) << r;
+  const std::string b = ErrorOf(File("backlog_range", "loop: {catch_up_backlog_s: -0.1}\n"));
+  EXPECT_NE(b.find("loop.catch_up_backlog_s"), std::string::npos) << b;
 }
 
 }  // namespace
