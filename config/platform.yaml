@@ -63,12 +63,16 @@ steering:
   sphere_rate_max: 4.0       # motion of the wheel configuration on the unit sphere [rad/s]
   align_full_error: 0.1      # steering error below which the wheels drive at full speed [rad]
   align_stop_error: 0.5      # steering error at which they stop and wait [rad]
+  align_speed: 0.2           # a wheel slower than this counts with its error in proportion to its speed:
+                             # the platform slows to where a wheel turning round may be off, not to rest;
+                             # every wheel then drives its velocity's projection on its heading
+                             # (0: every error counts in full) [m/s]
   park_after_s: 0            # at rest this long: wheels to the x_P translation (0: off; see the note in
                              # wheel_kinematics.hpp: not yet safe with the simulated modules)
-  unwind_angle_deg: 0        # slow (below unwind_speed), the wheels keep within +-this: the configuration
+  unwind_angle_deg: 100      # slow (below unwind_speed), the wheels keep within +-this: the configuration
   unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot
-                             # (0: off; >= 90). Off: on the paper path it turned the configuration round
-                             # at the zig-zag's corners, stopping the platform at once (steering_circle_test)
+                             # (0: off; >= 90); where it turns the configuration round while moving, the
+                             # platform brakes along the present one at wheels.accel_max
   flip_share: 0.45           # a wheel slower than this share of the fastest (the instantaneous centre near
                              # it) turns round (by 180 deg, driving the other way) while the platform moves:
                              # when it is turned past unwind_angle_deg the way its direction turns, or past

@@ -245,10 +245,15 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   }
 
   WheelCommand out;
-  double omega = demand.omega * std::max(0.0, u_.dot(demand.u));
+  const double along = u_.dot(demand.u);
+  double omega = demand.omega * std::max(0.0, along);
+  // The demand behind the configuration (unwinding turned it round): brake along the present one.
+  if (along <= 0 && !resting) {
+    omega = std::copysign(std::max(0.0, std::abs(omega_) - g_.accel_max * dt), omega_);
+  }
   out.braking = !stepped && !resting;
   if (out.braking) omega = BrakeToRest(omega, dt);
-  const double scale = AlignmentScale(wheels, measured_angle, &out.gate_wheel);
+  const double scale = AlignmentScale(wheels, measured_angle, omega, &out.gate_wheel);
   out.steering_wait = scale < 1 && omega != 0;
   omega *= scale;
   omega = DriveWheels(omega, wheels, measured_angle, &out);
@@ -336,8 +341,8 @@ double SteeringCoordinator::ErrorWeight(double share) const {
 }
 
 double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& measured_angle,
-                                           int* gate_wheel) const {
-  double err = 0;
+                                           double omega, int* gate_wheel) const {
+  WheelArray error{}, speed{};  // each wheel's weighted steering error [rad], its speed at omega [m/s]
   for (int i = 0; i < kPlatformWheels; ++i) {
     if (!w.valid[i]) continue;
     const double weight = ErrorWeight(w.share[i]);
@@ -345,17 +350,33 @@ double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& 
     // A wheel that drives its projection (DriveWheels) misdirects by the angle between its heading
     // and its line, driven either way: turning round by pi it is aligned again at the start.
     if (weight < 1) e = std::min(e, std::abs(M_PI - e));
-    if (weight * e > err) {
-      err = weight * e;
-      *gate_wheel = i;
+    error[i] = weight * e;
+    speed[i] = std::abs(omega) * UnitWheelVelocity(u_, g_.p_PW[i], kappa_).norm();
+  }
+  // The gate at speed scale s: 1 while the errors are small, down to 0 at align_stop_error; a
+  // wheel slower than align_speed at s counts in proportion to its speed.
+  auto gate = [&](double s, int* which) {
+    double err = 0;
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      const double slow = c_.align_speed > 0 ? std::min(1.0, s * speed[i] / c_.align_speed) : 1.0;
+      if (error[i] * slow > err) {
+        err = error[i] * slow;
+        *which = i;
+      }
     }
+    if (err <= c_.align_full_error) *which = -1;
+    return std::clamp((c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error), 0.0, 1.0);
+  };
+  const double full = gate(1.0, gate_wheel);
+  if (full >= 1 || !(c_.align_speed > 0)) return full;
+  // The largest s the gate allows (s <= gate(s); the gate falls as s grows).
+  double lo = 0, hi = 1;
+  for (int k = 0; k < 30; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (gate(mid, gate_wheel) >= mid ? lo : hi) = mid;
   }
-  if (err <= c_.align_full_error) *gate_wheel = -1;
-  if (err >= c_.align_stop_error) return 0;
-  if (err > c_.align_full_error) {
-    return (c_.align_stop_error - err) / (c_.align_stop_error - c_.align_full_error);
-  }
-  return 1;
+  gate(lo, gate_wheel);
+  return lo;
 }
 
 double SteeringCoordinator::DriveWheels(double omega, const WheelSet& w,
@@ -375,7 +396,9 @@ double SteeringCoordinator::DriveWheels(double omega, const WheelSet& w,
     out->speed[i] = omega * w.sign[i] * factor[i];
     // A wheel whose error does not fully count drives the component of its velocity along the
     // heading it has (backwards while it is more than 90 deg from its command, turning round).
-    if (ErrorWeight(w.share[i]) < 1) out->speed[i] *= std::cos(measured_angle[i] - w.angle[i]);
+    // So does every wheel when slow wheels may be off (align_speed): none is dragged along a heading
+    // it does not have.
+    if (ErrorWeight(w.share[i]) < 1 || c_.align_speed > 0) out->speed[i] *= std::cos(measured_angle[i] - w.angle[i]);
   }
   out->v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
   return omega;

@@ -58,6 +58,11 @@ struct SteeringConfig {
   double sphere_rate_max = 4.0;    // bound on the configuration's motion on the sphere [rad/s]
   double align_full_error = 0.1;   // measured-vs-commanded steering error for full speed [rad]
   double align_stop_error = 0.5;   // error at which the wheels stop driving [rad]
+  // A wheel slower than this counts in the alignment gate in proportion to its speed, so that a
+  // slow wheel far from its command (turning round) slows the platform to the speed at which its
+  // error is allowed instead of stopping it; then every wheel drives the projection of its velocity
+  // on the heading it has. 0: every error counts in full at any speed [m/s].
+  double align_speed = 0.2;
   double rest_speed = 0.01;        // |omega| below which the platform counts as resting [m/s]
   // After resting this long with nothing asked of it, the platform parks its wheels in the
   // translation configuration along x_P (steering angle 0 or pi), from which it follows an
@@ -73,7 +78,7 @@ struct SteeringConfig {
   // wheel within +-unwind_angle and the usual way does not, and at rest it turns wound wheels to
   // their other angle (phi -+ pi) on the spot. 0: off. unwind_angle must be >= pi/2 (every
   // wheel direction has an angle within +-pi/2).
-  double unwind_angle = 0.0;  // [rad]; 0: off (the walk of the paper path stops less without it)
+  double unwind_angle = 1.75;  // [rad] (100 deg)
   double unwind_speed = 0.3;   // [m/s]
   // Turning a wheel round while moving. A wheel next to the instantaneous centre of rotation is
   // slow: its share of the fastest wheel's speed is small. Such a light wheel (share below
@@ -173,7 +178,7 @@ class SteeringCoordinator {
   // brakes |omega| to rest at the wheels' acceleration (moving while no step exists);
   double BrakeToRest(double omega, double dt) const;
   // the alignment gate: 1 while the measured angles follow, down to 0 at align_stop_error;
-  double AlignmentScale(const WheelSet& wheels, const WheelArray& measured_angle,
+  double AlignmentScale(const WheelSet& wheels, const WheelArray& measured_angle, double omega,
                         int* gate_wheel) const;
   // limits omega so no wheel exceeds speed_max and writes the wheel setpoints; returns omega.
   double DriveWheels(double omega, const WheelSet& wheels, const WheelArray& measured_angle,

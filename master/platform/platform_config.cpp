@@ -73,6 +73,7 @@ void ReadSteering(const ConfigNode& st, const WheelGeometry& g, SteeringConfig* 
   s->sphere_rate_max = st.Get("sphere_rate_max", s->sphere_rate_max, Range{0.05, 50});
   s->align_full_error = st.Get("align_full_error", s->align_full_error, Range{0.001, 1});
   s->align_stop_error = st.Get("align_stop_error", s->align_stop_error, Range{0.002, 1.5});
+  s->align_speed = st.Get("align_speed", s->align_speed, Range{0.0, 2.0});
   s->park_after_s = st.Get("park_after_s", s->park_after_s, Range{0.0, 60.0});
   s->unwind_angle = kDeg * st.Get("unwind_angle_deg", s->unwind_angle / kDeg, Range{0.0, 180.0});
   s->unwind_speed = st.Get("unwind_speed", s->unwind_speed, Range{0.0, 5.0});

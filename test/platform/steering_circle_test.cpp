@@ -6,12 +6,15 @@
 // (PlatformSim, over the wheel CAN protocol) with the shipped config/platform.yaml. In the circle
 // the instantaneous centre of rotation swings round the rear wheels with every weave of the walk
 // (each wheel's direction winds on by a full turn about every 1.8 m), so wheels must turn round.
+// The whole path is walked too (Part::kWholePath); TP_STEER_TRACE=1 prints every stop longer than
+// 0.2 s, TP_STEER_CSV=DIR writes every cycle to DIR/steer_<style>.csv.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,6 +53,7 @@ struct CircleWalk {
   int rest_turn_rounds = 0;    // a wheel turned by more than 90 deg while the platform stood
   double max_steer_angle = 0;  // largest commanded or measured |phi| [rad]
   double max_handle_error = 0; // largest distance of a handle from its optimal place [m]
+  double max_decel = 0;        // largest drop of the commanded speed |(xdot, ydot)| per second [m/s^2]
   std::vector<Stop> stops;     // those longer than 0.2 s
 };
 
@@ -69,6 +73,8 @@ WheelArray Shares(const WheelGeometry& g, const Vector3d& v) {
 
 void PrintStops(const std::string& style, const CircleWalk& w) {
   if (std::getenv("TP_STEER_TRACE") == nullptr) return;
+  std::printf("%s: largest deceleration %.2f m/s^2, handle error max %.3f m\n", style.c_str(), w.max_decel,
+              w.max_handle_error);
   for (const Stop& st : w.stops) {
     std::printf("%s stop t=%.2f s=%.2f %.2f s%s\n", style.c_str(), st.t, st.s, st.duration_s,
                 st.in_circle ? " (circle)" : "");
@@ -152,14 +158,13 @@ void TraceCycle(FILE* f, double t, const Walker& walker, bool in_circle, const C
   std::fprintf(f, "\n");
 }
 
-// unwind_angle_deg < 0: as shipped.
-CircleWalk WalkThePath(const std::string& style, double flip_share, Part part = Part::kCircle,
-                       double unwind_angle_deg = -1) {
+// `vary` changes the shipped steering settings (the variants the tests compare with).
+CircleWalk WalkThePath(const std::string& style, Part part = Part::kCircle,
+                       const std::function<void(SteeringConfig*)>& vary = {}) {
   const Scenario scenario = LoadScenarioFile(RootFile("config/scenarios/paper_path.yaml"));
   const WalkPlan plan(scenario, WalkStylePreset(style), 1);
   PlatformNodeConfig cfg = LoadPlatformNodeConfig(ConfigNode::LoadFile(RootFile("config/platform.yaml")));
-  cfg.cycle.steering.flip_share = flip_share;
-  if (unwind_angle_deg >= 0) cfg.cycle.steering.unwind_angle = unwind_angle_deg * M_PI / 180;
+  if (vary) vary(&cfg.cycle.steering);
   PlatformCycle cycle(cfg.geometry, cfg.cycle);
   const ArmMounting mounting = SymmetricMounting(cfg.fallback_d_P, cfg.fallback_n_P);
   Walker walker(plan);
@@ -198,6 +203,9 @@ CircleWalk WalkThePath(const std::string& style, double flip_share, Part part = 
     }
     TraceCycle(trace, t, walker, in_circle, out, measured);
     const Vector3d v_before = v_prev;
+    if (t > 0) {
+      r.max_decel = std::max(r.max_decel, (v_prev.head<2>().norm() - out.wheels.v_cmd.head<2>().norm()) / dt);
+    }
     const WheelArray commanded_before = commanded_prev;
     v_prev = out.wheels.v_cmd;
     commanded_prev = out.wheels.angle;
@@ -232,14 +240,16 @@ CircleWalk WalkThePath(const std::string& style, double flip_share, Part part = 
   return r;
 }
 
-double ShippedFlipShare() {
-  return LoadPlatformNodeConfig(ConfigNode::LoadFile(RootFile("config/platform.yaml"))).cycle.steering.flip_share;
+// The steering before issue 20: no wheel turned round on the way, every steering error counting
+// in full at any speed.
+void SteeringOfBefore(SteeringConfig* c) {
+  c->flip_share = 0;
+  c->align_speed = 0;
 }
 
 TEST(SteeringCircle, TheExperiencedOperatorsCircleNeedsNoStopAtRest) {
-  ASSERT_GT(ShippedFlipShare(), 0) << "config/platform.yaml: steering.flip_share";
   const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk w = WalkThePath("experienced", ShippedFlipShare());
+  const CircleWalk w = WalkThePath("experienced");
   EXPECT_GT(w.circle_s, 10.0);  // the circle was walked
   EXPECT_EQ(w.rest_turn_rounds, 0);
   EXPECT_LE(w.longest_stop_s, 0.2);
@@ -248,64 +258,49 @@ TEST(SteeringCircle, TheExperiencedOperatorsCircleNeedsNoStopAtRest) {
   RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
 }
 
-// ... and the test can fail: without turning light wheels round on the way (flip_share 0, the
-// steering before issue 20) the same circle stops the platform to turn wheels round at rest, as
-// the demo did.
-TEST(SteeringCircle, WithoutTurningRoundOnTheWayTheCircleStopsThePlatform) {
-  const CircleWalk w = WalkThePath("experienced", 0.0);
+// ... and the test can fail: with the steering of before the same circle stops the platform to
+// turn wheels round, as the demo did.
+TEST(SteeringCircle, WithTheSteeringOfBeforeTheCircleStopsThePlatform) {
+  const CircleWalk w = WalkThePath("experienced", Part::kCircle, SteeringOfBefore);
   EXPECT_GT(w.longest_stop_s, 0.2);
   EXPECT_GT(w.long_stops, 0);
   RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
-  RecordProperty("long_stops", std::to_string(w.long_stops));
 }
 
-// The unexperienced operator's circle (radius 1.2 m, weaving by 0.22 m) still stops the platform
-// (a heavy wheel, the instantaneous centre far from it, reaching the end of its range: 5 stops of
-// up to 0.9 s in 32 s of circle, against 7 of up to 1.6 s without turning round on the way): not
-// solved yet (issue 20). What holds: fewer turn-rounds at rest and shorter stops, the range kept,
-// the platform no further behind.
-TEST(SteeringCircle, TheUnexperiencedOperatorsCircleStopsLessThanWithoutTurningRoundOnTheWay) {
-  const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk on = WalkThePath("unexperienced", ShippedFlipShare());
-  const CircleWalk off = WalkThePath("unexperienced", 0.0);
-  EXPECT_LT(on.rest_turn_rounds, off.rest_turn_rounds);
-  EXPECT_LT(on.long_stops, off.long_stops);
-  EXPECT_LT(on.longest_stop_s, off.longest_stop_s);
-  EXPECT_LE(on.max_steer_angle, range + 1e-6);
-  EXPECT_LE(on.max_handle_error, off.max_handle_error + 0.02);
-}
+// The whole paper path (straight, arcs, zig-zag, circle, into E), both operators: the platform
+// never stops for more than 0.2 s while the operator walks (issue 20's target), turns no wheel
+// round at rest and keeps within the steering range. In the unexperienced operator's circle the
+// instantaneous centre loops round the wheels with every weave, so wheels must turn round that
+// are not light for the whole second it takes; they slow the platform (steering.align_speed)
+// instead of stopping it.
+class SteeringPath : public ::testing::TestWithParam<const char*> {};
 
-// The whole paper path (straight, arcs, zig-zag, circle, into E). The experienced operator's walk
-// needs no stop longer than 0.2 s (issue 20's target); the unexperienced operator's still does
-// (5 stops of up to 0.73 s: a wheel at the end of its range in the zig-zag and the circle, where
-// the instantaneous centre loops round the wheels with every weave, and turning round takes 1 s
-// of a wheel that is light for less), but fewer and shorter ones than with the unwinding of
-// before (steering.unwind_angle_deg 100: 9 stops of up to 0.94 s; one of them an instant stop from
-// 0.16 m/s, where the unwinding turned the configuration round at a zig-zag corner).
-TEST(SteeringPath, TheExperiencedOperatorsWholePathNeedsNoStopLongerThanAFifthOfASecond) {
+TEST_P(SteeringPath, TheWholePathNeedsNoStopLongerThanAFifthOfASecond) {
   const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk w = WalkThePath("experienced", ShippedFlipShare(), Part::kWholePath);
-  PrintStops("experienced", w);
+  const CircleWalk w = WalkThePath(GetParam(), Part::kWholePath);
+  PrintStops(GetParam(), w);
   EXPECT_GT(w.circle_s, 60.0);  // the path was walked
   EXPECT_LE(w.longest_stop_s, 0.2);
+  EXPECT_EQ(w.long_stops, 0);
   EXPECT_EQ(w.rest_turn_rounds, 0);
   EXPECT_LE(w.max_steer_angle, range + 1e-6);
   EXPECT_LT(w.max_handle_error, 0.55);  // the platform's largest lag: on the arc after the zig-zag
   RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
+  RecordProperty("max_handle_error_m", std::to_string(w.max_handle_error));
 }
 
-TEST(SteeringPath, TheUnexperiencedOperatorsWholePathStopsLessThanWithTheUnwinding) {
-  const double range = LoadPlatformNodeConfig(ConfigNode::Empty()).geometry.steer_angle_max;
-  const CircleWalk shipped = WalkThePath("unexperienced", ShippedFlipShare(), Part::kWholePath);
-  const CircleWalk unwinding = WalkThePath("unexperienced", ShippedFlipShare(), Part::kWholePath, 100.0);
-  PrintStops("unexperienced", shipped);
-  EXPECT_GT(shipped.circle_s, 60.0);
-  EXPECT_LT(shipped.long_stops, unwinding.long_stops);
-  EXPECT_LT(shipped.longest_stop_s, unwinding.longest_stop_s);
-  EXPECT_LE(shipped.max_steer_angle, range + 1e-6);
-  EXPECT_LE(shipped.max_handle_error, unwinding.max_handle_error + 0.02);
-  RecordProperty("longest_stop_s", std::to_string(shipped.longest_stop_s));
-  RecordProperty("long_stops", std::to_string(shipped.long_stops));
+INSTANTIATE_TEST_SUITE_P(BothOperators, SteeringPath, ::testing::Values("unexperienced", "experienced"));
+
+// ... and the test can fail: with every steering error counting in full at any speed (the gate of
+// before) the unexperienced operator's walk stops the platform (6 stops of up to 0.82 s).
+TEST(SteeringPath, WithTheGateOfBeforeTheUnexperiencedOperatorWaits) {
+  const CircleWalk w = WalkThePath("unexperienced", Part::kWholePath,
+                                   [](SteeringConfig* c) { c->align_speed = 0; });
+  PrintStops("unexperienced, gate of before", w);
+  EXPECT_GT(w.longest_stop_s, 0.2);
+  EXPECT_GE(w.long_stops, 3);
+  RecordProperty("longest_stop_s", std::to_string(w.longest_stop_s));
+  RecordProperty("long_stops", std::to_string(w.long_stops));
 }
 
 }  // namespace

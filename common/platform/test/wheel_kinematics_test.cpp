@@ -244,6 +244,7 @@ TEST(SteeringCoordinator, KeepsTheConfigurationAdmissibleAndRateLimitedWhileStee
 TEST(SteeringCoordinator, TurnsFromRestAtTheSteeringRateAndSlowsWhileTheWheelsLag) {
   const WheelGeometry g = Geometry();
   SteeringConfig c;
+  c.align_speed = 0;  // every steering error counts in full, at any speed
   const double dt = 0.004;
   SteeringCoordinator sc(g, DefaultKappa(g), c);
   sc.Reset({0, 0, 0, 0});
@@ -398,6 +399,7 @@ struct OrbitRun {
 OrbitRun RunTheOrbit(double flip_share) {
   SteeringConfig c;
   c.flip_share = flip_share;
+  if (flip_share == 0) c.align_speed = 0;  // the steering before issue 20
   const WheelGeometry g = Geometry();
   SteeringCoordinator sc(g, DefaultKappa(g), c);
   const double dt = 0.004, rate = g.steer_rate_max, psi_dot = 0.5;
@@ -438,6 +440,40 @@ TEST(SteeringCoordinator, TurnsALightWheelRoundWhileMovingInsteadOfStopping) {
   // Driving the projection on its heading, the turning wheel misdirects at most its own speed
   // (psi_dot times its 0.12 m from the centre).
   EXPECT_LE(on.worst_misfit, 0.5 * 0.12 + 1e-6);
+}
+
+// steering.align_speed: a wheel slower than align_speed counts with its steering error in proportion
+// to its speed. One wheel 1.2 rad off its command, the others aligned, 0.5 m/s asked along x_P: with
+// every error in full the platform is held; with align_speed 0.2 m/s it drives at the speed s * 0.5
+// where the gate allows the error, s = (0.5 - 1.2 * 2.5 s) / 0.4 (align_full_error 0.1, align_stop_error
+// 0.5), so s = 0.5 / 3.4; and the wrong wheel drives the projection on its heading, cos(1.2) of it.
+TEST(SteeringCoordinator, ASlowWheelOffItsCommandSlowsThePlatformInsteadOfHoldingIt) {
+  const WheelGeometry g = Geometry();
+  const WheelArray measured{1.2, 0, 0, 0};
+  const Vector3d v(0.5, 0, 0);
+  SteeringConfig full;
+  full.align_speed = 0;
+  SteeringCoordinator held(g, DefaultKappa(g), full);
+  held.Reset(measured);
+  const WheelCommand h = held.Update(v, measured, 0.004);
+  EXPECT_TRUE(h.steering_wait);
+  EXPECT_EQ(h.v_cmd, Vector3d::Zero());
+  EXPECT_EQ(h.gate_wheel, 0);
+
+  SteeringConfig slow;
+  ASSERT_EQ(slow.align_speed, 0.2);
+  ASSERT_EQ(slow.align_full_error, 0.1);
+  ASSERT_EQ(slow.align_stop_error, 0.5);
+  SteeringCoordinator sc(g, DefaultKappa(g), slow);
+  sc.Reset(measured);
+  const WheelCommand c = sc.Update(v, measured, 0.004);
+  const double s = 0.5 / 3.4;
+  EXPECT_TRUE(c.steering_wait);
+  EXPECT_NEAR(c.v_cmd.x(), s * 0.5, 1e-7);
+  EXPECT_NEAR(c.v_cmd.y(), 0.0, 1e-12);
+  EXPECT_EQ(c.gate_wheel, 0);
+  EXPECT_NEAR(c.speed[0], s * 0.5 * std::cos(1.2), 1e-7);
+  for (int i = 1; i < kPlatformWheels; ++i) EXPECT_NEAR(c.speed[i], s * 0.5, 1e-7);
 }
 
 TEST(SteeringCoordinator, ScalesDownSoNoWheelExceedsItsSpeedLimit) {
