@@ -19,7 +19,7 @@ publish:
 loop:
   max_catch_up_steps: 2             # robot periods per cycle at most when behind real time (a late
                                     # wake-up is caught up over the next cycles, not in one long cycle)
-  catch_up_backlog_s: 0.0           # of a longer stall, this much stays owed and is caught up over
+  catch_up_backlog_s: 0.1           # of a longer stall, this much stays owed and is caught up over
                                     # the next cycles; the rest is given up (the simulation runs late)
 # Each backend's own settings; only the selected one's section is read.
 bullet:

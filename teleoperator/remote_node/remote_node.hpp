@@ -43,8 +43,9 @@ struct RemoteNodeConfig {
   int max_catch_up_steps = 2;
   // loop.catch_up_backlog_s: how much of a longer stall stays owed and is caught up over the next
   // cycles (max_catch_up_steps at a time) [s]; beyond it the simulation gives up the steps and
-  // runs late. 0: every step beyond max_catch_up_steps is given up.
-  double catch_up_backlog_s = 0.0;
+  // runs late. 0: every step beyond max_catch_up_steps is given up (in the demo that left the
+  // worst second at 0.32-1.00 of real time, with it at 0.98-1.00: docs/demo_history.md).
+  double catch_up_backlog_s = 0.1;
 };
 
 // Reads the node's keys of `root` (the others are left to the world and the backends); `backends`
