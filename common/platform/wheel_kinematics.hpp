@@ -121,8 +121,9 @@ struct WheelCommand {
 //    rest (at accel_max) to get there; after park_after_s at rest with nothing asked, it goes to
 //    the x_P translation (parking);
 //  - the speed is the desired speed projected on u, scaled down while any wheel's measured angle
-//    lags its command (full speed below align_full_error, zero above align_stop_error), and so
-//    that no wheel exceeds geometry.speed_max.
+//    lags its command (full speed below align_full_error, zero above align_stop_error; a wheel
+//    slower than align_speed counts in proportion to its speed, so the platform slows to the
+//    speed at which the error is allowed), and so that no wheel exceeds geometry.speed_max.
 // Never allocates or throws.
 class SteeringCoordinator {
  public:
