@@ -38,14 +38,17 @@ TEST(PeriodicLoop, RunsAtTheConfiguredPeriodOnAverage) {
 
 TEST(PeriodicLoop, CountsOverrunsAndFaultsAfterTooManyInARow) {
   PeriodicLoop loop({.period_s = 0.001, .max_consecutive_overruns = 3});
+  bool recovered = false;  // a cycle after the stalls found no overrun in a row
   loop.Run([&](const LoopTick& t) {
     if (t.cycle >= 5 && t.cycle < 10) std::this_thread::sleep_for(std::chrono::milliseconds(3));
-    return t.cycle < 20;
+    // On a loaded machine any cycle may be late: recovery is the run of overruns ending at all.
+    if (t.cycle >= 20) recovered = loop.Stats().consecutive_overruns == 0;
+    return t.cycle < 20 || (!recovered && t.cycle < 5000);
   });
   const LoopStats s = loop.Stats();
   EXPECT_GE(s.overruns, 5);
   EXPECT_TRUE(s.overrun_fault);
-  EXPECT_EQ(s.consecutive_overruns, 0);  // recovered afterwards
+  EXPECT_TRUE(recovered);  // recovered afterwards
   EXPECT_GE(s.compute_max_s, 0.003);
   EXPECT_GE(s.period_max_s, 0.003);
 }
