@@ -329,8 +329,8 @@ Vector3d Translation(double speed, double deg) {
 TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
   SteeringConfig off;
   off.unwind_angle = 0;
-  SteeringConfig on;  // off by default (config/platform.yaml); as it was shipped before
-  on.unwind_angle = 100 * M_PI / 180;
+  const SteeringConfig on;
+  ASSERT_GE(on.unwind_angle, M_PI / 2);
   // Slow, travelling at 60 deg, asked for 140 deg: without unwinding the wheels turn the short way
   // (80 deg) on to 140 deg, 26 deg from the end of their range; with it the long way (100 deg)
   // back to -40 deg and the platform drives backwards. Both end up moving as asked.
@@ -375,7 +375,7 @@ TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
 // not creep on along the last direction the range allows (16 deg short at 166 deg, at 0.96 of the
 // speed, for as long as the demand stays); it stops, turns the wheels round and drives as asked.
 TEST(SteeringCoordinator, PastTheEndOfTheRangeItTurnsTheWheelsRoundInsteadOfCreeping) {
-  for (const double unwind : {0.0, 100 * M_PI / 180}) {
+  for (const double unwind : {0.0, SteeringConfig{}.unwind_angle}) {
     SteeringConfig c;
     c.unwind_angle = unwind;
     WheelRig rig(c);
