@@ -36,7 +36,9 @@ HandErrorBreakdown BreakDownHandError(const std::vector<RemoteSample>& remote,
   const remote::Side side = arm == kLeft ? remote::Side::kLeft : remote::Side::kRight;
   ErrorSum total, delay, cmd_part, tracking, base_lag;
   double delay_s = 0;
+  const double from = FirstFollowTime(command);
   for (const RemoteSample& r : remote) {
+    if (r.t < from) continue;
     const auto now = HandleAt(handle, r.t, max_gap_s);
     const ArmCommandSample* c = LatestAt(command, r.t);
     if (!now || !c || r.t - c->t > max_gap_s) continue;

@@ -190,10 +190,19 @@ ErrorStats ErrorSum::Stats() const {
   return e;
 }
 
+double FirstFollowTime(const std::vector<ArmCommandSample>& command) {
+  if (command.empty()) return -INFINITY;
+  for (const ArmCommandSample& c : command)
+    if (c.enable) return c.t;
+  return INFINITY;
+}
+
 ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<HandleSample>& handle,
-                     int arm, double max_gap_s) {
+                     const std::vector<ArmCommandSample>& command, int arm, double max_gap_s) {
+  const double from = FirstFollowTime(command);
   ErrorSum e;
   for (const RemoteSample& r : remote) {
+    if (r.t < from) continue;
     if (const auto p = HandleAt(handle, r.t, max_gap_s)) e.Add((r.p_WH[arm] - *p).norm());
   }
   return e.Stats();

@@ -96,10 +96,16 @@ class ErrorSum {
   size_t n_ = 0;
 };
 
+// When the remote arm first followed its handle: the first enabled REMOTE_<S>_ARM_COMMAND. Before it
+// the arm waits where the robot started (for the e-stop's release and an enable), which is no
+// tracking. -inf for a log without arm commands (everything counts), +inf if none was enabled.
+double FirstFollowTime(const std::vector<ArmCommandSample>& command);
+
 // Distance between the remote hand (REMOTE_STATE, W' = W) and the operator's handle interpolated to the
-// remote sample's time, over every remote sample that has a handle within max_gap_s.
+// remote sample's time, over every remote sample from the arm's first follow time on (FirstFollowTime
+// of `command`) that has a handle within max_gap_s.
 ErrorStats HandError(const std::vector<RemoteSample>& remote, const std::vector<HandleSample>& handle,
-                     int arm, double max_gap_s);
+                     const std::vector<ArmCommandSample>& command, int arm, double max_gap_s);
 
 // Carrying the box. See README: the box is "carried" when higher than z_rest + lift_m; a come-down
 // below z_rest + down_m counts as a drop unless a hand still grasps it at that moment or it is within

@@ -215,7 +215,8 @@ void RemoteFigures(const Session& s, const ReportConfig& c, const ScenarioPath* 
   }
   r->remote_base_distance_m =
       TrackPath(s.remote, [](const auto& x) { return Eigen::Vector2d(x.base_x, x.base_y); }, c.path).length_m;
-  for (int arm : {kLeft, kRight}) r->hand_error[arm] = HandError(s.remote, s.handle[arm], arm, c.hand_max_gap_s);
+  for (int arm : {kLeft, kRight})
+    r->hand_error[arm] = HandError(s.remote, s.handle[arm], s.arm_command[arm], arm, c.hand_max_gap_s);
   std::optional<Eigen::Vector2d> goal = c.box_goal;
   if (!goal && scenario) goal = scenario->goal;
   r->box = EvaluateBox(s.remote, c.box, goal);

@@ -57,6 +57,9 @@ TEST(HandErrorBreakdown, SplitsTheErrorIntoDelayCommandAndTracking) {
   // A command of the other arm's time only (none at or before the sample): nothing to split.
   const std::vector<ArmCommandSample> late{{1.05, Joints(q1_cmd, q2), 1.0, true}};
   EXPECT_EQ(BreakDownHandError({r}, handle, late, platform, g, kLeft, 0.1).total.samples, 0u);
+  // An arm never enabled never followed: nothing counts.
+  const std::vector<ArmCommandSample> held{{0.995, Joints(q1_cmd, q2), 1.0, false}};
+  EXPECT_EQ(BreakDownHandError({r}, handle, held, platform, g, kLeft, 0.1).total.samples, 0u);
 }
 
 TEST(HandErrorBreakdown, BaseLagIsTheHandlesPlaceOnTheLaggingBase) {

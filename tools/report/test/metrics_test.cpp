@@ -178,10 +178,30 @@ TEST(HandError, IsTheRmsDistanceAtTheRemoteSampleTimes) {
     s.p_WH[kRight] = Eigen::Vector3d::Zero();
     r.push_back(s);
   }
-  const ErrorStats e = HandError(r, h, kLeft, 0.05);
+  const ErrorStats e = HandError(r, h, {}, kLeft, 0.05);  // no arm commands in the log: every sample
   EXPECT_EQ(e.samples, 40u);
   EXPECT_NEAR(e.rms_m, std::sqrt((0.03 * 0.03 + 0.04 * 0.04) / 2), 1e-9);
   EXPECT_NEAR(e.max_m, 0.04, 1e-9);
+}
+
+// The remote arm waits where the robot started until its first enabled command; only from then
+// on does it follow, and only from then on does the error count.
+TEST(HandError, CountsFromTheArmsFirstEnabledCommand) {
+  std::vector<HandleSample> h(101);
+  for (int i = 0; i <= 100; ++i) {
+    h[i].t = 0.01 * i;
+    h[i].p_WE_W = Eigen::Vector3d(0, 0, 1);
+  }
+  std::vector<RemoteSample> r(10);
+  for (int i = 0; i < 10; ++i) {
+    r[i].t = 0.05 + 0.1 * i;
+    r[i].p_WH[kLeft] = Eigen::Vector3d(0, i < 4 ? 0.03 : 0.001, 1);  // on the handle from 0.4 s
+  }
+  const std::vector<ArmCommandSample> command{{0.2, {}, 0.0, false}, {0.4, {}, 0.0, true}};
+  const ErrorStats e = HandError(r, h, command, kLeft, 0.05);
+  EXPECT_EQ(e.samples, 6u);
+  EXPECT_NEAR(e.max_m, 0.001, 1e-12);
+  EXPECT_EQ(HandError(r, h, {{0.2, {}, 0.0, false}}, kLeft, 0.05).samples, 0u) << "never enabled";
 }
 
 // A remote sample holding only the box.
