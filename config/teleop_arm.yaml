@@ -13,6 +13,10 @@ wrench_cutoff_hz: 40            # low-pass of the fed-back wrist wrench
 wrench_force_max_n: 400         # bound of the fed-back force (the haptic arm bounds it again)
 wrench_torque_max_nm: 40
 velocity_scale: 1.0             # fraction of the remote joint speed/acceleration limits used
+velocity_feedforward: true      # the joint references follow the hand target moving at the handle's
+                                # velocity (HAPTIC_<S>_STATE v_WE_W, w_WE_W, less the remote base's
+                                # motion); false: as a target at rest (they brake onto it and lag it by
+                                # a distance growing with the square of the speed)
 force_feedback_gain: 0.25       # scale of the fed-back wrench: the bilateral loop stays stable against
                                 # stiff contacts when K * gain < 2 b / T (haptic damping b, loop delay T)
 contact_yield:                  # contact force limit of the remote hand (0: off): beyond it the hand

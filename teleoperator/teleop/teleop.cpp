@@ -73,6 +73,7 @@ TeleopArmConfig LoadTeleopArmConfig(const ConfigNode& root) {
   c.wrench_torque_max_nm =
       root.Get<double>("wrench_torque_max_nm", c.wrench_torque_max_nm, Range{0, 500});
   c.velocity_scale = root.Get<double>("velocity_scale", c.velocity_scale, Range{0.01, 1.0});
+  c.velocity_feedforward = root.Get<bool>("velocity_feedforward", c.velocity_feedforward);
   c.force_feedback_gain = root.Get<double>("force_feedback_gain", c.force_feedback_gain, Range{0.0, 1.0});
   c.base_lag_max_m = root.Get<double>("base_lag_max_m", c.base_lag_max_m, Range{0.0, 10.0});
   if (root.Has("passivity")) {
@@ -151,6 +152,10 @@ std::string ValidateHapticState(const haptic_state_t& m) {
   if (m.side != haptic_state_t::LEFT && m.side != haptic_state_t::RIGHT) return "side not 0 or 1";
   if (!AllFinite(m.p_WE_W) || !AllFinite(m.p_PE_P) || !AllFinite(m.quat_WE) || !std::isfinite(m.grip))
     return "non-finite handle pose or grip";
+  if (!AllFinite(m.v_WE_W) || !AllFinite(m.w_WE_W)) return "non-finite handle velocity";
+  if (std::hypot(m.v_WE_W[0], m.v_WE_W[1], m.v_WE_W[2]) > 20.0 ||
+      std::hypot(m.w_WE_W[0], m.w_WE_W[1], m.w_WE_W[2]) > 100.0)
+    return "handle velocity implausible (> 20 m/s or > 100 rad/s)";
   for (double v : m.p_WE_W)
     if (std::abs(v) > 1e3) return "handle position implausible (> 1 km)";
   for (double v : m.p_PE_P)
@@ -324,24 +329,44 @@ void TeleopArmNode::FollowHandle(double dt_s) {
   // The wrist force of the last remote state (filtered, in W) bounds the contact force.
   if (have_wrench_ && UpdateContactYield(c_.yield, wrench_filtered_.head<3>(), dt_s, &yield_offset_))
     flags_ |= kArmContactYielding;
-  const remote::ArmIkResult ik = remote::ArmInverseKinematics(c_.robot.kinematics(side_), HandTarget(dt_s), q_ref_);
+  const Eigen::Isometry3d X_AH = HandTarget(dt_s);
+  const remote::ArmKinematics& k = c_.robot.kinematics(side_);
+  const remote::ArmIkResult ik = remote::ArmInverseKinematics(k, X_AH, q_ref_);
   if (ik.flags & (remote::kArmIkReachClamped | remote::kArmIkJointClamped)) flags_ |= kArmIkClamped;
   if (ik.flags & remote::kArmIkWristSingular) flags_ |= kArmWristSingular;
+  const remote::ArmVector qd_target = TargetJointVelocity(X_AH, ik.q);
   // Shape the references within the joint limits: the command never asks for more than the
   // robot can do, so the robot follows it without lag building up inside the driver.
-  const remote::ArmKinematics& k = c_.robot.kinematics(side_);
   remote::AxisLimits lim;
   for (int j = 0; j < kArmDofs; ++j) {
     const remote::AxisLimits jl = c_.robot.JointLimits(side_, j);
     lim.max_velocity = jl.max_velocity * c_.velocity_scale;
     lim.max_acceleration = jl.max_acceleration * c_.velocity_scale;
-    remote::TrackStep(ik.q[j], 0.0, lim, dt_s, &q_ref_[j], &qd_ref_[j]);
+    remote::TrackStep(ik.q[j], qd_target[j], lim, dt_s, &q_ref_[j], &qd_ref_[j]);
     if (q_ref_[j] < k.q_min[j] || q_ref_[j] > k.q_max[j]) {
       q_ref_[j] = std::clamp(q_ref_[j], k.q_min[j], k.q_max[j]);
       qd_ref_[j] = 0.0;
     }
   }
   status_.clear();
+}
+
+remote::ArmVector TeleopArmNode::TargetJointVelocity(const Eigen::Isometry3d& X_AH,
+                                                     const remote::ArmVector& q) const {
+  if (!c_.velocity_feedforward || (flags_ & (kArmPassivity | kArmBaseLagClamped | kArmIkClamped)))
+    return remote::ArmVector::Zero();
+  const remote_state_t& r = remote_.msg;
+  const haptic_state_t& h = handle_.msg;
+  const Eigen::Matrix3d R_RW = c_.site.X_RW().linear();  // R = W'
+  const Eigen::Vector3d v_RH = R_RW * Eigen::Vector3d(h.v_WE_W[0], h.v_WE_W[1], h.v_WE_W[2]);
+  const Eigen::Vector3d w_RH = R_RW * Eigen::Vector3d(h.w_WE_W[0], h.w_WE_W[1], h.w_WE_W[2]);
+  // The mounting A moves with the base B: at the hand target, v_B + w_B x (p - p_B).
+  const Eigen::Isometry3d X_RA = PlanarPose(r.base_x, r.base_y, r.base_psi) * c_.robot.X_BA(side_);
+  const Eigen::Vector3d w_RB(0, 0, r.base_psi_dot);
+  const Eigen::Vector3d p_BH_R = X_RA * X_AH.translation() - Eigen::Vector3d(r.base_x, r.base_y, 0);
+  const Eigen::Vector3d v_RA = Eigen::Vector3d(r.base_vx, r.base_vy, 0) + w_RB.cross(p_BH_R);
+  const Eigen::Matrix3d R_AR = X_RA.linear().transpose();
+  return remote::ArmJointVelocities(c_.robot.kinematics(side_), q, R_AR * (v_RH - v_RA), R_AR * (w_RH - w_RB));
 }
 
 Eigen::Isometry3d TeleopArmNode::HandTarget(double dt_s) {

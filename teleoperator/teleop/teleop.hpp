@@ -101,6 +101,10 @@ struct TeleopArmConfig {
   double wrench_force_max_n = 400;  // fed-back force bound (norm) [N]
   double wrench_torque_max_nm = 40; // fed-back torque bound (norm) [N m]
   double velocity_scale = 1.0;      // fraction of the joint speed/acceleration limits used (0, 1]
+  // The joint references follow the hand target moving with the handle's velocity (its twist in
+  // HAPTIC_<S>_STATE, less the motion of the arm's mounting on the remote base) instead of as a
+  // target at rest, which they reach by braking onto it: no lag growing with the speed.
+  bool velocity_feedforward = true;
   // Scale of the fed-back wrench (force feedback gain, 0..1]. The operator's admittance with its
   // damping b against an environment of stiffness K through the loop delay T stays passive for
   // roughly K * gain < 2 b / T; a gain below 1 trades transparency for that margin.
@@ -214,6 +218,9 @@ class TeleopArmNode {
   CycleInputs ReadInputs(double now_s, int64_t now_utime);      // subscriptions, watches, flags
   void StepGrasp(const CycleInputs& in, double dt_s);           // the internal force offset
   void FollowHandle(double dt_s);                                // target, IK, shaped references
+  // Joint velocities that move the hand at q with the handle relative to the arm's mounting
+  // (zero where the passivity controller or the base-lag bound changed the target this cycle).
+  remote::ArmVector TargetJointVelocity(const Eigen::Isometry3d& X_AH, const remote::ArmVector& q) const;
   void Hold(const CycleInputs& in);                              // references at the measured joints
   void PublishCommand(const CycleInputs& in, double now_s);      // REMOTE_<S>_ARM_COMMAND
   void FeedBack(const CycleInputs& in, double dt_s, double now_s);  // REMOTE_<S>_WRENCH

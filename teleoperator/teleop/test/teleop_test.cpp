@@ -220,6 +220,95 @@ TEST(TeleopArm, ReferencesRespectTheJointSpeedAndAccelerationLimits) {
   EXPECT_NEAR(peak_speed, rig.cfg.robot.JointLimits(Side::kLeft, 1).max_velocity, 1e-6);
 }
 
+// The handle moves at a constant 0.4 m/s for 0.3 s. With the handle's velocity fed forward the
+// references keep the hand on it; as a target at rest, each joint lags it by the distance from
+// which it brakes to rest on it, q_d^2 / (2 a) + q_d dt / 2 (TrackStep's law), mapped to the hand
+// through the Jacobian.
+double LagOfAHandleMovingAtConstantSpeed(bool feedforward, double* predicted_m = nullptr) {
+  TeleopArmConfig cfg = LoadTeleopArmConfig(ConfigNode::LoadFile(ConfigFile("teleop_arm.yaml")));
+  cfg.velocity_feedforward = feedforward;
+  ArmRig rig(cfg);
+  const Eigen::Isometry3d X_WE0 = rig.HandleFor(rig.q_robot);
+  const Eigen::Vector3d v_W(0.4 * std::cos(0.3), 0.4 * std::sin(0.3), 0.0);
+  Eigen::Isometry3d X_WE = X_WE0;
+  for (int i = 0; i < 300; ++i) {
+    X_WE.translation() = X_WE0.translation() + v_W * (i * 0.001);
+    rig.SetHandle(X_WE);
+    for (int k = 0; k < 3; ++k) rig.handle.v_WE_W[k] = v_W[k];
+    rig.Cycle();
+    EXPECT_FALSE(rig.node->flags() & (kArmIkClamped | kArmPassivity)) << "cycle " << i;
+  }
+  if (predicted_m) {
+    const remote::ArmKinematics& k = rig.cfg.robot.kinematics(Side::kLeft);
+    const Eigen::Matrix3d R_AW = (PlanarPose(rig.remote.base_x, rig.remote.base_y, rig.remote.base_psi) *
+                                  rig.cfg.robot.X_BA(Side::kLeft)).linear().transpose();  // site offset 0
+    const ArmVector qd = remote::ArmJointVelocities(k, rig.q_robot, R_AW * v_W, Eigen::Vector3d::Zero());
+    ArmVector lag;
+    for (int j = 0; j < 7; ++j) {
+      const double a = rig.cfg.robot.JointLimits(Side::kLeft, j).max_acceleration;
+      lag[j] = std::copysign(qd[j] * qd[j] / (2 * a) + std::abs(qd[j]) * 0.0005, qd[j]);
+    }
+    *predicted_m = (remote::ArmGeometricJacobian(k, rig.q_robot).topRows<3>() * lag).norm();
+  }
+  // The command of the last cycle answers the handle state it read.
+  return (rig.HandInW() - X_WE.translation()).norm();
+}
+
+TEST(TeleopArm, AHandleMovingAtConstantSpeedIsFollowedWithoutLagWithItsVelocityFedForward) {
+  double predicted = 0;
+  const double with = LagOfAHandleMovingAtConstantSpeed(true);
+  const double without = LagOfAHandleMovingAtConstantSpeed(false, &predicted);
+  std::printf("[ measured ] hand lag at 0.4 m/s: %.3f mm fed forward, %.3f mm without (braking law %.3f mm)\n",
+              with * 1e3, without * 1e3, predicted * 1e3);
+  EXPECT_LT(with, 1e-4);
+  EXPECT_NEAR(without, predicted, 0.3 * predicted);
+  EXPECT_GT(without, 10 * with);
+}
+
+// The handle is carried by the moving remote base (it is still on the platform): the hand moves
+// with the base and the arm's joints stay where they are.
+TEST(TeleopArm, AHandleCarriedByTheMovingBaseAsksNoJointMotion) {
+  ArmRig rig;
+  const ArmVector q0 = rig.q_robot;
+  const Eigen::Isometry3d X_AE = (PlanarPose(rig.remote.base_x, rig.remote.base_y, rig.remote.base_psi) *
+                                  rig.cfg.robot.X_BA(Side::kLeft)).inverse() * rig.HandleFor(q0);
+  rig.remote.base_vx = 0.5;
+  rig.remote.base_vy = -0.3;
+  rig.remote.base_psi_dot = 0.8;
+  double qd_max = 0;
+  for (int i = 0; i < 300; ++i) {
+    rig.remote.base_x += rig.remote.base_vx * 0.001;
+    rig.remote.base_y += rig.remote.base_vy * 0.001;
+    rig.remote.base_psi += rig.remote.base_psi_dot * 0.001;
+    const Eigen::Isometry3d X_WA = PlanarPose(rig.remote.base_x, rig.remote.base_y, rig.remote.base_psi) *
+                                   rig.cfg.robot.X_BA(Side::kLeft);  // site offset 0: W' = W
+    const Eigen::Isometry3d X_WE = X_WA * X_AE;
+    rig.SetHandle(X_WE);
+    const Eigen::Vector3d w(0, 0, rig.remote.base_psi_dot);
+    const Eigen::Vector3d v = Eigen::Vector3d(rig.remote.base_vx, rig.remote.base_vy, 0) +
+                              w.cross(X_WE.translation() - Eigen::Vector3d(rig.remote.base_x, rig.remote.base_y, 0));
+    for (int k = 0; k < 3; ++k) {
+      rig.handle.v_WE_W[k] = v[k];
+      rig.handle.w_WE_W[k] = w[k];
+    }
+    rig.Cycle();
+    for (int j = 0; j < 7; ++j) qd_max = std::max(qd_max, std::abs(rig.command.qd[j]));
+  }
+  EXPECT_LT(qd_max, 1e-3) << "the base's own motion was fed forward to the joints";
+  EXPECT_LT((rig.q_robot - q0).norm(), 1e-4);
+}
+
+TEST(TeleopArm, AHandleStateWithANonFiniteOrImplausibleVelocityIsRejected) {
+  haptic_state_t m{};
+  m.quat_WE[0] = 1;
+  EXPECT_EQ(ValidateHapticState(m), "");
+  m.v_WE_W[1] = NAN;
+  EXPECT_NE(ValidateHapticState(m), "");
+  m.v_WE_W[1] = 0;
+  m.w_WE_W[2] = 1e3;
+  EXPECT_NE(ValidateHapticState(m).find("implausible"), std::string::npos);
+}
+
 TEST(TeleopArm, StaleHandleHoldsAtTheMeasuredConfigurationAndResumesWithoutAJump) {
   ArmRig rig;
   ArmVector q_goal = rig.q_robot;
