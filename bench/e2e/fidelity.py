@@ -18,6 +18,12 @@ OUT/fidelity.json and OUT/fidelity.md.
 variable KEY set to VALUE (tools/tp demo --var), back to back, so a change is measured side by
 side under the same load; the table gets a variant column and the medians of both variants.
 
+--stall PATTERN pauses the demo's processes whose name matches the regular expression PATTERN (e.g.
+tp-haptic-arm, or 'tp-.*' for all, as a host that steals the CPU would) with SIGSTOP for a random
+--stall-ms (default 20-80) every --stall-every-s on average (exponential gaps, default 1 s), then
+resumes them with SIGCONT: how the loop rides out a stalled controller. The pauses are seeded per run
+(--seed), counted in the row (stalls, stalled_s) and named in the table's heading.
+
 The demo's multicast port is fixed (TP_LCM_URL): run it alone on the machine or in a network
 namespace of its own. Exit status 0 when every run finished, whatever the figures.
 """
@@ -25,9 +31,13 @@ import argparse
 import datetime
 import json
 import os
+import random
 import re
+import signal
 import subprocess
 import sys
+import threading
+import time
 
 TARGETS = {"hand_rms_m": 0.01, "hand_max_m": 0.05, "walk_excess": 0.02, "stop_s": 0.2, "rtf": 1.0}
 
@@ -149,15 +159,99 @@ def medians(rows):
     return "\n".join(lines)
 
 
-def run_demo(root, args, scenario, run_dir, var):
+def descendants(pid):
+    """The pids of every process below pid (from /proc: parent links)."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(ppid, []).append(int(entry))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def comm(pid):
+    try:
+        with open(f"/proc/{pid}/comm") as f:
+            return f.read().strip()
+    except OSError:
+        return ""
+
+
+class Staller(threading.Thread):
+    """Pauses the processes below root_pid whose name matches pattern (SIGSTOP, then SIGCONT)."""
+
+    def __init__(self, root_pid, pattern, ms, every_s, seed):
+        super().__init__(daemon=True)
+        self.root_pid, self.pattern, self.ms, self.every_s = root_pid, re.compile(pattern), ms, every_s
+        self.rng = random.Random(seed)
+        self.stop = threading.Event()
+        self.count, self.total_s = 0, 0.0
+
+    def pause_once(self):
+        pids = [p for p in descendants(self.root_pid) if self.pattern.fullmatch(comm(p))]
+        if not pids:
+            return
+        length = self.rng.uniform(*self.ms) / 1000
+        stopped = []
+        try:
+            for p in pids:
+                try:
+                    os.kill(p, signal.SIGSTOP)
+                    stopped.append(p)
+                except OSError:
+                    pass
+            time.sleep(length)
+        finally:
+            for p in stopped:
+                try:
+                    os.kill(p, signal.SIGCONT)
+                except OSError:
+                    pass
+        self.count += 1
+        self.total_s += length
+
+    def run(self):
+        while not self.stop.wait(self.rng.expovariate(1 / self.every_s)):
+            self.pause_once()
+
+
+def run_demo(root, args, scenario, run_dir, var, seed):
+    """One demo run; its report.json and what was stalled (None if the demo failed)."""
     cmd = [os.path.join(root, "tools", "demo.sh"), "--scenario", scenario, "--strategy", args.strategy,
            "--out", run_dir, "--no-video"] + (["--var", var] if var else [])
-    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    if done.returncode != 0:
-        print(f"fidelity: the demo failed (exit {done.returncode}):\n{done.stderr[-2000:]}", file=sys.stderr)
-        return None
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    staller = None
+    if args.stall:
+        staller = Staller(proc.pid, args.stall, args.stall_ms, args.stall_every_s, seed)
+        staller.start()
+    try:
+        _, err = proc.communicate()
+    finally:  # also on Ctrl-C: nothing is left paused
+        if staller:
+            staller.stop.set()
+            staller.join()
+    if proc.returncode != 0:
+        print(f"fidelity: the demo failed (exit {proc.returncode}):\n{err[-2000:]}", file=sys.stderr)
+        return None, None
     with open(os.path.join(run_dir, args.strategy, "report.json")) as f:
-        return json.load(f)
+        return json.load(f), (staller.count, staller.total_s) if staller else (0, 0.0)
+
+
+def stall_range(text):
+    m = re.fullmatch(r"(\d+(?:\.\d*)?)-(\d+(?:\.\d*)?)", text)
+    if not m or not 0 < float(m.group(1)) <= float(m.group(2)) <= 10000:
+        raise argparse.ArgumentTypeError(f"needs MIN-MAX in milliseconds, 0 < MIN <= MAX <= 10000 (got '{text}')")
+    return float(m.group(1)), float(m.group(2))
 
 
 def main():
@@ -169,7 +263,20 @@ def main():
     ap.add_argument("--compare", default=None, metavar="KEY=VALUE",
                     help="also run each one with this loopback stack variable, side by side")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--stall", default=None, metavar="PATTERN",
+                    help="pause the demo's processes whose name matches this regular expression now and then")
+    ap.add_argument("--stall-ms", type=stall_range, default=(20.0, 80.0), metavar="MIN-MAX",
+                    help="length of a pause [ms] (default 20-80)")
+    ap.add_argument("--stall-every-s", type=float, default=1.0, help="mean time between pauses [s] (default 1)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the pauses (run k of a preset uses seed + k)")
     args = ap.parse_args()
+    if args.stall is not None:
+        try:
+            re.compile(args.stall)
+        except re.error as e:
+            ap.error(f"--stall: '{args.stall}' is not a regular expression ({e})")
+    if not args.stall_every_s > 0:
+        ap.error(f"--stall-every-s must be positive (got {args.stall_every_s})")
     if args.runs < 1:
         ap.error("--runs must be at least 1")
     if args.compare is not None and not re.fullmatch(r"[A-Z_][A-Z0-9_]*=.+", args.compare):
@@ -186,13 +293,19 @@ def main():
             for name, var in (variants if index % 2 else variants[::-1]):  # neither always first
                 run_dir = os.path.join(out, f"{preset}-{index}" + ("" if var is None else "-compare"))
                 print(f"fidelity: {preset} run {index} ({name}) -> {run_dir}", flush=True)
-                report = run_demo(root, args, scenarios[preset], run_dir, var)
+                report, stalls = run_demo(root, args, scenarios[preset], run_dir, var, args.seed + index)
                 if report is None:
                     return 1
                 stack_log = os.path.join(run_dir, f"{args.strategy}-stack.log")
                 rows.append(row_of(report, stack_log, preset, index, name))
+                rows[-1]["stalls"], rows[-1]["stalled_s"] = stalls
                 print(table(rows[-1:]).splitlines()[-1], flush=True)
     text = table(rows)
+    if args.stall:
+        text = (f"Processes matching '{args.stall}' paused {args.stall_ms[0]:g}-{args.stall_ms[1]:g} ms every "
+                f"{args.stall_every_s:g} s on average: " +
+                ", ".join(f"{r['preset']} {r['run']} {r['variant']}: {r['stalls']} ({r['stalled_s']:.1f} s)" for r in rows) +
+                "\n\n" + text)
     misses = verdict(rows)
     if args.compare:
         text += "\n\nMedians:\n\n" + medians(rows)
@@ -202,7 +315,10 @@ def main():
     with open(os.path.join(out, "fidelity.md"), "w") as f:
         f.write(summary)
     with open(os.path.join(out, "fidelity.json"), "w") as f:
-        json.dump({"strategy": args.strategy, "scenario": args.scenario, "compare": args.compare, "runs": rows, "misses": misses}, f, indent=2)
+        json.dump({"strategy": args.strategy, "scenario": args.scenario, "compare": args.compare,
+                   "stall": args.stall and {"pattern": args.stall, "ms": args.stall_ms, "every_s": args.stall_every_s,
+                                            "seed": args.seed},
+                   "runs": rows, "misses": misses}, f, indent=2)
     print(f"fidelity: table in {out}/fidelity.md, figures in {out}/fidelity.json")
     return 0
 
