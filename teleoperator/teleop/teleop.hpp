@@ -219,7 +219,8 @@ class TeleopArmNode {
   void StepGrasp(const CycleInputs& in, double dt_s);           // the internal force offset
   void FollowHandle(double dt_s);                                // target, IK, shaped references
   // Joint velocities that move the hand at q with the handle relative to the arm's mounting
-  // (zero where the passivity controller or the base-lag bound changed the target this cycle).
+  // (zero where the passivity controller, the base-lag bound or the IK's clamps changed the
+  // target this cycle).
   remote::ArmVector TargetJointVelocity(const Eigen::Isometry3d& X_AH, const remote::ArmVector& q) const;
   void Hold(const CycleInputs& in);                              // references at the measured joints
   void PublishCommand(const CycleInputs& in, double now_s);      // REMOTE_<S>_ARM_COMMAND
