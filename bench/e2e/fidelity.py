@@ -5,8 +5,10 @@ Runs `tools/demo.sh` (the loopback stack, the simulated operator walking the sce
 session recorded and evaluated by tp-report) --runs times for each operator preset, alternating
 the presets, and prints one row per run from its report.json: distance, time, the walk's time
 over the operator model's own time, the remote hand error rms / max per hand, slips and drops of
-the box, the worst one-second real-time factor of the remote simulation and the longest platform
-stop while the operator walks. The slips are counted twice: by tp-report from the log (a hand
+the box, the worst one-second real-time factor of the remote simulation (and in brackets that of
+the seconds without a machine pause, in which all of the loop's streams fell silent at once: a host
+stopping the machine's CPUs), the machine pauses, how far the simulation fell behind the wall clock
+at worst and the longest platform stop while the operator walks. The slips are counted twice: by tp-report from the log (a hand
 letting go while its command closes the grip) and from tp-remote-sim's own "slipped" lines in the
 stack log; a run whose two counts disagree is flagged. The table and every figure go to
 OUT/fidelity.json and OUT/fidelity.md.
@@ -78,6 +80,9 @@ def row_of(report, stack_log, preset, index, variant):
         "box_dropped": run.get("box_dropped"),
         "squeeze_max_n": grasp.get("squeeze_max_n"),
         "rtf_worst": rtf.get("worst"),
+        "rtf_own": rtf.get("worst_without_pauses"),
+        "machine_pauses": rtf.get("machine_pauses"),
+        "sim_lag_max_s": rtf.get("lag_max_s"), "sim_lost_s": rtf.get("lost_s"),
         "stop_s": wait.get("longest_platform_stop_s"),
         "breakdown": run.get("hand_error_breakdown"),
     }
@@ -92,6 +97,11 @@ def cm(x):
     return "-" if x is None else f"{100 * x:.1f}"
 
 
+def ms(x):
+    """Seconds as milliseconds in a table cell."""
+    return "-" if x is None else f"{1000 * x:.0f}"
+
+
 def percent(x):
     """A fraction as a signed percentage in a table cell."""
     return "-" if x is None else f"{100 * x:+.1f} %"
@@ -99,7 +109,8 @@ def percent(x):
 
 def table(rows):
     head = ("| preset | run | variant | distance [m] | time [s] | walk over own | hand rms L / R [cm] | "
-            "hand max L / R [cm] | slips (log / sim) | drops | squeeze max [N] | worst RTF | longest stop [s] |")
+            "hand max L / R [cm] | slips (log / sim) | drops | squeeze max [N] | worst RTF (without pauses) | "
+            "pauses | sim late max [ms] | longest stop [s] |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         excess = percent(r["walk_excess"])
@@ -108,7 +119,8 @@ def table(rows):
             f"| {r['preset']} | {r['run']} | {r['variant']} | {fmt(r['distance_m'], 2)} | {fmt(r['duration_s'], 1)} | {excess} | "
             f"{cm(r['hand_rms_m'][0])} / {cm(r['hand_rms_m'][1])} | {cm(r['hand_max_m'][0])} / {cm(r['hand_max_m'][1])} | "
             f"{r['slips']} / {r['slips_logged']}{flag} | {r['drops']} | {fmt(r['squeeze_max_n'], 0)} | "
-            f"{fmt(r['rtf_worst'], 2)} | {fmt(r['stop_s'], 2)} |")
+            f"{fmt(r['rtf_worst'], 2)} ({fmt(r['rtf_own'], 2)}) | {r['machine_pauses']} | {ms(r['sim_lag_max_s'])} | "
+            f"{fmt(r['stop_s'], 2)} |")
     return "\n".join(lines)
 
 
@@ -129,8 +141,13 @@ def verdict(rows):
             misses.append(f"{name}: walk {fmt(r['walk_excess'])} over the operator's own time")
         if r["stop_s"] is None or r["stop_s"] > TARGETS["stop_s"]:
             misses.append(f"{name}: platform stopped {fmt(r['stop_s'], 2)} s while the operator walked")
-        if r["rtf_worst"] is None or r["rtf_worst"] < 0.95:
-            misses.append(f"{name}: worst one-second real-time factor {fmt(r['rtf_worst'], 2)}")
+        # Real time: every second in which the machine ran (a second overlapping a machine pause,
+        # all of the loop's streams silent at once, reads short by what the simulation is still
+        # catching up) within 1 % of real time, and no simulated time given up.
+        if r["rtf_own"] is None or r["rtf_own"] < 0.99:
+            misses.append(f"{name}: worst one-second real-time factor without machine pauses {fmt(r['rtf_own'], 3)}")
+        if r["sim_lost_s"] is None or r["sim_lost_s"] > 0.001:
+            misses.append(f"{name}: the simulation gave up {ms(r['sim_lost_s'])} ms of real time")
     return misses
 
 
@@ -143,7 +160,7 @@ def median(values):
 
 def medians(rows):
     """Per preset and variant: the medians of the figures that a side-by-side comparison is about."""
-    head = ("| preset | variant | runs | hand rms L / R [cm] | hand max L / R [cm] | slips | worst RTF | "
+    head = ("| preset | variant | runs | hand rms L / R [cm] | hand max L / R [cm] | slips | worst RTF (without pauses) | "
             "longest stop [s] | walk over own |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for preset in dict.fromkeys(r["preset"] for r in rows):
@@ -154,7 +171,8 @@ def medians(rows):
             lines.append(
                 f"| {preset} | {variant} | {len(rs)} | {cm(arm('hand_rms_m', 0))} / {cm(arm('hand_rms_m', 1))} | "
                 f"{cm(arm('hand_max_m', 0))} / {cm(arm('hand_max_m', 1))} | {sum(r['slips'] for r in rs)} | "
-                f"{fmt(median(r['rtf_worst'] for r in rs), 2)} | {fmt(median(r['stop_s'] for r in rs), 2)} | "
+                f"{fmt(median(r['rtf_worst'] for r in rs), 2)} ({fmt(median(r['rtf_own'] for r in rs), 2)}) | "
+                f"{fmt(median(r['stop_s'] for r in rs), 2)} | "
                 f"{excess} |")
     return "\n".join(lines)
 

@@ -64,14 +64,90 @@ HandErrorBreakdown BreakDownHandError(const std::vector<RemoteSample>& remote,
   return b;
 }
 
-RealTimeFactor ComputeRealTimeFactor(const std::vector<RemoteSample>& remote, double window_s,
-                                     double max_gap_s) {
-  RealTimeFactor f;
-  std::vector<double> factors;
-  size_t first = 0;
+namespace {
+
+// The lateness figures of RealTimeFactor over remote[begin, end), a stretch without gaps. The
+// simulation never runs ahead of the wall clock, so its lowest lateness is its pace on time; a
+// late last sample is not time lost, so the end counts as the lowest lateness of the last 0.1 s.
+void AddLag(const std::vector<RemoteSample>& remote, size_t begin, size_t end, RealTimeFactor* f) {
+  if (end <= begin) return;
+  auto lag = [&](size_t k) { return (remote[k].t - remote[begin].t) - (remote[k].sim_time_s - remote[begin].sim_time_s); };
+  double lowest = 0;
+  for (size_t k = begin; k < end; ++k) {
+    lowest = std::min(lowest, lag(k));
+    f->lag_max_s = std::max(f->lag_max_s, lag(k) - lowest);
+  }
+  double at_end = lag(end - 1);
+  for (size_t k = end - 1; k > begin && remote[end - 1].t - remote[k].t < 0.1; --k) at_end = std::min(at_end, lag(k));
+  f->lost_s += std::max(0.0, at_end - lowest);
+}
+
+}  // namespace
+
+std::vector<MachinePause> FindMachinePauses(const std::vector<RemoteSample>& remote,
+                                            const std::vector<std::vector<double>>& others,
+                                            double min_gap_s, double max_gap_s) {
+  std::vector<double> merged;
+  for (const std::vector<double>& o : others) merged.insert(merged.end(), o.begin(), o.end());
+  std::sort(merged.begin(), merged.end());
+  std::vector<MachinePause> pauses;
+  if (merged.empty()) return pauses;
+  // The others published within max_gap_s before `from` and after `to`: they were running.
+  auto live_around = [&](double from, double to) {
+    auto first_after = std::lower_bound(merged.begin(), merged.end(), to);
+    auto last_before = std::upper_bound(merged.begin(), merged.end(), from);
+    return first_after != merged.end() && *first_after - to <= max_gap_s &&
+           last_before != merged.begin() && from - *(last_before - 1) <= max_gap_s;
+  };
   for (size_t k = 1; k < remote.size(); ++k) {
-    if (remote[k].t - remote[k - 1].t > max_gap_s) {  // a gap: start a new window after it
-      first = k;
+    const double a = remote[k - 1].t, b = remote[k].t;
+    if (b - a <= min_gap_s) continue;
+    // The remote gap split at the others' samples in it: each part longer than min_gap_s is a time
+    // in which nothing was published.
+    double left = a;
+    auto it = std::upper_bound(merged.begin(), merged.end(), a);
+    for (;; ++it) {
+      const double right = (it == merged.end() || *it >= b) ? b : *it;
+      if (right - left > min_gap_s && live_around(left, right)) pauses.push_back({left, right});
+      if (right >= b) break;
+      left = right;
+    }
+  }
+  return pauses;
+}
+
+std::vector<std::vector<double>> LoopStreamTimes(const Session& s) {
+  std::vector<std::vector<double>> times;
+  auto add = [&](const auto& samples) {
+    times.emplace_back();
+    for (const auto& x : samples) times.back().push_back(x.t);
+  };
+  for (int arm : {kLeft, kRight}) {
+    add(s.handle[arm]);
+    add(s.arm_command[arm]);
+  }
+  return times;
+}
+
+RealTimeFactor ComputeRealTimeFactor(const std::vector<RemoteSample>& remote, double window_s,
+                                     double max_gap_s, const std::vector<MachinePause>& pauses) {
+  RealTimeFactor f;
+  for (const MachinePause& p : pauses) {
+    f.machine_pause_longest_s = std::max(f.machine_pause_longest_s, p.end_s - p.begin_s);
+    f.machine_pause_total_s += p.end_s - p.begin_s;
+  }
+  f.machine_pauses = static_cast<int>(pauses.size());
+  auto overlaps_pause = [&](double from, double to) {
+    return std::any_of(pauses.begin(), pauses.end(),
+                       [&](const MachinePause& p) { return p.begin_s < to && p.end_s > from; });
+  };
+  std::vector<double> factors;
+  size_t first = 0, stretch = 0;
+  if (!remote.empty()) f.lag_max_s = f.lost_s = 0;
+  for (size_t k = 1; k <= remote.size(); ++k) {
+    if (k == remote.size() || remote[k].t - remote[k - 1].t > max_gap_s) {  // a gap: a new stretch
+      AddLag(remote, stretch, k, &f);
+      first = stretch = k;
       continue;
     }
     const double wall = remote[k].t - remote[first].t;
@@ -82,6 +158,12 @@ RealTimeFactor ComputeRealTimeFactor(const std::vector<RemoteSample>& remote, do
     if (!(factor >= f.worst)) {
       f.worst = factor;
       f.worst_at_s = remote[first].t;
+    }
+    if (overlaps_pause(remote[first].t, remote[k].t)) {
+      ++f.windows_with_pauses;
+    } else if (!(factor >= f.worst_without_pauses)) {
+      f.worst_without_pauses = factor;
+      f.worst_without_pauses_at_s = remote[first].t;
     }
     first = k;
   }
@@ -236,6 +318,14 @@ Json ToJson(const RealTimeFactor& f) {
   j["median"] = NumberOrNull(f.median);
   j["windows"] = f.windows;
   j["windows_below_0_95"] = f.windows_below_0_95;
+  j["worst_without_pauses"] = NumberOrNull(f.worst_without_pauses);
+  j["worst_without_pauses_at_s"] = NumberOrNull(f.worst_without_pauses_at_s);
+  j["windows_with_pauses"] = f.windows_with_pauses;
+  j["machine_pauses"] = f.machine_pauses;
+  j["machine_pause_longest_s"] = f.machine_pause_longest_s;
+  j["machine_pause_total_s"] = f.machine_pause_total_s;
+  j["lag_max_s"] = NumberOrNull(f.lag_max_s);
+  j["lost_s"] = NumberOrNull(f.lost_s);
   return j;
 }
 

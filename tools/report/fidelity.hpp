@@ -49,17 +49,48 @@ HandErrorBreakdown BreakDownHandError(const std::vector<RemoteSample>& remote,
                                       const std::vector<PlatformSample>& platform,
                                       const RemoteGeometry& geometry, int arm, double max_gap_s);
 
+// A pause of the whole machine: the loop's 1 kHz streams (REMOTE_STATE, HAPTIC_<S>_STATE,
+// REMOTE_<S>_ARM_COMMAND) all silent at once, by their publishers' clocks, for longer than
+// min_gap_s, as when the host of a virtual machine stops its CPUs (a host's CPU bandwidth
+// control does so until its next period). [begin_s, end_s]: the last message before it and the
+// first after it.
+struct MachinePause {
+  double begin_s = 0, end_s = 0;
+};
+// The remote stream's gaps in which every other stream (at least one with samples) was silent
+// too and had published within max_gap_s of both ends. A log with only REMOTE_STATE has none, and
+// a pause of the remote host alone in a session over two hosts (its streams, not the handles, fall
+// silent) is not one: the figures without pauses then still show it.
+std::vector<MachinePause> FindMachinePauses(const std::vector<RemoteSample>& remote,
+                                            const std::vector<std::vector<double>>& others,
+                                            double min_gap_s, double max_gap_s);
+// The sample times of the session's other 1 kHz streams (handle states, arm commands).
+std::vector<std::vector<double>> LoopStreamTimes(const Session& s);
+
 // The simulation's real-time factor over consecutive windows of window_s of REMOTE_STATE
 // (simulated time advanced / wall time between the window's first and last sample). Windows with
-// a gap longer than max_gap_s are left out.
+// a gap longer than max_gap_s are left out. The figures "without pauses" leave out the windows
+// that overlap a machine pause as well: what the simulation itself kept up, apart from the time
+// the machine it ran on was stopped (which it catches up, loop.catch_up_backlog_s, but a window
+// ending before that is done reads short).
 struct RealTimeFactor {
   double worst = NAN, median = NAN;
   int windows = 0;
   int windows_below_0_95 = 0;
   double worst_at_s = NAN;    // start of the worst window
+  double worst_without_pauses = NAN;
+  double worst_without_pauses_at_s = NAN;
+  int windows_with_pauses = 0;
+  int machine_pauses = 0;     // over the whole log
+  double machine_pause_longest_s = 0, machine_pause_total_s = 0;
+  // The simulation's lateness behind the wall clock, (t - t0) - (sim_time - sim_time0) within a
+  // stretch without gaps: lag_max_s, the most it rose above its lowest so far (how far behind the
+  // simulation fell at worst, caught up or not); lost_s, what it was later at the end of each
+  // stretch than at its start, summed (time not caught up: steps given up).
+  double lag_max_s = NAN, lost_s = NAN;
 };
 RealTimeFactor ComputeRealTimeFactor(const std::vector<RemoteSample>& remote, double window_s,
-                                     double max_gap_s);
+                                     double max_gap_s, const std::vector<MachinePause>& pauses = {});
 
 // The grasp of the box: slips (a hand lets go while its command still closes the grip) and the
 // squeeze, the force between the hands along the line joining them while both grasp:

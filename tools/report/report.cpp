@@ -51,6 +51,7 @@ ReportConfig LoadReportConfig(const ConfigNode& n) {
   if (c.remote_config.empty()) c.remote_config = ShippedConfig("teleop_arm.yaml");
   c.remote = LoadRemoteGeometry(c.remote_config);
   c.rtf_window_s = n.Get("real_time_factor.window_s", c.rtf_window_s, Range{0.05, 60.0});
+  c.machine_pause_min_s = n.Get("real_time_factor.machine_pause_min_s", c.machine_pause_min_s, Range{0.002, 1.0});
   // The arm file belongs to tp-haptic-arm (which checks its keys); only its model is read here.
   if (!c.arm_config.empty()) c.arm = LoadVishard7Model(ConfigNode::LoadFile(c.arm_config).Child("model"));
   c.workspace = WorkspaceFromModel(c.arm);
@@ -224,7 +225,9 @@ void RemoteFigures(const Session& s, const ReportConfig& c, const ScenarioPath* 
     r->hand_error_parts[arm] = BreakDownHandError(s.remote, s.handle[arm], s.arm_command[arm], s.platform,
                                                   c.remote, arm, c.hand_max_gap_s);
   }
-  r->real_time = ComputeRealTimeFactor(s.remote, c.rtf_window_s, c.max_gap_s);
+  const std::vector<MachinePause> pauses =
+      FindMachinePauses(s.remote, LoopStreamTimes(s), c.machine_pause_min_s, c.max_gap_s);
+  r->real_time = ComputeRealTimeFactor(s.remote, c.rtf_window_s, c.max_gap_s, pauses);
   r->grasp = EvaluateGrasp(s.remote, s.arm_command, c.max_gap_s);
   if (!r->box.found) r->missing.push_back(std::string(channels::kRemoteState) + " object '" + c.box.name + "'");
 }
@@ -499,6 +502,9 @@ const Row kRunRows[] = {
     {"grasp slips (L / R)", "grasp.slips", 0, true, ""},
     {"squeeze max [N]", "grasp.squeeze_max_n", 0, false, ""},
     {"simulation real-time factor, worst 1 s", "real_time_factor.worst", 3, false, ""},
+    {"  ... of the seconds without a machine pause", "real_time_factor.worst_without_pauses", 3, false, ""},
+    {"  machine pauses (all streams silent), count", "real_time_factor.machine_pauses", 0, false, ""},
+    {"  machine pauses, longest [s]", "real_time_factor.machine_pause_longest_s", 3, false, ""},
     {"longest platform stop while walking [s]", "waiting.longest_platform_stop_s", 2, false, ""},
     {"walk time over the operator's own", "waiting.walk_excess_fraction", 3, false, ""},
     {"passivity: dissipated operator side [J] (L / R)", "passivity.dissipated_operator_J", 3, true, ""},

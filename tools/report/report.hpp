@@ -28,6 +28,7 @@ struct ReportConfig {
   std::string remote_config;       // the teleop-arm config giving the remote robot and site offset
   RemoteGeometry remote;           // hand error breakdown: from remote_config
   double rtf_window_s = 1.0;       // real-time factor window [s]
+  double machine_pause_min_s = 0.01;  // all loop streams silent this long: a machine pause [s]
   std::optional<Eigen::Vector2d> box_goal;  // overrides the scenario's goal
   double room_x_m = 5.0, room_y_m = 5.0;    // the room, centred on W's origin (drawing)
   double platform_length_m = 0.9, platform_width_m = 0.7;  // footprint along x_P, y_P (drawing)

@@ -23,6 +23,8 @@ remote_config: ""          # teleop-arm config whose robot_file and site_offset 
 
 real_time_factor:
   window_s: 1.0            # the simulation's real-time factor over windows of this length [s]
+  machine_pause_min_s: 0.01  # the loop's 1 kHz streams all silent this long: the machine stopped (the
+                           # windows overlapping it are left out of worst_without_pauses) [s]
 
 box:                       # box_dropped
   name: box                # object name in REMOTE_STATE

@@ -99,6 +99,72 @@ TEST(RealTimeFactor, FindsTheSlowSecond) {
   EXPECT_NEAR(f.worst_at_s, 1.0, 1e-9);
   EXPECT_NEAR(f.median, 1.0, 1e-9);
   EXPECT_EQ(f.windows_below_0_95, 1);
+  EXPECT_NEAR(f.lag_max_s, 0.5, 1e-9);  // half a second behind, never caught up
+  EXPECT_NEAR(f.lost_s, 0.5, 1e-9);
+  EXPECT_NEAR(f.worst_without_pauses, f.worst, 1e-12);  // no pauses given: every window counts
+}
+
+// A simulation published every 1 ms of wall time for 3 s that stops for stall_s at 1.97 s, then
+// catches up two steps per millisecond (or gives the missed steps up), as FixedStepClock does.
+std::vector<RemoteSample> StalledSimulation(double stall_s, bool catch_up) {
+  std::vector<RemoteSample> v;
+  const double dt = 0.001, stall_at = 1.97;
+  double sim = 0, given_up = 0;
+  for (double t = 0; t <= 3.0 + 1e-9; t += dt) {
+    if (t > stall_at && t < stall_at + stall_s) continue;  // stopped: nothing published
+    double owed = t - given_up - sim;
+    if (!catch_up && owed > 2 * dt) {
+      given_up += owed - dt;
+      owed = dt;
+    }
+    sim += std::min(owed, 2 * dt);
+    RemoteSample r;
+    r.t = t;
+    r.sim_time_s = sim;
+    v.push_back(r);
+  }
+  return v;
+}
+
+// Another 1 kHz stream of the loop, silent from `from` to `to`.
+std::vector<double> StreamSilentBetween(double from, double to) {
+  std::vector<double> t;
+  for (double x = 0.0005; x <= 3.0; x += 0.001)
+    if (x < from || x > to) t.push_back(x);
+  return t;
+}
+
+TEST(RealTimeFactor, TellsAStoppedMachineFromASlowSimulation) {
+  const double stall = 0.030;
+  const std::vector<RemoteSample> sim = StalledSimulation(stall, true);
+  // The whole machine stopped: the other stream is silent over the same 30 ms.
+  const std::vector<MachinePause> pauses =
+      FindMachinePauses(sim, {StreamSilentBetween(1.9705, 2.0)}, 0.01, 0.2);
+  ASSERT_EQ(pauses.size(), 1u);
+  EXPECT_NEAR(pauses[0].end_s - pauses[0].begin_s, stall, 0.002);
+  const RealTimeFactor f = ComputeRealTimeFactor(sim, 1.0, 0.2, pauses);
+  // The window ending at 2.0 s, 30 ms behind: short by the pause; the simulation caught it up.
+  EXPECT_NEAR(f.worst, 1.0 - stall, 0.003);
+  EXPECT_EQ(f.windows_with_pauses, 1);
+  EXPECT_NEAR(f.worst_without_pauses, 1.0, 1e-6);  // the next second ran ahead, catching up
+  EXPECT_NEAR(f.lag_max_s, stall, 0.002);
+  EXPECT_NEAR(f.lost_s, 0.0, 1e-6);
+  EXPECT_EQ(f.machine_pauses, 1);
+  EXPECT_NEAR(f.machine_pause_longest_s, f.machine_pause_total_s, 1e-12);
+
+  // The simulation alone stopped (the other stream went on): no pause, the short second stays.
+  const std::vector<MachinePause> none = FindMachinePauses(sim, {StreamSilentBetween(9, 9)}, 0.01, 0.2);
+  EXPECT_TRUE(none.empty());
+  EXPECT_NEAR(ComputeRealTimeFactor(sim, 1.0, 0.2, none).worst_without_pauses, 1.0 - stall, 0.003);
+  // Without another stream nothing is a pause.
+  EXPECT_TRUE(FindMachinePauses(sim, {}, 0.01, 0.2).empty());
+  EXPECT_TRUE(FindMachinePauses(sim, {{}}, 0.01, 0.2).empty());
+}
+
+TEST(RealTimeFactor, CountsTheTimeGivenUp) {
+  const RealTimeFactor f = ComputeRealTimeFactor(StalledSimulation(0.050, false), 1.0, 0.2);
+  EXPECT_NEAR(f.lost_s, 0.050, 0.002);
+  EXPECT_NEAR(f.lag_max_s, 0.050, 0.002);
 }
 
 TEST(Grasp, CountsSlipsNotReleasesAndMeasuresTheSqueeze) {
