@@ -8,10 +8,10 @@ over the operator model's own time, the remote hand error rms / max per hand, sl
 the box, the worst one-second real-time factor of the remote simulation (and in brackets that of
 the seconds without a machine pause, in which all of the loop's streams fell silent at once: a host
 stopping the machine's CPUs), the machine pauses, how far the simulation fell behind the wall clock
-at worst and the longest platform stop while the operator walks. The slips are counted twice: by tp-report from the log (a hand
-letting go while its command closes the grip) and from tp-remote-sim's own "slipped" lines in the
-stack log; a run whose two counts disagree is flagged. The table and every figure go to
-OUT/fidelity.json and OUT/fidelity.md.
+at worst and the longest platform stop while the operator walks. The slips are counted twice: by
+tp-report from the log (a hand letting go while its command closes the grip) and from
+tp-remote-sim's own "slipped" lines in the stack log; a run whose two counts disagree is flagged.
+The table and every figure go to OUT/fidelity.json and OUT/fidelity.md.
 
   tools/tp fidelity [--runs 5] [--presets unexperienced,experienced] [--strategy manipulability]
                     [--scenario paper_path] [--compare KEY=VALUE] [--out out/fidelity-DATE]
@@ -41,7 +41,8 @@ import sys
 import threading
 import time
 
-TARGETS = {"hand_rms_m": 0.01, "hand_max_m": 0.05, "walk_excess": 0.02, "stop_s": 0.2, "rtf": 1.0}
+TARGETS = {"hand_rms_m": 0.01, "hand_max_m": 0.05, "walk_excess": 0.02, "stop_s": 0.2,
+           "rtf_without_pauses": 0.99, "sim_lost_s": 0.001}
 
 
 def scenario_for(root, scenario, preset, out):
@@ -144,9 +145,9 @@ def verdict(rows):
         # Real time: every second in which the machine ran (a second overlapping a machine pause,
         # all of the loop's streams silent at once, reads short by what the simulation is still
         # catching up) within 1 % of real time, and no simulated time given up.
-        if r["rtf_own"] is None or r["rtf_own"] < 0.99:
+        if r["rtf_own"] is None or r["rtf_own"] < TARGETS["rtf_without_pauses"]:
             misses.append(f"{name}: worst one-second real-time factor without machine pauses {fmt(r['rtf_own'], 3)}")
-        if r["sim_lost_s"] is None or r["sim_lost_s"] > 0.001:
+        if r["sim_lost_s"] is None or r["sim_lost_s"] > TARGETS["sim_lost_s"]:
             misses.append(f"{name}: the simulation gave up {ms(r['sim_lost_s'])} ms of real time")
     return misses
 

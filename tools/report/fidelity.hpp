@@ -86,7 +86,8 @@ struct RealTimeFactor {
   // The simulation's lateness behind the wall clock, (t - t0) - (sim_time - sim_time0) within a
   // stretch without gaps: lag_max_s, the most it rose above its lowest so far (how far behind the
   // simulation fell at worst, caught up or not); lost_s, what it was later at the end of each
-  // stretch than at its start, summed (time not caught up: steps given up).
+  // stretch (its lowest lateness over the last 0.1 s, so a late last sample is not counted) than at
+  // its lowest, summed (time not caught up: steps given up).
   double lag_max_s = NAN, lost_s = NAN;
 };
 RealTimeFactor ComputeRealTimeFactor(const std::vector<RemoteSample>& remote, double window_s,
