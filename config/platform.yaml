@@ -46,7 +46,10 @@ controller:
   min_speed: 0.005           # smaller P outputs count as zero: no re-steering to creep [m/s]
   speed_max: 0.8             # translational speed bound [m/s] (platform top speed 1.5 m/s)
   yaw_rate_max: 1.0          # [rad/s]
-  accel_max: 2.0             # [m/s^2]; >= gain * speed: the limiter can brake what the P term asks
+  accel_max: 2.0             # [m/s^2]; >= gain * speed: the limiter can brake what the P term asks. It steps
+                             # from the last demand (not from what the wheels realised, so a demand given
+                             # while they turn keeps pointing where the handles go); the steering takes the
+                             # demand up at this rate
   yaw_accel_max: 4.0         # [rad/s^2]
   stop_decel: 1.5            # controlled stop (e-stop, stale inputs, wheel fault) [m/s^2]
   stop_yaw_decel: 3.0        # [rad/s^2]
@@ -70,15 +73,18 @@ steering:
   park_after_s: 0            # at rest this long: wheels to the x_P translation (0: off; see the note in
                              # wheel_kinematics.hpp: not yet safe with the simulated modules)
   unwind_angle_deg: 100      # slow (below unwind_speed), the wheels keep within +-this: the configuration
-  unwind_speed: 0.3          # turns the way that does, and at rest wound wheels turn round on the spot
-                             # (0: off; >= 90); where it turns the configuration round while moving, the
-                             # platform brakes along the present one at wheels.accel_max
+  unwind_speed: 0.3          # turns the way that does, and at rest with nothing asked wound wheels turn
+                             # round on the spot (0: off; >= 90); where it turns the configuration the long way round while
+                             # moving, the platform drives the demand's projection on the present one (the
+                             # other way along it, reversing through rest at wheels.accel_max)
   flip_share: 0.45           # a wheel slower than this share of the fastest (the instantaneous centre near
                              # it) turns round (by 180 deg, driving the other way) while the platform moves:
                              # when it is turned past unwind_angle_deg the way its direction turns, or past
                              # 90 deg and at the end of its range within flip_horizon_s; it drives the
                              # projection on its heading meanwhile and counts in the alignment gate only above
-                             # this share (fully from twice it). 0: off (the range's end stops the platform)
+                             # this share (fully from twice it); in a translation (every wheel at least twice
+                             # this share) all wheels at the end of their range turn round together while
+                             # the platform moves on. 0: off (the range's end stops the platform)
   flip_horizon_s: 1.0        # [s]
   flip_rate_time_constant_s: 0.2  # low-pass of each wheel direction's turning rate [s]
 

@@ -5,15 +5,24 @@
 #include "tp/platform_target_t.hpp"
 
 namespace tp {
+namespace {
+
+SteeringConfig WithAcceleration(SteeringConfig c, double accel_max) {
+  c.accel_max = accel_max;
+  return c;
+}
+
+}  // namespace
 
 PlatformCycle::PlatformCycle(const WheelGeometry& geometry, const PlatformCycleConfig& config)
     : c_(config),
       kappa_(config.kappa > 0 ? config.kappa : DefaultKappa(geometry)),
-      steering_(geometry, kappa_, config.steering) {}
+      steering_(geometry, kappa_, WithAcceleration(config.steering, config.controller.accel_max)) {}
 
 void PlatformCycle::Reset(const WheelArray& measured_angle) {
   steering_.Reset(measured_angle);
   v_prev_.setZero();
+  v_des_prev_.setZero();
   pose_rate_.setZero();
 }
 
@@ -29,9 +38,17 @@ CycleOutput PlatformCycle::Update(const CycleInput& in) {
   if (in.stop) v.setZero();
   const ControllerConfig& k = c_.controller;
   v = LimitVelocity(v, k.speed_max, k.yaw_rate_max, &out.velocity_limited);
-  v = LimitAcceleration(v, v_prev_, in.dt, in.stop ? k.stop_decel : k.accel_max,
+  // The demand changes at the controller's acceleration from the last demand, whatever the wheels
+  // realised of it: while they turn (the realised velocity held back) it keeps pointing where the
+  // handles go, so the wheels turn towards it at once, and the steering takes it up at the same
+  // acceleration once they are round (SteeringConfig::accel_max). Stepping from the realised
+  // velocity instead keeps the demand next to it, small and pointing where the platform went,
+  // and the wheels chase it round. A controlled stop brakes from the realised velocity.
+  v = LimitAcceleration(v, in.stop ? v_prev_ : v_des_prev_, in.dt,
+                        in.stop ? k.stop_decel : k.accel_max,
                         in.stop ? k.stop_yaw_decel : k.yaw_accel_max, &out.acceleration_limited);
   out.v_des = v;
+  v_des_prev_ = v;
   out.wheels = steering_.Update(v, in.measured_angle, in.dt);
   v_prev_ = out.wheels.v_cmd;
   return out;

@@ -77,6 +77,7 @@ class PlatformCycle {
   double kappa_;
   SteeringCoordinator steering_;
   Eigen::Vector3d v_prev_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_des_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d pose_rate_ = Eigen::Vector3d::Zero();  // low-passed OptimalPoseRate
 };
 

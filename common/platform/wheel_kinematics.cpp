@@ -10,6 +10,9 @@ namespace tp {
 namespace {
 
 constexpr double kMinWheelFactor = 1e-3;  // |w_i| of a unit configuration below which phi_i is undefined
+// Band of u . u_desired around 0 (a right angle, +-11.5 deg) within which the choice between
+// driving forwards and backwards stays as it was.
+constexpr double kReverseHysteresis = 0.2;
 
 // The angle of direction `raw` (mod pi) nearest `prev`: a wheel followed continuously, range aside.
 double ContinuousAngle(double raw, double prev) { return raw + M_PI * std::round((prev - raw) / M_PI); }
@@ -140,6 +143,7 @@ SteeringCoordinator::SteeringCoordinator(const WheelGeometry& geometry, double k
 void SteeringCoordinator::Reset(const WheelArray& measured_angle) {
   angle_ = measured_angle;
   omega_ = 0;
+  backward_ = false;
   direction_rate_ = {};
   direction_known_ = false;
 }
@@ -154,11 +158,14 @@ double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, 
     f_max = std::max(f_max, w[i].norm());
   }
   const double light = c_.flip_share * f_max;  // slower wheels may turn round while moving
+  WheelArray shares{};
+  for (int i = 0; i < kPlatformWheels; ++i) shares[i] = f_max > 0 ? w[i].norm() / f_max : 0.0;
+  if (share) *share = shares;
   double max_change = 0;
+  bool together = false;  // wheels too fast to turn round on their own leave the range
   if (out_of_range) *out_of_range = false;
   for (int i = 0; i < kPlatformWheels; ++i) {
     const double f = w[i].norm();
-    if (share) (*share)[i] = f_max > 0 ? f / f_max : 0.0;
     double speed = 0;
     (*valid)[i] = WheelAngleAndSpeed(w[i], angle_[i], range_, kMinWheelFactor, &(*angle)[i], &speed);
     (*sign)[i] = speed < 0 ? -1.0 : 1.0;
@@ -167,12 +174,34 @@ double SteeringCoordinator::Angles(const Eigen::Vector3d& u, WheelArray* angle, 
     const double followed = ContinuousAngle(std::atan2(w[i].y(), w[i].x()), angle_[i]);
     const bool turns_round = std::abs(followed - (*angle)[i]) > M_PI / 2;
     if (turns_round) {
-      if (out_of_range && f >= 2 * light) *out_of_range = true;  // too fast to turn round on the way
+      if (f >= 2 * light) together = true;  // too fast to turn round on the way
     } else if (f >= light) {
       max_change = std::max(max_change, std::abs((*angle)[i] - angle_[i]));
     }
   }
+  if (together && Translation(shares) && TurnRoundTogether(*valid, angle, sign)) return 0.0;
+  if (together && out_of_range) *out_of_range = true;
   return max_change;
+}
+
+bool SteeringCoordinator::Translation(const WheelArray& share) const {
+  return c_.flip_share > 0 && std::all_of(share.begin(), share.end(),
+                                          [&](double s) { return s >= 2 * c_.flip_share; });
+}
+
+bool SteeringCoordinator::TurnRoundTogether(const std::array<bool, kPlatformWheels>& valid,
+                                            WheelArray* angle, WheelArray* sign) const {
+  WheelArray turned = *angle;
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    if (!valid[i] || std::abs((*angle)[i] - angle_[i]) > M_PI / 2) continue;  // round already
+    turned[i] -= std::copysign(M_PI, turned[i]);
+    if (std::abs(turned[i]) > range_) return false;
+  }
+  for (int i = 0; i < kPlatformWheels; ++i) {
+    if (turned[i] != (*angle)[i]) (*sign)[i] = -(*sign)[i];
+  }
+  *angle = turned;
+  return true;
 }
 
 void SteeringCoordinator::PlanTurnRounds(const Eigen::Vector3d& u, const WheelArray& share,
@@ -234,23 +263,22 @@ WheelCommand SteeringCoordinator::Update(const Eigen::Vector3d& v_des,
   const bool resting = std::abs(omega_) < c_.rest_speed;
   Demand demand = DesiredConfiguration(v_des);
   ApplyUnwinding(resting, &demand);
+  if (demand.magnitude > 1e-9) backward_ = demand.omega < 0;
   const bool stepped = StepConfiguration(demand, resting, dt);
   // No rate-limited step possible (a wheel next to the instantaneous centre): at rest the wheels
   // turn on the spot to the desired configuration (the alignment gate below holds the speed).
   if (!stepped && resting) u_ = demand.u;
   WheelSet wheels;
   Angles(u_, &wheels.angle, &wheels.sign, &wheels.valid, nullptr, &wheels.share);
+  wheels.translation = Translation(wheels.share);
   if (c_.flip_share > 0) {
     PlanTurnRounds(u_, wheels.share, measured_angle, dt, &wheels.angle, &wheels.sign);
   }
 
   WheelCommand out;
-  const double along = u_.dot(demand.u);
-  double omega = demand.omega * std::max(0.0, along);
-  // The demand behind the configuration (unwinding turned it round): brake along the present one.
-  if (along <= 0 && !resting) {
-    omega = std::copysign(std::max(0.0, std::abs(omega_) - g_.accel_max * dt), omega_);
-  }
+  // The demand's projection on the configuration: while the wheels turn towards a demand behind
+  // it (more than 90 deg away: unwinding chose the long way round), the other way along it.
+  double omega = RampSpeed(demand.omega * u_.dot(demand.u), dt);
   out.braking = !stepped && !resting;
   if (out.braking) omega = BrakeToRest(omega, dt);
   const double scale = AlignmentScale(wheels, measured_angle, omega, &out.gate_wheel);
@@ -271,7 +299,10 @@ SteeringCoordinator::Demand SteeringCoordinator::DesiredConfiguration(
   if (d.magnitude > 1e-9) {
     d.u = s / d.magnitude;
     d.omega = d.magnitude;
-    if (d.u.dot(u_) < 0) {  // drive the current configuration backwards instead of steering round
+    // Drive the current configuration backwards instead of steering round; the way chosen last
+    // is kept within the hysteresis of a right angle, so that a demand there does not flip it
+    // every cycle (the configuration turning to and fro).
+    if (d.u.dot(u_) < (backward_ ? kReverseHysteresis : -kReverseHysteresis)) {
       d.u = -d.u;
       d.omega = -d.magnitude;
     }
@@ -281,7 +312,7 @@ SteeringCoordinator::Demand SteeringCoordinator::DesiredConfiguration(
 
 void SteeringCoordinator::ApplyUnwinding(bool resting, Demand* d) {
   // Unwinding while slow: the way round that keeps every wheel within +-unwind_angle, if only
-  // the backward one does; at rest, wound wheels are turned round on the spot (the narrower
+  // the backward one does; at rest with nothing asked, wound wheels are turned round on the spot (the narrower
   // range makes their other angle the only one; the rate-limited step fails and the rest branch
   // of Update() jumps, the alignment gate holding the platform until they are round).
   const bool unwinding = c_.unwind_angle > 0 && c_.unwind_angle < g_.steer_angle_max;
@@ -290,7 +321,11 @@ void SteeringCoordinator::ApplyUnwinding(bool resting, Demand* d) {
     d->u = -d->u;
     d->omega = -d->omega;
   }
-  range_ = unwinding && resting ? c_.unwind_angle : g_.steer_angle_max;
+  // At rest with nothing asked the range narrows, so wound wheels turn round on the spot; at rest
+  // while a motion is asked they turn the shortest way within the whole range (turning them round
+  // then would hold the platform below walking pace while the operator walks on).
+  const bool idle = resting && d->magnitude <= 1e-9;
+  range_ = unwinding && idle ? c_.unwind_angle : g_.steer_angle_max;
 }
 
 bool SteeringCoordinator::StepConfiguration(const Demand& d, bool resting, double dt) {
@@ -329,6 +364,14 @@ bool SteeringCoordinator::StepConfiguration(const Demand& d, bool resting, doubl
   return false;
 }
 
+double SteeringCoordinator::RampSpeed(double omega, double dt) const {
+  if (omega * omega_ < 0) {  // a reversal brakes through rest at the wheels' acceleration
+    return std::copysign(std::max(0.0, std::abs(omega_) - g_.accel_max * dt), omega_);
+  }
+  if (!(c_.accel_max > 0)) return omega;
+  return std::copysign(std::min(std::abs(omega), std::abs(omega_) + c_.accel_max * dt), omega);
+}
+
 double SteeringCoordinator::BrakeToRest(double omega, double dt) const {
   // Moving, and the way to the desired configuration passes a singular one: brake to rest (at
   // the wheels' acceleration), where the wheels turn on the spot.
@@ -349,7 +392,7 @@ double SteeringCoordinator::AlignmentScale(const WheelSet& w, const WheelArray& 
     double e = std::abs(measured_angle[i] - w.angle[i]);
     // A wheel that drives its projection (DriveWheels) misdirects by the angle between its heading
     // and its line, driven either way: turning round by pi it is aligned again at the start.
-    if (weight < 1) e = std::min(e, std::abs(M_PI - e));
+    if (weight < 1 || w.translation) e = std::min(e, std::abs(M_PI - e));
     error[i] = weight * e;
     speed[i] = std::abs(omega) * UnitWheelVelocity(u_, g_.p_PW[i], kappa_).norm();
   }
@@ -398,7 +441,10 @@ double SteeringCoordinator::DriveWheels(double omega, const WheelSet& w,
     // heading it has (backwards while it is more than 90 deg from its command, turning round).
     // So does every wheel when slow wheels may be off (align_speed): none is dragged along a heading
     // it does not have.
-    if (ErrorWeight(w.share[i]) < 1 || c_.align_speed > 0) out->speed[i] *= std::cos(measured_angle[i] - w.angle[i]);
+    // So does every wheel of a translation, whose wheels all turn round together at the range's end.
+    if (ErrorWeight(w.share[i]) < 1 || c_.align_speed > 0 || w.translation) {
+      out->speed[i] *= std::cos(measured_angle[i] - w.angle[i]);
+    }
   }
   out->v_cmd = omega * Eigen::Vector3d(u_.x(), u_.y(), kappa_ * u_.z());
   return omega;

@@ -75,8 +75,9 @@ struct SteeringConfig {
   // or later turn by 180 deg to go on, and when the range runs out that stops the platform at
   // whatever speed it has. While the platform is slow (|omega| < unwind_speed) the coordinator
   // therefore turns the configuration the other way (driving backwards) when that keeps every
-  // wheel within +-unwind_angle and the usual way does not, and at rest it turns wound wheels to
-  // their other angle (phi -+ pi) on the spot. 0: off. unwind_angle must be >= pi/2 (every
+  // wheel within +-unwind_angle and the usual way does not, and at rest with nothing asked it
+  // turns wound wheels to their other angle (phi -+ pi) on the spot (at rest while a motion is
+  // asked they take the shortest way within the whole range). 0: off. unwind_angle must be >= pi/2 (every
   // wheel direction has an angle within +-pi/2).
   double unwind_angle = 1.75;  // [rad] (100 deg)
   double unwind_speed = 0.3;   // [m/s]
@@ -91,12 +92,21 @@ struct SteeringConfig {
   // to stop). Wheels below flip_share also do not limit the configuration's steering rate, and
   // their steering error counts in the alignment gate only in proportion to how far above
   // flip_share their share is (fully from 2 flip_share). A wheel that would leave its range is
-  // turned round while moving if its share is below 2 flip_share; a heavier one stops the platform
-  // as before. 0: off (every wheel counts fully; the range's end stops the platform). < 0.5.
+  // turned round while moving if its share is below 2 flip_share. In a translation (every wheel's
+  // share at least 2 flip_share) all wheels are turned round together, each driving the projection
+  // of its velocity on its heading: they stay parallel, so the platform goes on along their common
+  // heading at the speed the alignment gate allows, slowing to rest only as they pass the right
+  // angle. Otherwise a heavier wheel at the end of its range stops the platform, which turns it
+  // round at rest. 0: off (every wheel counts fully; the range's end stops the platform). < 0.5.
   double flip_share = 0.45;
   double flip_horizon_s = 1.0;             // ... or turned past 90 deg and at the end of its range
                                            // within this time at its present rate [s]
   double flip_rate_time_constant_s = 0.2;  // low-pass of a wheel direction's turning rate [s]
+  // The speed |omega| grows by at most this per second, so that a demand given while the wheels
+  // were still turning is taken up at the controller's acceleration once they are round.
+  // PlatformCycle sets controller.accel_max. 0: unbounded. (A reversal always brakes through
+  // rest at the wheels' accel_max.)
+  double accel_max = 0.0;  // [m/s^2]
 };
 
 struct WheelCommand {
@@ -120,7 +130,9 @@ struct WheelCommand {
 //    centre) it jumps at rest and the wheels turn on the spot, and a moving platform brakes to
 //    rest (at accel_max) to get there; after park_after_s at rest with nothing asked, it goes to
 //    the x_P translation (parking);
-//  - the speed is the desired speed projected on u, scaled down while any wheel's measured angle
+//  - the speed is the desired speed projected on u (negative, the other way along u, while u
+//    turns towards a demand more than 90 deg away), growing at most at accel_max and reversing
+//    through rest at the wheels' acceleration, scaled down while any wheel's measured angle
 //    lags its command (full speed below align_full_error, zero above align_stop_error; a wheel
 //    slower than align_speed counts in proportion to its speed, so the platform slows to the
 //    speed at which the error is allowed), and so that no wheel exceeds geometry.speed_max.
@@ -142,10 +154,21 @@ class SteeringCoordinator {
   // range (its angle within the range is the other one, about pi away).
   // Wheels whose share of the fastest wheel's speed is below flip_share are left out of the
   // largest change and of *out_of_range (they may turn round while moving); *share (if given):
-  // each wheel's share.
+  // each wheel's share. In a translation whose wheels can all turn round together
+  // (TurnRoundTogether) the angles are those turned round, the change is 0 and nothing is out of
+  // range.
   double Angles(const Eigen::Vector3d& u, WheelArray* angle, WheelArray* sign,
                 std::array<bool, kPlatformWheels>* valid, bool* out_of_range = nullptr,
                 WheelArray* share = nullptr) const;
+  // Whether the wheels' shares of the fastest wheel's speed are those of a translation, or
+  // nearly: every one at least 2 flip_share (the centre of rotation far away; false when
+  // flip_share is 0).
+  bool Translation(const WheelArray& share) const;
+  // A translation whose wheels would leave their range turns them all round together while
+  // moving: each valid wheel not round already to its other angle (by pi, driving the other way),
+  // if that is within the range for all of them (else false, nothing changed).
+  bool TurnRoundTogether(const std::array<bool, kPlatformWheels>& valid, WheelArray* angle,
+                         WheelArray* sign) const;
   // Planning ahead over the range: turns light wheels round that are running out of range in
   // the direction they turn (SteeringConfig::flip_share). Updates the direction rates.
   void PlanTurnRounds(const Eigen::Vector3d& u, const WheelArray& share,
@@ -166,6 +189,7 @@ class SteeringCoordinator {
   struct WheelSet {
     WheelArray angle{}, sign{}, share{};
     std::array<bool, kPlatformWheels> valid{};
+    bool translation = false;  // every wheel at least 2 flip_share of the fastest
   };
   // The stages of Update(), in order:
   // the desired configuration, or its opposite driven backwards when that is nearer u_;
@@ -176,6 +200,8 @@ class SteeringCoordinator {
   // moves u_ towards the demand at the rate the wheels can follow (or parks it); false when no
   // rate-limited step exists (a wheel next to the instantaneous centre or at its range's end);
   bool StepConfiguration(const Demand& demand, bool resting, double dt);
+  // the speed's change: growth at accel_max, a reversal braking through rest;
+  double RampSpeed(double omega, double dt) const;
   // brakes |omega| to rest at the wheels' acceleration (moving while no step exists);
   double BrakeToRest(double omega, double dt) const;
   // the alignment gate: 1 while the measured angles follow, down to 0 at align_stop_error;
@@ -198,6 +224,7 @@ class SteeringCoordinator {
   WheelArray direction_{};       // each wheel's direction followed continuously [rad]
   WheelArray direction_rate_{};  // its low-passed turning rate [rad/s]
   bool direction_known_ = false;
+  bool backward_ = false;        // the last demand was driven backwards (omega < 0)
 };
 
 }  // namespace tp

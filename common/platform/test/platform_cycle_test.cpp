@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "common/platform/platform_cycle.hpp"
@@ -65,6 +67,41 @@ TEST(PlatformCycle, StopsWithTheConfiguredDecelerationAndRespectsAllBoundsOnTheW
   }
   // 0.8 m/s at 1.5 m/s^2: 0.533 s = 134 cycles of 4 ms.
   EXPECT_EQ(steps, 134);
+}
+
+// The acceleration limiter steps from the last demand, not from what the wheels realised: with
+// the wheels held at 0 (they do not follow a command 74 deg away, so the alignment gate lets the
+// platform creep at most) the demand still grows at accel_max along the controller's direction,
+// up to speed_max; stepping from the realised velocity it would stay within accel_max dt of the
+// creep. Released, the wheels turn and the steering takes the demand up at accel_max.
+TEST(PlatformCycle, TheDemandGrowsWhileTheWheelsTurnAndIsTakenUpAtTheControllersAcceleration) {
+  const WheelGeometry g;
+  const PlatformCycleConfig c;
+  PlatformCycle cycle(g, c);
+  CycleInput in = Nominal();
+  in.p_PL = Vector2d(0.9, 0.8);  // the optimum 0.28 m ahead and 1.0 m to the left
+  in.p_PR = Vector2d(0.9, 1.2);
+  CycleOutput out;
+  for (int k = 0; k < 250; ++k) {  // 1 s, wheels held
+    out = cycle.Update(in);
+    EXPECT_LE(out.v_des.norm(), c.controller.accel_max * in.dt * (k + 1) + 1e-12);
+  }
+  EXPECT_NEAR(out.v_des.head<2>().norm(), c.controller.speed_max, 1e-9);
+  EXPECT_NEAR(std::atan2(out.v_des.y(), out.v_des.x()), std::atan2(out.target.y, out.target.x), 1e-6);
+  EXPECT_LT(out.wheels.v_cmd.norm(), 0.25 * c.controller.speed_max);  // the creep
+  const double kappa = cycle.kappa();
+  auto on_sphere = [&](const Vector3d& v) { return std::hypot(v.x(), v.y(), v.z() / kappa); };
+  double prev = on_sphere(out.wheels.v_cmd);
+  for (int k = 0; k < 500; ++k) {  // 2 s, the wheels following at their top rate
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      in.measured_angle[i] += std::clamp(out.wheels.angle[i] - in.measured_angle[i],
+                                         -g.steer_rate_max * in.dt, g.steer_rate_max * in.dt);
+    }
+    out = cycle.Update(in);
+    EXPECT_LE(on_sphere(out.wheels.v_cmd), prev + c.controller.accel_max * in.dt + 1e-9);
+    prev = on_sphere(out.wheels.v_cmd);
+  }
+  EXPECT_NEAR(out.wheels.v_cmd.head<2>().norm(), out.v_des.head<2>().norm(), 1e-3);
 }
 
 TEST(PlatformCycle, FallsBackToManipulabilityWithoutTheOperator) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "common/geometry/geometry.hpp"
@@ -371,6 +372,59 @@ TEST(SteeringCoordinator, UnwindsTheWheelsWhereThatIsCheap) {
   }
 }
 
+// Forwards or backwards: a demand that swings across the right angle to the configuration every
+// cycle (88 and 92 deg from it, as a P term does at the end of a turn) keeps the way chosen
+// first; deciding afresh each cycle drove the configuration forwards and backwards by turns,
+// steering it to and fro.
+TEST(SteeringCoordinator, ADemandAtRightAnglesDoesNotFlipForwardsAndBackwards) {
+  WheelRig rig{SteeringConfig{}};
+  rig.Run(Translation(0.3, 0), 1.0);
+  for (int k = 0; k < 100; ++k) {
+    rig.Run(Translation(0.3, k % 2 ? 88 : 92), 0.004);
+    EXPECT_GT(rig.sc.omega(), 0) << "cycle " << k;
+  }
+}
+
+// At rest while a motion is asked, wound wheels (at -110 deg, past the unwinding angle) are not
+// jumped round to the narrower range's side with the platform held by the alignment gate until
+// they are there: the configuration steps towards the demand at the steering rate (here the long
+// way, 133 deg, into the unwinding range, driving backwards) and the platform drives the demand's
+// projection meanwhile, at rest only as the configuration passes the right angle to it. With
+// nothing asked they are turned round on the spot.
+TEST(SteeringCoordinator, AtRestWhileAMotionIsAskedTheWheelsStepAndThePlatformDrives) {
+  const double dt = 0.004, rate = Geometry().steer_rate_max;
+  for (const bool asked : {true, false}) {
+    SteeringConfig c;
+    WheelRig rig(c);
+    rig.Run(Translation(0.6, 0), 1.0);
+    for (int d = 0; d >= -110; d -= 2) rig.Run(Translation(0.6, d), 0.05);
+    ASSERT_NEAR(rig.measured[0], -110 * M_PI / 180, 1e-6);
+    if (!asked) {
+      rig.Run(Vector3d::Zero(), 1.5);
+      EXPECT_NEAR(rig.measured[0], 70 * M_PI / 180, 1e-6);  // turned round: -110 + 180
+      continue;
+    }
+    rig.Run(Translation(0.005, -110), 0.2);  // at rest, a motion asked along the wheels
+    const Vector3d demand = Translation(0.3, -157);
+    WheelArray prev = rig.measured;
+    double slow_s = 0;
+    WheelCommand cmd;
+    for (int k = 0; k < static_cast<int>(1.5 / dt); ++k) {
+      cmd = rig.sc.Update(demand, rig.measured, dt);
+      for (int i = 0; i < kPlatformWheels; ++i) {
+        EXPECT_LE(std::abs(cmd.angle[i] - prev[i]), c.rate_limit * dt + 1e-9) << "cycle " << k;
+        prev[i] = cmd.angle[i];
+        rig.measured[i] += std::clamp(cmd.angle[i] - rig.measured[i], -rate * dt, rate * dt);
+      }
+      EXPECT_GE(cmd.v_cmd.dot(demand), -1e-12);
+      slow_s += cmd.v_cmd.norm() < 0.01 ? dt : 0.0;
+    }
+    EXPECT_LT(slow_s, 0.1);
+    EXPECT_LT((cmd.v_cmd - demand).norm(), 1e-9);
+    EXPECT_NEAR(rig.measured[0], 23 * M_PI / 180, 1e-6);
+  }
+}
+
 // The travel direction turns on past the end of the wheels' range (to 200 deg): the platform does
 // not creep on along the last direction the range allows (16 deg short at 166 deg, at 0.96 of the
 // speed, for as long as the demand stays); it stops, turns the wheels round and drives as asked.
@@ -385,6 +439,97 @@ TEST(SteeringCoordinator, PastTheEndOfTheRangeItTurnsTheWheelsRoundInsteadOfCree
     EXPECT_LT((cmd.v_cmd - Translation(0.3, 200)).norm(), 1e-9) << "unwind_angle " << unwind;
     EXPECT_LT(rig.MaxAngle(), Geometry().steer_angle_max + 1e-9);
   }
+}
+
+// The travel direction of a translation turns on past the end of the range at 60 deg/s, at
+// 0.4 m/s: every wheel has to turn round by pi. They turn round together while the platform
+// moves, each driving the projection of its velocity on its heading: the wheels stay parallel
+// with equal speeds (an admissible translation, no wheel dragged sideways), what they realise
+// never points against the demand (v cos^2 of their common error), and it is below 1 cm/s only
+// while they pass the right angle. Without turning round while moving (flip_share 0) the
+// platform brakes to rest and the wheels turn round there.
+struct TurnRoundRun {
+  double slow_s = 0;         // time the realised speed was below 1 cm/s [s]
+  double worst_misfit = 0;   // of the wheel velocity vectors against one platform velocity [m/s]
+  double worst_along = 1e9;  // realised velocity . demand / |demand| [m/s]
+  double max_angle = 0;
+  double travelled = 0;      // along the demand [m]
+  bool braked = false;
+};
+TurnRoundRun TurnPastTheRange(double flip_share) {
+  SteeringConfig c;
+  c.flip_share = flip_share;
+  WheelRig rig(c);
+  rig.Run(Translation(0.4, 0), 1.0);
+  const WheelGeometry g = Geometry();
+  const double dt = 0.004, rate = g.steer_rate_max;
+  TurnRoundRun r;
+  for (int k = 0; k < static_cast<int>(4.0 / dt); ++k) {
+    const double deg = std::min(200.0, 60.0 * k * dt);
+    const WheelCommand cmd = rig.sc.Update(Translation(0.4, deg), rig.measured, dt);
+    Vector3d realised;
+    double misfit = 0;
+    EXPECT_TRUE(PlatformVelocityFromWheels(g, rig.measured, cmd.speed, {1, 1, 1, 1}, &realised, &misfit));
+    r.travelled += realised.dot(Translation(1.0, deg)) * dt;
+    r.slow_s += realised.head<2>().norm() < 0.01 ? dt : 0.0;
+    r.worst_misfit = std::max(r.worst_misfit, misfit);
+    r.worst_along = std::min(r.worst_along, realised.dot(Translation(1.0, deg)));
+    r.braked = r.braked || cmd.braking;
+    for (int i = 0; i < kPlatformWheels; ++i) {
+      rig.measured[i] += std::clamp(cmd.angle[i] - rig.measured[i], -rate * dt, rate * dt);
+      r.max_angle = std::max(r.max_angle, std::abs(cmd.angle[i]));
+    }
+  }
+  return r;
+}
+
+TEST(SteeringCoordinator, TurnsTheWheelsOfATranslationRoundTogetherWhileMoving) {
+  const TurnRoundRun off = TurnPastTheRange(0.0);
+  EXPECT_TRUE(off.braked);
+  const TurnRoundRun on = TurnPastTheRange(SteeringConfig{}.flip_share);
+  EXPECT_FALSE(on.braked);
+  EXPECT_LT(on.slow_s, 0.2);
+  EXPECT_LT(on.worst_misfit, 1e-9);
+  EXPECT_GT(on.worst_along, -1e-9);
+  EXPECT_LE(on.max_angle, Geometry().steer_angle_max + 1e-9);
+  // Of the 1.6 m asked for in the 4 s, braking to rest and turning there lost 0.31 m; turning
+  // round while moving 0.25 m.
+  EXPECT_GT(on.travelled, off.travelled + 0.04);
+}
+
+// Slow, with the wheels at 95 deg, a demand at -75 deg: driving backwards would take them to
+// 105 deg, past the unwinding angle, so the configuration turns the long way round (170 deg).
+// Meanwhile the platform drives the demand's projection on the configuration, which is the other
+// way along it: it reverses through rest at the wheels' acceleration and then moves with the
+// demand (at rest only while the configuration passes the right angle to it), instead of
+// standing until the configuration is within 90 deg of the demand (80 deg of turning: about
+// 0.5 s at the 2.8 rad/s steering rate).
+TEST(SteeringCoordinator, DrivesTheProjectionOfADemandBehindTheConfiguration) {
+  const WheelGeometry g = Geometry();
+  SteeringConfig c;
+  c.accel_max = 2.0;  // as PlatformCycle sets it
+  WheelRig rig(c);
+  rig.Run(Translation(0.2, 95), 2.0);
+  ASSERT_NEAR(rig.measured[0], 95 * M_PI / 180, 1e-6);
+  const double dt = 0.004, rate = g.steer_rate_max;
+  const Vector3d demand = Translation(0.2, -75);
+  double omega_prev = rig.sc.omega(), slow_s = 0, worst_along_after_rest = 1e9;
+  bool rested = false;
+  for (int k = 0; k < static_cast<int>(2.0 / dt); ++k) {
+    const WheelCommand cmd = rig.sc.Update(demand, rig.measured, dt);
+    EXPECT_LE(std::abs(rig.sc.omega() - omega_prev), std::max(c.accel_max, g.accel_max) * dt + 1e-9);
+    omega_prev = rig.sc.omega();
+    rested = rested || cmd.v_cmd.norm() < 1e-9;
+    if (rested) worst_along_after_rest = std::min(worst_along_after_rest, cmd.v_cmd.dot(demand));
+    slow_s += cmd.v_cmd.head<2>().norm() < 0.01 ? dt : 0.0;
+    for (int i = 0; i < kPlatformWheels; ++i)
+      rig.measured[i] += std::clamp(cmd.angle[i] - rig.measured[i], -rate * dt, rate * dt);
+  }
+  EXPECT_TRUE(rested);
+  EXPECT_GE(worst_along_after_rest, 0.0);
+  EXPECT_LT(slow_s, 0.1);
+  EXPECT_LT((rig.sc.Update(demand, rig.measured, dt).v_cmd - demand).norm(), 1e-9);
+  EXPECT_NEAR(rig.measured[0], -75 * M_PI / 180, 1e-6);  // the long way round, within range
 }
 
 // Turning a wheel round while moving (SteeringConfig::flip_share). Analytic case: the platform
