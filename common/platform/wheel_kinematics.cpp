@@ -312,9 +312,10 @@ SteeringCoordinator::Demand SteeringCoordinator::DesiredConfiguration(
 
 void SteeringCoordinator::ApplyUnwinding(bool resting, Demand* d) {
   // Unwinding while slow: the way round that keeps every wheel within +-unwind_angle, if only
-  // the backward one does; at rest with nothing asked, wound wheels are turned round on the spot (the narrower
-  // range makes their other angle the only one; the rate-limited step fails and the rest branch
-  // of Update() jumps, the alignment gate holding the platform until they are round).
+  // the backward one does; at rest with nothing asked, wound wheels are turned round on the spot
+  // (the narrower range makes their other angle the only one; the rate-limited step fails and
+  // the rest branch of Update() jumps, the alignment gate holding the platform until they are
+  // round).
   const bool unwinding = c_.unwind_angle > 0 && c_.unwind_angle < g_.steer_angle_max;
   if (unwinding && d->magnitude > 1e-9 && std::abs(omega_) < c_.unwind_speed &&
       !PathStaysWithin(d->u, c_.unwind_angle) && PathStaysWithin(-d->u, c_.unwind_angle)) {
